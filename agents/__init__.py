@@ -1,0 +1,1 @@
+"""Learned policies: the PPO residual on top of TMM."""

@@ -1,0 +1,1 @@
+"""Stance models of the spring-mass runner and the analytic policies built on them."""

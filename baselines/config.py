@@ -1,0 +1,216 @@
+"""Typed, validated configuration: YAML files -> frozen dataclasses.
+
+Every layer of the project owns the dataclass of its own section (the stance models own
+``robot`` and ``strategy`` here, the env owns ``hopper``/``env``, the agents own ``ppo``); this
+module holds the one strict loader they all share, so that a broken config fails the same way
+everywhere: with the file, the dotted key and what was wrong.
+
+Values are SI inside; a key ending in ``_deg`` is the one place degrees are allowed, and the
+dataclass exposes the radian value as a property.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import types
+import typing
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any, TypeVar
+
+import yaml
+
+T = TypeVar("T")
+
+#: The repository's ``configs/`` folder (present in a source checkout, not in a wheel).
+CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs"
+
+
+class ConfigError(ValueError):
+    """A configuration file or mapping is missing, malformed, or holds a bad key or value."""
+
+
+def load_yaml(path: str | Path) -> dict[str, Any]:
+    """Read a YAML file that must hold a mapping; errors name the file and the problem."""
+    path = Path(path)
+    if not path.is_file():
+        raise ConfigError(f"config file not found: {path}")
+    try:
+        data = yaml.safe_load(path.read_text())
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"config file {path} is not valid YAML: {exc}") from exc
+    if data is None:
+        return {}
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"config file {path} must hold a mapping at top level, got {type(data).__name__}")
+    return dict(data)
+
+
+def _check_value(value: Any, annotation: Any, where: str) -> Any:
+    origin = typing.get_origin(annotation)
+    if annotation is float:
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{where}: expected a number, got {value!r}")
+        if not math.isfinite(float(value)):
+            raise ConfigError(f"{where}: must be finite, got {value!r}")
+        return float(value)
+    if annotation is int:
+        if isinstance(value, bool) or not isinstance(value, int):
+            raise ConfigError(f"{where}: expected an integer, got {value!r}")
+        return value
+    if annotation is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{where}: expected true or false, got {value!r}")
+        return value
+    if annotation is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{where}: expected a string, got {value!r}")
+        return value
+    if origin is tuple:
+        args = typing.get_args(annotation)
+        if not isinstance(value, (list, tuple)):
+            raise ConfigError(f"{where}: expected a list, got {value!r}")
+        if len(args) == 2 and args[1] is Ellipsis:
+            return tuple(_check_value(v, args[0], f"{where}[{i}]") for i, v in enumerate(value))
+        if len(value) != len(args):
+            raise ConfigError(f"{where}: expected a list of {len(args)} values, got {len(value)}")
+        return tuple(_check_value(v, a, f"{where}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
+    if origin in (typing.Union, types.UnionType):
+        args = typing.get_args(annotation)
+        if value is None and type(None) in args:
+            return None
+        errors = []
+        for arg in args:
+            if arg is type(None):
+                continue
+            try:
+                return _check_value(value, arg, where)
+            except ConfigError as exc:
+                errors.append(str(exc))
+        raise ConfigError("; ".join(errors) or f"{where}: bad value {value!r}")
+    if dataclasses.is_dataclass(annotation):
+        return from_mapping(annotation, value, where)
+    return value
+
+
+def from_mapping(cls: type[T], mapping: Any, where: str = "config") -> T:
+    """Build dataclass ``cls`` from ``mapping``; unknown keys and ill-typed values raise by name.
+
+    Missing keys take the dataclass default. ``where`` is the dotted prefix used in messages
+    (for example ``"configs/paper.yaml: strategy"``). After construction, the dataclass's own
+    ``__post_init__`` checks ranges.
+    """
+    if not isinstance(mapping, Mapping):
+        raise ConfigError(f"{where}: expected a mapping, got {mapping!r}")
+    hints = typing.get_type_hints(cls)
+    fields = {f.name: f for f in dataclasses.fields(cls) if f.init}
+    unknown = sorted(set(mapping) - set(fields))
+    if unknown:
+        raise ConfigError(
+            f"{where}: unknown key(s) {', '.join(repr(k) for k in unknown)}; "
+            f"known keys: {', '.join(sorted(fields))}"
+        )
+    kwargs = {name: _check_value(value, hints[name], f"{where}.{name}") for name, value in mapping.items()}
+    try:
+        return cls(**kwargs)
+    except ConfigError:
+        raise
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"{where}: {exc}") from exc
+
+
+def require(condition: bool, message: str) -> None:
+    """Raise :class:`ConfigError` with ``message`` unless ``condition`` holds (for ``__post_init__``)."""
+    if not condition:
+        raise ConfigError(message)
+
+
+def load_section(cls: type[T], path: str | Path, section: str, *, required: bool = False) -> T:
+    """Load one top-level ``section`` of the YAML file at ``path`` into ``cls``."""
+    data = load_yaml(path)
+    if section not in data:
+        if required:
+            raise ConfigError(f"{path}: missing section {section!r}")
+        return cls()
+    return from_mapping(cls, data[section], f"{path}: {section}")
+
+
+def replace_checked(instance: T, overrides: Mapping[str, Any], where: str) -> T:
+    """Return ``instance`` with ``overrides`` applied, validated as strictly as a YAML file."""
+    merged = {f.name: getattr(instance, f.name) for f in dataclasses.fields(instance) if f.init}
+    unknown = sorted(set(overrides) - set(merged))
+    if unknown:
+        raise ConfigError(
+            f"{where}: unknown key(s) {', '.join(repr(k) for k in unknown)}; "
+            f"known keys: {', '.join(sorted(merged))}"
+        )
+    merged.update(overrides)
+    return from_mapping(type(instance), merged, where)
+
+
+@dataclasses.dataclass(frozen=True)
+class RobotConfig:
+    """The spring-mass runner: point mass on a massless spring leg (the paper's Table 1)."""
+
+    mass_kg: float = 30.0
+    leg_rest_length_m: float = 0.6
+    gravity_m_per_s2: float = 9.81
+
+    def __post_init__(self) -> None:
+        require(self.mass_kg > 0, f"mass_kg must be > 0, got {self.mass_kg}")
+        require(self.leg_rest_length_m > 0, f"leg_rest_length_m must be > 0, got {self.leg_rest_length_m}")
+        require(self.gravity_m_per_s2 > 0, f"gravity_m_per_s2 must be > 0, got {self.gravity_m_per_s2}")
+
+
+@dataclasses.dataclass(frozen=True)
+class StrategyConfig:
+    """The paper's Figure 2 touchdown plan.
+
+    ``theta_max`` (the largest touchdown angle allowed) is piecewise linear in the desired speed
+    through the points (``theta_max_speeds_m_per_s``, ``theta_max_deg``), held flat outside them:
+    15 deg at low speed rising to 30 deg by 3 m/s in the paper.
+    """
+
+    stance_time_specified_s: float = 0.2
+    stance_time_min_s: float = 0.07
+    theta_max_speeds_m_per_s: tuple[float, ...] = (1.0, 3.0)
+    theta_max_deg: tuple[float, ...] = (15.0, 30.0)
+
+    def __post_init__(self) -> None:
+        require(self.stance_time_specified_s > 0, "stance_time_specified_s must be > 0")
+        require(
+            0 < self.stance_time_min_s <= self.stance_time_specified_s,
+            "stance_time_min_s must be in (0, stance_time_specified_s]",
+        )
+        require(
+            len(self.theta_max_speeds_m_per_s) == len(self.theta_max_deg) >= 1,
+            "theta_max_speeds_m_per_s and theta_max_deg must be lists of the same non-zero length",
+        )
+        require(
+            all(b > a for a, b in zip(self.theta_max_speeds_m_per_s, self.theta_max_speeds_m_per_s[1:])),
+            "theta_max_speeds_m_per_s must be strictly increasing",
+        )
+        require(all(0 < d < 90 for d in self.theta_max_deg), "theta_max_deg values must be in (0, 90)")
+
+    @property
+    def theta_max_rad(self) -> tuple[float, ...]:
+        return tuple(math.radians(d) for d in self.theta_max_deg)
+
+
+@dataclasses.dataclass(frozen=True)
+class PaperConfig:
+    """The ``robot`` and ``strategy`` sections of ``configs/paper.yaml``."""
+
+    robot: RobotConfig = dataclasses.field(default_factory=RobotConfig)
+    strategy: StrategyConfig = dataclasses.field(default_factory=StrategyConfig)
+
+
+def load_paper_config(path: str | Path | None = None) -> PaperConfig:
+    """Load ``robot`` and ``strategy`` from ``path`` (default: the dataclass defaults, = paper.yaml)."""
+    if path is None:
+        return PaperConfig()
+    return PaperConfig(
+        robot=load_section(RobotConfig, path, "robot"),
+        strategy=load_section(StrategyConfig, path, "strategy"),
+    )

@@ -1,0 +1,1 @@
+"""Evaluation: per-hop logs -> metrics -> reports (markdown, JSON, CSV, PNG)."""

@@ -1,0 +1,49 @@
+"""``slip-bench``: the project's command line.
+
+Each subcommand lives in the module that owns its work; that module exposes
+``configure_parser(parser: argparse.ArgumentParser) -> None`` and ``run(args) -> int``. Modules are
+imported only when their subcommand runs, so ``slip-bench stiffness`` does not pay for torch.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+#: subcommand -> (module, one-line help)
+SUBCOMMANDS: dict[str, tuple[str, str]] = {
+    "stiffness": ("baselines.study", "the paper's numerical stiffness study (Figures 5 and 6)"),
+    "evaluate": ("evaluation.commands", "run policies on speed profiles and write a report"),
+    "run": ("evaluation.run_all", "the main job: stiffness study + evaluation into one report"),
+    "train": ("agents.train", "train the PPO residual policy on top of TMM"),
+    "video": ("slip_env.video", "save a video or GIF of a policy running the hopper"),
+}
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="slip-bench", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name, (module_name, help_text) in SUBCOMMANDS.items():
+        sub_parser = sub.add_parser(name, help=help_text, description=help_text)
+        sub_parser.set_defaults(_module=module_name)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    argv = list(sys.argv[1:] if argv is None else argv)
+    parser = build_parser()
+    # Parse the command first, then let its module add its own options and parse again.
+    known, _ = parser.parse_known_args(argv[:1] or ["--help"])
+    module = importlib.import_module(known._module)
+    sub_parser = argparse.ArgumentParser(
+        prog=f"slip-bench {known.command}", description=SUBCOMMANDS[known.command][1]
+    )
+    module.configure_parser(sub_parser)
+    args = sub_parser.parse_args(argv[1:])
+    return int(module.run(args) or 0)
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
