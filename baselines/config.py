@@ -12,6 +12,7 @@ dataclass exposes the radian value as a property.
 from __future__ import annotations
 
 import dataclasses
+import itertools
 import math
 import types
 import typing
@@ -75,7 +76,7 @@ def _check_value(value: Any, annotation: Any, where: str) -> Any:
             return tuple(_check_value(v, args[0], f"{where}[{i}]") for i, v in enumerate(value))
         if len(value) != len(args):
             raise ConfigError(f"{where}: expected a list of {len(args)} values, got {len(value)}")
-        return tuple(_check_value(v, a, f"{where}[{i}]") for i, (v, a) in enumerate(zip(value, args)))
+        return tuple(_check_value(v, a, f"{where}[{i}]") for i, (v, a) in enumerate(zip(value, args, strict=True)))
     if origin in (typing.Union, types.UnionType):
         args = typing.get_args(annotation)
         if value is None and type(None) in args:
@@ -188,7 +189,7 @@ class StrategyConfig:
             "theta_max_speeds_m_per_s and theta_max_deg must be lists of the same non-zero length",
         )
         require(
-            all(b > a for a, b in zip(self.theta_max_speeds_m_per_s, self.theta_max_speeds_m_per_s[1:])),
+            all(b > a for a, b in itertools.pairwise(self.theta_max_speeds_m_per_s)),
             "theta_max_speeds_m_per_s must be strictly increasing",
         )
         require(all(0 < d < 90 for d in self.theta_max_deg), "theta_max_deg values must be in (0, 90)")
