@@ -1,0 +1,292 @@
+"""Analytic policies for ``SlipHopper-v0``: observation at apex -> [stiffness, touchdown angle].
+
+All of them follow the paper's strategy (Figure 2 and the co-simulation section):
+
+1. **Touchdown angle** from Raibert's neutral point with the *last measured* stance time, plus a
+   PID correction on the speed error ``e = u - v_target`` (too fast -> foot further forward):
+
+       x_foot = u * Ts_last / 2 + Kp e + Ki sum(e) + Kd (e - e_prev)
+       theta_td = arcsin(x_foot / L0), clipped to [theta_min, theta_max(v_target)]
+
+   with ``theta_max`` the config's schedule (15 deg at low speed, 30 deg from 3 m/s).
+2. **Stiffness** from a stance model asked for a symmetric stance at the apex speed ``u``, the
+   touchdown angle ``theta_td`` and the touchdown vertical speed the coming fall will give
+   (:func:`slip_env.observation.touchdown_vertical_speed` from the apex height). The stance time
+   that asks for is ``2 L0 sin(theta_td) / u``; where that falls below the minimum stance time the
+   stiffness is computed for the angle at which it equals the minimum instead (the paper's floor:
+   the leg cannot be made stiffer than its inertia allows).
+
+The models: TMM (the paper's closed form), TMM-implicit, HMM (``m (pi / Ts)^2``), the numerical
+Newton solve (accurate, slow), and Raibert's classic constant stiffness. Every policy has the
+stable-baselines3 ``predict(observation, state=None, episode_start=None, deterministic=True)``
+interface and keeps the PID state itself; call :meth:`reset` (or pass ``episode_start``) at the
+start of an episode.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from baselines.config import ConfigError, PaperConfig, RobotConfig, StrategyConfig, load_section, require
+from baselines.stance import NoStanceSolutionError, numerical_stiffness
+from baselines.stiffness import hmm_stiffness, tmm_implicit_stiffness, tmm_stiffness
+from baselines.strategy import theta_max
+from slip_env import observation as obs_index
+from slip_env.observation import touchdown_vertical_speed
+
+
+@dataclasses.dataclass(frozen=True)
+class PolicyConfig:
+    """Gains shared by every analytic policy (section ``policy`` of ``configs/evaluation.yaml``).
+
+    The foot-placement gains are in metres of foot displacement per m/s of speed error (``kp``),
+    per m/s summed over hops (``ki``) and per m/s change between hops (``kd``).
+    """
+
+    kp_m_per_m_per_s: float = 0.04
+    ki_m_per_m_per_s: float = 0.004
+    kd_m_per_m_per_s: float = 0.0
+    integral_limit_m: float = 0.05
+    min_touchdown_angle_deg: float = 0.0
+    raibert_stiffness_n_per_m: float = 7402.0
+    numerical_criterion: str = "time"
+
+    def __post_init__(self) -> None:
+        require(self.kp_m_per_m_per_s >= 0, "kp_m_per_m_per_s must be >= 0")
+        require(self.ki_m_per_m_per_s >= 0, "ki_m_per_m_per_s must be >= 0")
+        require(self.kd_m_per_m_per_s >= 0, "kd_m_per_m_per_s must be >= 0")
+        require(self.integral_limit_m >= 0, "integral_limit_m must be >= 0")
+        require(0 <= self.min_touchdown_angle_deg < 45, "min_touchdown_angle_deg must be in [0, 45)")
+        require(self.raibert_stiffness_n_per_m > 0, "raibert_stiffness_n_per_m must be > 0")
+        require(
+            self.numerical_criterion in ("time", "symmetric"),
+            f"numerical_criterion must be 'time' or 'symmetric', got {self.numerical_criterion!r}",
+        )
+
+
+def load_policy_config(path: str | Path | None = None) -> PolicyConfig:
+    """The ``policy`` section of ``path`` (default: the dataclass defaults = configs/evaluation.yaml)."""
+    return PolicyConfig() if path is None else load_section(PolicyConfig, path, "policy")
+
+
+#: A stiffness model: (mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity) -> N/m.
+StiffnessModel = Callable[[float, float, float, float, float, float], float]
+
+
+@dataclasses.dataclass(frozen=True)
+class Decision:
+    """What a policy decided for one hop, for logs and plots (SI units)."""
+
+    stiffness_n_per_m: float
+    touchdown_angle_rad: float
+    desired_stance_time_s: float
+    touchdown_vertical_speed_m_per_s: float
+    speed_error_m_per_s: float
+
+
+class AnalyticPolicy:
+    """Neutral-point foot placement with PID, and a stiffness model for a symmetric stance.
+
+    Subclasses set :attr:`name` and implement :meth:`stiffness`.
+    """
+
+    name = "analytic"
+
+    def __init__(
+        self,
+        robot: RobotConfig | None = None,
+        strategy: StrategyConfig | None = None,
+        gains: PolicyConfig | None = None,
+    ) -> None:
+        paper = PaperConfig()
+        self.robot = robot or paper.robot
+        self.strategy = strategy or paper.strategy
+        self.gains = gains or PolicyConfig()
+        self.last_decision: Decision | None = None
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the PID state (call at the start of every episode)."""
+        self._integral_m = 0.0
+        self._previous_error: float | None = None
+        self.last_decision = None
+
+    def stiffness(self, touchdown_angle_rad: float, forward_speed: float, vertical_speed: float) -> float:
+        raise NotImplementedError
+
+    def touchdown_angle(self, observation: np.ndarray) -> tuple[float, float]:
+        """Return (touchdown angle in rad, speed error in m/s) and advance the PID state."""
+        forward_speed = float(observation[obs_index.FORWARD_SPEED])
+        target_speed = float(observation[obs_index.TARGET_SPEED])
+        last_stance_time = float(observation[obs_index.LAST_STANCE_TIME])
+        error = forward_speed - target_speed
+        gains = self.gains
+        self._integral_m = float(
+            np.clip(self._integral_m + gains.ki_m_per_m_per_s * error, -gains.integral_limit_m, gains.integral_limit_m)
+        )
+        derivative = 0.0 if self._previous_error is None else error - self._previous_error
+        self._previous_error = error
+        foot_offset_m = (
+            forward_speed * last_stance_time / 2.0
+            + gains.kp_m_per_m_per_s * error
+            + self._integral_m
+            + gains.kd_m_per_m_per_s * derivative
+        )
+        leg = self.robot.leg_rest_length_m
+        angle = math.asin(float(np.clip(foot_offset_m / leg, -1.0, 1.0)))
+        upper = theta_max(max(target_speed, 1e-6), self.strategy)
+        lower = math.radians(gains.min_touchdown_angle_deg)
+        return float(np.clip(angle, lower, upper)), error
+
+    def decide(self, observation: np.ndarray) -> Decision:
+        """The full decision for one hop from one (1-D) observation."""
+        observation = np.asarray(observation, dtype=np.float64)
+        if observation.shape != (obs_index.OBSERVATION_SIZE,):
+            raise ValueError(
+                f"observation must have shape ({obs_index.OBSERVATION_SIZE},), got {observation.shape}"
+            )
+        if not np.all(np.isfinite(observation)):
+            raise ValueError(f"observation has non-finite values: {observation}")
+        angle, error = self.touchdown_angle(observation)
+        forward_speed = max(float(observation[obs_index.FORWARD_SPEED]), 1e-3)
+        robot = self.robot
+        vertical_speed = touchdown_vertical_speed(
+            float(observation[obs_index.APEX_HEIGHT]), angle, robot.leg_rest_length_m, robot.gravity_m_per_s2
+        )
+        # The stance time a symmetric stance at this angle takes, floored at what the leg allows.
+        min_offset = forward_speed * self.strategy.stance_time_min_s / (2.0 * robot.leg_rest_length_m)
+        stiffness_angle = max(angle, math.asin(min(min_offset, 0.99)), 1e-3)
+        desired_stance_time = 2.0 * robot.leg_rest_length_m * math.sin(stiffness_angle) / forward_speed
+        stiffness = self.stiffness(stiffness_angle, forward_speed, vertical_speed)
+        decision = Decision(
+            stiffness_n_per_m=float(stiffness),
+            touchdown_angle_rad=angle,
+            desired_stance_time_s=desired_stance_time,
+            touchdown_vertical_speed_m_per_s=vertical_speed,
+            speed_error_m_per_s=error,
+        )
+        self.last_decision = decision
+        return decision
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, None]:
+        """SB3-style: ``observation`` of shape (obs_dim,) or (1, obs_dim) -> (action, None).
+
+        The action is ``[stiffness (N/m), touchdown angle (rad)]`` as float32, shaped like the input
+        batch. ``episode_start`` (if given and true) resets the PID state first. ``deterministic`` is
+        accepted for interface compatibility: analytic policies are always deterministic.
+        """
+        observation = np.asarray(observation)
+        batched = observation.ndim == 2
+        if batched and observation.shape[0] != 1:
+            raise ValueError(
+                f"{type(self).__name__} keeps per-episode PID state and runs one env at a time; "
+                f"got a batch of {observation.shape[0]} observations"
+            )
+        if episode_start is not None and bool(np.asarray(episode_start).reshape(-1)[0]):
+            self.reset()
+        decision = self.decide(observation[0] if batched else observation)
+        action = np.array([decision.stiffness_n_per_m, decision.touchdown_angle_rad], dtype=np.float32)
+        return (action[None, :] if batched else action), None
+
+    def _model_args(self, touchdown_angle_rad: float, forward_speed: float, vertical_speed: float) -> tuple:
+        robot = self.robot
+        return (robot.mass_kg, robot.leg_rest_length_m, touchdown_angle_rad, forward_speed, min(vertical_speed, 0.0))
+
+
+class TMMPolicy(AnalyticPolicy):
+    """Stiffness from the paper's triangle-motion-model closed form (:func:`tmm_stiffness`)."""
+
+    name = "tmm"
+
+    def stiffness(self, touchdown_angle_rad: float, forward_speed: float, vertical_speed: float) -> float:
+        args = self._model_args(touchdown_angle_rad, forward_speed, vertical_speed)
+        return float(tmm_stiffness(*args, gravity=self.robot.gravity_m_per_s2))
+
+
+class TMMImplicitPolicy(AnalyticPolicy):
+    """Stiffness from TMM's implicit symmetry equation solved without the triple-angle truncation."""
+
+    name = "tmm-implicit"
+
+    def stiffness(self, touchdown_angle_rad: float, forward_speed: float, vertical_speed: float) -> float:
+        args = self._model_args(touchdown_angle_rad, forward_speed, vertical_speed)
+        return float(tmm_implicit_stiffness(*args, gravity=self.robot.gravity_m_per_s2))
+
+
+class HMMPolicy(AnalyticPolicy):
+    """Stiffness from the harmonic motion model: half a vertical oscillation, ``m (pi / Ts)^2``."""
+
+    name = "hmm"
+
+    def stiffness(self, touchdown_angle_rad: float, forward_speed: float, vertical_speed: float) -> float:
+        args = self._model_args(touchdown_angle_rad, forward_speed, vertical_speed)
+        return float(hmm_stiffness(*args, gravity=self.robot.gravity_m_per_s2))
+
+
+class NumericalPolicy(AnalyticPolicy):
+    """Stiffness from a full Newton solve around the exact stance integrator, every hop.
+
+    The accurate, slow reference. The Newton search starts from TMM. Where no stiffness meets the
+    criterion (for example a touchdown so slow that the mass bounces back), it falls back to TMM and
+    counts the fallback in :attr:`fallbacks`.
+    """
+
+    name = "numerical"
+
+    def reset(self) -> None:
+        super().reset()
+        self.fallbacks = 0
+
+    def stiffness(self, touchdown_angle_rad: float, forward_speed: float, vertical_speed: float) -> float:
+        args = self._model_args(touchdown_angle_rad, forward_speed, vertical_speed)
+        gravity = self.robot.gravity_m_per_s2
+        try:
+            solution = numerical_stiffness(*args, gravity=gravity, criterion=self.gains.numerical_criterion)
+        except NoStanceSolutionError:
+            self.fallbacks += 1
+            return float(tmm_stiffness(*args, gravity=gravity))
+        return float(solution.stiffness)
+
+
+class RaibertPolicy(AnalyticPolicy):
+    """Raibert's classic controller: the same foot placement, a constant leg stiffness."""
+
+    name = "raibert"
+
+    def stiffness(self, touchdown_angle_rad: float, forward_speed: float, vertical_speed: float) -> float:
+        return self.gains.raibert_stiffness_n_per_m
+
+
+POLICIES: dict[str, type[AnalyticPolicy]] = {
+    cls.name: cls for cls in (TMMPolicy, TMMImplicitPolicy, HMMPolicy, NumericalPolicy, RaibertPolicy)
+}
+
+
+def make_policy(
+    name: str,
+    env: Any = None,
+    *,
+    gains: PolicyConfig | None = None,
+) -> AnalyticPolicy:
+    """Build the analytic policy called ``name`` (one of :data:`POLICIES`).
+
+    With ``env`` given, the robot parameters come from the env (its ``robot`` attribute, a
+    :class:`RobotConfig`) so the policy plans for the body it drives.
+    """
+    if name not in POLICIES:
+        raise ConfigError(f"unknown policy {name!r}; known analytic policies: {', '.join(POLICIES)}")
+    robot = getattr(getattr(env, "unwrapped", env), "robot", None) if env is not None else None
+    strategy = getattr(getattr(env, "unwrapped", env), "strategy", None) if env is not None else None
+    return POLICIES[name](robot=robot, strategy=strategy, gains=gains)

@@ -1,0 +1,44 @@
+"""The ``evaluation`` section of ``configs/evaluation.yaml``."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+from baselines.config import load_section, require
+from evaluation.metrics import MetricSettings
+
+
+@dataclasses.dataclass(frozen=True)
+class EvaluationConfig:
+    """What ``slip-bench evaluate`` runs by default.
+
+    Seeds ``first_seed .. first_seed + seeds - 1`` are the evaluation seeds; training uses others.
+    """
+
+    policies: tuple[str, ...] = ("tmm", "hmm", "numerical", "raibert")
+    profile: str = "paper"
+    seeds: int = 3
+    first_seed: int = 0
+    workers: int = 2
+    settle_hops: int = 8
+    steady_window_hops: int = 5
+    top_speed_tolerance: float = 0.1
+
+    def __post_init__(self) -> None:
+        require(len(self.policies) >= 1, "policies must name at least one policy")
+        require(self.seeds >= 1, f"seeds must be >= 1, got {self.seeds}")
+        require(self.first_seed >= 0, f"first_seed must be >= 0, got {self.first_seed}")
+        require(self.workers >= 1, f"workers must be >= 1, got {self.workers}")
+        require(self.settle_hops >= 0, "settle_hops must be >= 0")
+        require(self.steady_window_hops >= 1, "steady_window_hops must be >= 1")
+        require(0 < self.top_speed_tolerance < 1, "top_speed_tolerance must be in (0, 1)")
+
+    @property
+    def metric_settings(self) -> MetricSettings:
+        return MetricSettings(self.settle_hops, self.steady_window_hops, self.top_speed_tolerance)
+
+
+def load_evaluation_config(path: str | Path | None = None) -> EvaluationConfig:
+    """The ``evaluation`` section of ``path`` (default: the dataclass defaults = configs/evaluation.yaml)."""
+    return EvaluationConfig() if path is None else load_section(EvaluationConfig, path, "evaluation")

@@ -1,0 +1,182 @@
+"""Metrics of one episode, computed from its per-hop log.
+
+A log holds one row per hop (apex to apex). The columns the metrics read:
+
+- ``target_speed`` (m/s): the target of the hop; a *segment* is a run of hops with the same target.
+- ``forward_speed`` (m/s): the speed at the apex that ends the hop.
+- ``sweep_angle`` (rad): touchdown + liftoff angle magnitudes of the hop's stance.
+- ``theta_max`` (rad): the largest touchdown angle the strategy allows at the hop's target.
+- ``asymmetry`` (rad): liftoff angle minus touchdown angle.
+- ``stance_time`` (s) and ``desired_stance_time`` (s): measured, and what the applied action asked
+  for (``2 L0 sin(theta_td) / u``, floored at the minimum stance time).
+
+Every metric is a plain function of numpy arrays, so it can be checked against hand-made logs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping
+
+import numpy as np
+
+#: The metric names of ``metrics.json``, in report order.
+METRIC_NAMES: tuple[str, ...] = (
+    "speed_rmse",
+    "speed_rmse_settled",
+    "steady_state_error",
+    "overshoot",
+    "top_speed",
+    "sweep_utilisation",
+    "asymmetry",
+    "stance_time_error",
+    "falls",
+)
+
+
+@dataclasses.dataclass(frozen=True)
+class MetricSettings:
+    """How the segment-based metrics read a log.
+
+    ``settle_hops``: hops after a target change excluded from the settled RMSE.
+    ``steady_window_hops``: the last hops of a segment that define its steady state.
+    ``top_speed_tolerance``: relative speed error a segment's steady state may have to count as held.
+    """
+
+    settle_hops: int = 8
+    steady_window_hops: int = 5
+    top_speed_tolerance: float = 0.1
+
+
+def segments(target_speed: np.ndarray) -> list[tuple[int, int]]:
+    """Half-open index ranges ``[start, end)`` of consecutive hops sharing one target speed."""
+    target_speed = np.asarray(target_speed, dtype=float)
+    if target_speed.size == 0:
+        return []
+    changes = np.flatnonzero(np.diff(target_speed) != 0) + 1
+    bounds = np.concatenate(([0], changes, [target_speed.size]))
+    return [(int(a), int(b)) for a, b in zip(bounds[:-1], bounds[1:], strict=True)]
+
+
+def speed_rmse(forward_speed: np.ndarray, target_speed: np.ndarray) -> float:
+    """Root-mean-square of ``forward_speed - target_speed`` over every hop (m/s); NaN for no hops."""
+    error = np.asarray(forward_speed, float) - np.asarray(target_speed, float)
+    return float(np.sqrt(np.mean(error**2))) if error.size else float("nan")
+
+
+def speed_rmse_settled(forward_speed: np.ndarray, target_speed: np.ndarray, settle_hops: int) -> float:
+    """Speed RMSE (m/s) over the hops at least ``settle_hops`` after the start of their segment."""
+    forward_speed = np.asarray(forward_speed, float)
+    target_speed = np.asarray(target_speed, float)
+    keep = np.zeros(target_speed.size, dtype=bool)
+    for start, end in segments(target_speed):
+        keep[start + settle_hops : end] = True
+    return speed_rmse(forward_speed[keep], target_speed[keep])
+
+
+def steady_state_error(forward_speed: np.ndarray, target_speed: np.ndarray, window_hops: int) -> float:
+    """Mean over segments of ``|mean speed over the segment's last window_hops hops - target|`` (m/s).
+
+    Segments shorter than the window are skipped; NaN when none is long enough.
+    """
+    forward_speed = np.asarray(forward_speed, float)
+    target_speed = np.asarray(target_speed, float)
+    errors = [
+        abs(float(np.mean(forward_speed[end - window_hops : end])) - target_speed[start])
+        for start, end in segments(target_speed)
+        if end - start >= window_hops
+    ]
+    return float(np.mean(errors)) if errors else float("nan")
+
+
+def overshoot(forward_speed: np.ndarray, target_speed: np.ndarray) -> float:
+    """Largest speed above target (m/s) in any segment entered by a step *up*; 0 if never above."""
+    forward_speed = np.asarray(forward_speed, float)
+    target_speed = np.asarray(target_speed, float)
+    worst = 0.0
+    previous_target = None
+    for start, end in segments(target_speed):
+        target = target_speed[start]
+        if previous_target is not None and target > previous_target:
+            worst = max(worst, float(np.max(forward_speed[start:end] - target)))
+        previous_target = target
+    return worst
+
+
+def top_speed(
+    forward_speed: np.ndarray,
+    target_speed: np.ndarray,
+    fell: bool,
+    window_hops: int,
+    tolerance: float,
+) -> float:
+    """Highest target speed (m/s) held: a complete segment whose steady state is within tolerance.
+
+    A segment is complete unless the episode fell during it (a fall ends the last segment early).
+    Its steady state is the mean speed over its last ``window_hops`` hops, held when within
+    ``tolerance * target`` of the target. 0 when no segment was held.
+    """
+    forward_speed = np.asarray(forward_speed, float)
+    target_speed = np.asarray(target_speed, float)
+    spans = segments(target_speed)
+    if fell and spans:
+        spans = spans[:-1]
+    held = [
+        float(target_speed[start])
+        for start, end in spans
+        if end - start >= window_hops
+        and abs(float(np.mean(forward_speed[end - window_hops : end])) - target_speed[start])
+        <= tolerance * target_speed[start]
+    ]
+    return max(held, default=0.0)
+
+
+def sweep_utilisation(sweep_angle: np.ndarray, theta_max: np.ndarray) -> float:
+    """Mean of achieved sweep over twice the allowed maximum touchdown angle (1 = full use)."""
+    ratio = np.asarray(sweep_angle, float) / (2.0 * np.asarray(theta_max, float))
+    return float(np.mean(ratio)) if ratio.size else float("nan")
+
+
+def mean_abs_asymmetry(asymmetry: np.ndarray) -> float:
+    """Mean ``|liftoff angle - touchdown angle|`` (rad)."""
+    asymmetry = np.asarray(asymmetry, float)
+    return float(np.mean(np.abs(asymmetry))) if asymmetry.size else float("nan")
+
+
+def stance_time_error(stance_time: np.ndarray, desired_stance_time: np.ndarray) -> float:
+    """Mean relative stance-time error ``|Ts - Ts_desired| / Ts_desired`` (dimensionless)."""
+    stance_time = np.asarray(stance_time, float)
+    desired = np.asarray(desired_stance_time, float)
+    return float(np.mean(np.abs(stance_time - desired) / desired)) if desired.size else float("nan")
+
+
+def episode_metrics(
+    log: Mapping[str, np.ndarray], fell: bool, settings: MetricSettings | None = None
+) -> dict[str, float]:
+    """Every metric of :data:`METRIC_NAMES` for one episode's log; ``falls`` is 1.0 or 0.0."""
+    settings = settings or MetricSettings()
+    speed, target = log["forward_speed"], log["target_speed"]
+    return {
+        "speed_rmse": speed_rmse(speed, target),
+        "speed_rmse_settled": speed_rmse_settled(speed, target, settings.settle_hops),
+        "steady_state_error": steady_state_error(speed, target, settings.steady_window_hops),
+        "overshoot": overshoot(speed, target),
+        "top_speed": top_speed(speed, target, fell, settings.steady_window_hops, settings.top_speed_tolerance),
+        "sweep_utilisation": sweep_utilisation(log["sweep_angle"], log["theta_max"]),
+        "asymmetry": mean_abs_asymmetry(log["asymmetry"]),
+        "stance_time_error": stance_time_error(log["stance_time"], log["desired_stance_time"]),
+        "falls": 1.0 if fell else 0.0,
+    }
+
+
+def aggregate(per_seed: list[dict[str, float]]) -> dict[str, dict[str, float]]:
+    """metric -> {"mean", "std"} over seeds (population std; NaN-ignoring; ``falls`` summed too)."""
+    result: dict[str, dict[str, float]] = {}
+    for name in METRIC_NAMES:
+        values = np.array([m[name] for m in per_seed], dtype=float)
+        finite = values[np.isfinite(values)]
+        mean = float(np.mean(finite)) if finite.size else float("nan")
+        std = float(np.std(finite)) if finite.size else float("nan")
+        result[name] = {"mean": mean, "std": std}
+    result["falls"]["total"] = float(sum(m["falls"] for m in per_seed))
+    return result

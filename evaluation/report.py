@@ -1,0 +1,110 @@
+"""Evaluation report: policy x metric table (markdown), ``metrics.json``, per-hop CSVs and plots.
+
+``metrics.json`` maps policy name -> metric name -> ``{"mean": .., "std": ..}`` over seeds, with the
+metric names of :data:`evaluation.metrics.METRIC_NAMES`. Units: speeds and speed errors m/s, angles
+rad, ``sweep_utilisation`` and ``stance_time_error`` dimensionless, ``falls`` the fall rate per
+run (its ``total`` is the count).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import shutil
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+
+from evaluation.metrics import METRIC_NAMES, MetricSettings, aggregate, episode_metrics
+from evaluation.plots import write_plots
+from evaluation.runner import RunLog, write_run_csv
+
+#: How each metric is shown in the markdown table: (column header, scale, decimals).
+TABLE_FORMAT: dict[str, tuple[str, float, int]] = {
+    "speed_rmse": ("speed RMSE (m/s)", 1.0, 3),
+    "speed_rmse_settled": ("settled RMSE (m/s)", 1.0, 3),
+    "steady_state_error": ("steady-state err (m/s)", 1.0, 3),
+    "overshoot": ("overshoot (m/s)", 1.0, 3),
+    "top_speed": ("top speed (m/s)", 1.0, 1),
+    "sweep_utilisation": ("sweep use", 1.0, 3),
+    "asymmetry": ("asymmetry (deg)", 180.0 / math.pi, 2),
+    "stance_time_error": ("stance-time err (%)", 100.0, 1),
+    "falls": ("falls", 1.0, 2),
+}
+
+
+@contextmanager
+def atomic_directory(target: Path) -> Iterator[Path]:
+    """Yield a fresh sibling folder to fill; on success it replaces ``target`` whole, else vanishes."""
+    target = Path(target)
+    target.parent.mkdir(parents=True, exist_ok=True)
+    staging = target.with_name(f".{target.name}.writing")
+    shutil.rmtree(staging, ignore_errors=True)
+    staging.mkdir()
+    try:
+        yield staging
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    previous = target.with_name(f".{target.name}.previous")
+    shutil.rmtree(previous, ignore_errors=True)
+    if target.exists():
+        target.rename(previous)
+    staging.rename(target)
+    shutil.rmtree(previous, ignore_errors=True)
+
+
+def compute_metrics(
+    logs: list[RunLog], settings: MetricSettings | None = None
+) -> dict[str, dict[str, dict[str, float]]]:
+    """policy -> metric -> {"mean", "std"} over the seeds of each policy, in first-seen policy order."""
+    per_policy: dict[str, list[dict[str, float]]] = {}
+    for log in logs:
+        per_policy.setdefault(log.spec.policy, []).append(episode_metrics(log.columns, log.fell, settings))
+    return {policy: aggregate(values) for policy, values in per_policy.items()}
+
+
+def metrics_table(metrics: dict[str, dict[str, dict[str, float]]]) -> str:
+    """Markdown table, one row per policy, ``mean ± std`` per metric."""
+    header = "| policy | " + " | ".join(TABLE_FORMAT[m][0] for m in METRIC_NAMES) + " |"
+    rule = "|---|" + "---|" * len(METRIC_NAMES)
+    rows = [header, rule]
+    for policy, values in metrics.items():
+        cells = []
+        for name in METRIC_NAMES:
+            _, scale, decimals = TABLE_FORMAT[name]
+            mean, std = values[name]["mean"] * scale, values[name]["std"] * scale
+            cells.append("n/a" if math.isnan(mean) else f"{mean:.{decimals}f} ± {std:.{decimals}f}")
+        rows.append(f"| {policy} | " + " | ".join(cells) + " |")
+    return "\n".join(rows)
+
+
+def write_report(
+    logs: list[RunLog],
+    out_dir: Path,
+    *,
+    title: str,
+    settings: MetricSettings | None = None,
+    notes: str = "",
+    plot: Callable[[list[RunLog], Path], list[Path]] = write_plots,
+) -> dict[str, dict[str, dict[str, float]]]:
+    """Write ``report.md``, ``metrics.json``, ``logs/*.csv`` and the plots into ``out_dir``, whole or not at all."""
+    metrics = compute_metrics(logs, settings)
+    with atomic_directory(out_dir) as staging:
+        (staging / "logs").mkdir()
+        for log in logs:
+            write_run_csv(log, staging / "logs" / f"{log.spec.key}.csv")
+        plots = plot(logs, staging)
+        (staging / "metrics.json").write_text(json.dumps(metrics, indent=2, allow_nan=True) + "\n")
+        runs = "\n".join(
+            f"- `{log.spec.key}`: {log.hops} hops, " + (f"fell ({log.termination})" if log.fell else "completed")
+            for log in logs
+        )
+        figures = "\n".join(f"![{p.stem}]({p.name})" for p in plots)
+        body = (
+            f"# {title}\n\n{notes}\n\n## Metrics (mean ± std over seeds)\n\n{metrics_table(metrics)}\n\n"
+            f"Definitions: `evaluation/metrics.py`. Machine-readable: [metrics.json](metrics.json).\n\n"
+            f"## Runs\n\n{runs}\n\n## Figures\n\n{figures}\n"
+        )
+        (staging / "report.md").write_text(body)
+    return metrics

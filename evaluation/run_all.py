@@ -1,0 +1,76 @@
+"""``slip-bench run``: the project's main job on its defaults, into one report folder.
+
+1. the paper's numerical stiffness study (``stiffness/``),
+2. the evaluation of every policy on the paper's multistep profile (``evaluation-paper/``) and on
+   the ultra-high-speed profile (``evaluation-ultra/``),
+3. ``index.md`` linking every table and plot.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import time
+from pathlib import Path
+
+from baselines.config import CONFIG_DIR, load_paper_config
+from evaluation.commands import DEFAULT_CONFIG, evaluate
+from evaluation.config import load_evaluation_config
+
+PROFILES = ("paper", "ultra")
+
+
+def configure_parser(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--out", type=Path, default=Path("reports"), help="report folder (default: reports)")
+    parser.add_argument("--seeds", type=int, default=None, help="seeds per evaluation (default: config)")
+    parser.add_argument("--resume", action="store_true", help="reuse finished runs of an interrupted evaluation")
+    parser.add_argument("--no-progress", action="store_true")
+
+
+def available_policies(requested: tuple[str, ...]) -> tuple[str, ...]:
+    """The requested policies plus the shipped learned policy, when its model file is present."""
+    try:
+        from agents.residual_policy import shipped_model_path
+    except ImportError:
+        return requested
+    path = shipped_model_path()
+    if path.is_file() and "ppo-residual" not in requested:
+        return (*requested, "ppo-residual")
+    return requested
+
+
+def run(args: argparse.Namespace) -> int:
+    from baselines.study import run_study
+
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    started = time.perf_counter()
+    paper_path = CONFIG_DIR / "paper.yaml"
+    run_study(load_paper_config(paper_path if paper_path.is_file() else None), out / "stiffness",
+              progress=not args.no_progress, config_path=paper_path if paper_path.is_file() else None)
+    config_path = DEFAULT_CONFIG if DEFAULT_CONFIG.is_file() else None
+    config = load_evaluation_config(config_path)
+    config = dataclasses.replace(config, policies=available_policies(config.policies))
+    if args.seeds is not None:
+        config = dataclasses.replace(config, seeds=args.seeds)
+    sections = []
+    for profile in PROFILES:
+        target = out / f"evaluation-{profile}"
+        evaluate(dataclasses.replace(config, profile=profile), target, policy_config_path=config_path,
+                 resume=args.resume, progress=not args.no_progress)
+        table = (target / "report.md").read_text().split("## Metrics (mean ± std over seeds)")[1].split("## Runs")[0]
+        sections.append(f"## Evaluation: profile `{profile}`\n\n[full report](evaluation-{profile}/report.md)\n{table}")
+    elapsed = time.perf_counter() - started
+    stiffness_table = (out / "stiffness" / "errors.md").read_text()
+    index = (
+        "# slip-bench report\n\n"
+        f"Made by `slip-bench run` in {elapsed:.0f} s.\n\n"
+        "## Stiffness study (the paper's Figures 5 and 6)\n\n"
+        "[error table](stiffness/errors.md) · [folder](stiffness/)\n\n"
+        f"{stiffness_table}\n\n" + "\n".join(sections)
+    )
+    temp = out / ".index.md.writing"
+    temp.write_text(index)
+    temp.replace(out / "index.md")
+    print(f"wrote {out / 'index.md'} in {elapsed:.0f} s")
+    return 0

@@ -1,0 +1,97 @@
+"""Every metric against hand-made logs with answers worked out by hand."""
+
+import math
+
+import numpy as np
+import pytest
+
+from evaluation.metrics import (
+    METRIC_NAMES,
+    aggregate,
+    episode_metrics,
+    mean_abs_asymmetry,
+    overshoot,
+    segments,
+    speed_rmse,
+    speed_rmse_settled,
+    stance_time_error,
+    steady_state_error,
+    sweep_utilisation,
+    top_speed,
+)
+
+# Two segments: target 1 m/s for 4 hops, then 2 m/s for 4 hops.
+TARGET = np.array([1.0, 1.0, 1.0, 1.0, 2.0, 2.0, 2.0, 2.0])
+SPEED = np.array([1.2, 0.9, 1.0, 1.1, 1.5, 2.3, 2.1, 1.9])
+
+
+def test_segments() -> None:
+    assert segments(TARGET) == [(0, 4), (4, 8)]
+    assert segments(np.array([])) == []
+    assert segments(np.array([3.0, 3.0])) == [(0, 2)]
+
+
+def test_speed_rmse_by_hand() -> None:
+    errors = [0.2, -0.1, 0.0, 0.1, -0.5, 0.3, 0.1, -0.1]
+    expected = math.sqrt(sum(e * e for e in errors) / 8)
+    assert speed_rmse(SPEED, TARGET) == pytest.approx(expected)
+    assert math.isnan(speed_rmse(np.array([]), np.array([])))
+
+
+def test_settled_rmse_skips_hops_after_each_change() -> None:
+    # settle 2 hops: keeps hops 2,3 (errors 0, 0.1) and 6,7 (0.1, -0.1)
+    expected = math.sqrt((0.0 + 0.01 + 0.01 + 0.01) / 4)
+    assert speed_rmse_settled(SPEED, TARGET, 2) == pytest.approx(expected)
+    assert speed_rmse_settled(SPEED, TARGET, 0) == pytest.approx(speed_rmse(SPEED, TARGET))
+
+
+def test_steady_state_error_uses_last_window() -> None:
+    # last 2 hops: segment 1 mean 1.05 -> 0.05; segment 2 mean 2.0 -> 0.0
+    assert steady_state_error(SPEED, TARGET, 2) == pytest.approx(0.025)
+    assert math.isnan(steady_state_error(SPEED, TARGET, 5))
+
+
+def test_overshoot_only_after_step_up() -> None:
+    # first segment has no step up; in the second the worst excess is 2.3 - 2 = 0.3
+    assert overshoot(SPEED, TARGET) == pytest.approx(0.3)
+    assert overshoot(np.array([0.5, 0.5]), np.array([1.0, 1.0])) == 0.0
+    # a step down does not count
+    assert overshoot(np.array([2.0, 1.5]), np.array([2.0, 1.0])) == 0.0
+
+
+def test_top_speed_needs_a_complete_held_segment() -> None:
+    assert top_speed(SPEED, TARGET, fell=False, window_hops=2, tolerance=0.1) == 2.0
+    # a fall during the last segment leaves only the first one
+    assert top_speed(SPEED, TARGET, fell=True, window_hops=2, tolerance=0.1) == 1.0
+    # a segment whose steady state misses by more than the tolerance is not held
+    slow = SPEED.copy()
+    slow[6:] = 1.5
+    assert top_speed(slow, TARGET, fell=False, window_hops=2, tolerance=0.1) == 1.0
+
+
+def test_sweep_asymmetry_stance_time() -> None:
+    theta_max = np.radians([30.0, 30.0])
+    assert sweep_utilisation(np.radians([60.0, 30.0]), theta_max) == pytest.approx(0.75)
+    assert mean_abs_asymmetry(np.array([0.1, -0.3])) == pytest.approx(0.2)
+    assert stance_time_error(np.array([0.11, 0.18]), np.array([0.1, 0.2])) == pytest.approx(0.1)
+
+
+def test_episode_metrics_and_aggregate() -> None:
+    log = {
+        "forward_speed": SPEED,
+        "target_speed": TARGET,
+        "sweep_angle": np.full(8, math.radians(30.0)),
+        "theta_max": np.full(8, math.radians(30.0)),
+        "asymmetry": np.zeros(8),
+        "stance_time": np.full(8, 0.2),
+        "desired_stance_time": np.full(8, 0.2),
+    }
+    one = episode_metrics(log, fell=False)
+    assert set(one) == set(METRIC_NAMES)
+    assert one["sweep_utilisation"] == pytest.approx(0.5)
+    assert one["falls"] == 0.0
+    two = dict(one, falls=1.0, speed_rmse=one["speed_rmse"] + 0.2)
+    summary = aggregate([one, two])
+    assert summary["falls"] == {"mean": 0.5, "std": 0.5, "total": 1.0}
+    assert summary["speed_rmse"]["mean"] == pytest.approx(one["speed_rmse"] + 0.1)
+    assert summary["speed_rmse"]["std"] == pytest.approx(0.1)
