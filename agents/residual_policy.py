@@ -1,0 +1,79 @@
+"""The trained residual agent as a policy: base observation -> SlipHopper-v0 action.
+
+:class:`ResidualPolicy` runs TMM and the PPO network side by side exactly as
+:class:`agents.residual.TMMResidualWrapper` does during training, so it can be evaluated by the same
+harness as the analytic policies (SB3-style ``predict`` and ``reset``).
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from agents.residual import ResidualConfig, residual_observation, residual_to_action
+from baselines.config import ConfigError, load_section
+from baselines.policies import PolicyConfig, TMMPolicy
+
+PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
+
+
+def shipped_model_path() -> Path:
+    """The model zip that ships with the project (``agents/pretrained/ppo_residual.zip``)."""
+    return PRETRAINED_DIR / "ppo_residual.zip"
+
+
+class ResidualPolicy:
+    """TMM plus a learned residual; ``predict`` takes the base env's observation."""
+
+    name = "ppo-residual"
+
+    def __init__(self, model: Any, config: ResidualConfig, tmm: TMMPolicy, normalize_observation: bool = True):
+        self.model = model
+        self.config = config
+        self.tmm = tmm
+        self.normalize_observation = normalize_observation
+
+    def reset(self) -> None:
+        self.tmm.reset()
+
+    def predict(
+        self,
+        observation: np.ndarray,
+        state: Any = None,
+        episode_start: np.ndarray | None = None,
+        deterministic: bool = True,
+    ) -> tuple[np.ndarray, None]:
+        observation = np.asarray(observation)
+        batched = observation.ndim == 2
+        if episode_start is not None and bool(np.asarray(episode_start).reshape(-1)[0]):
+            self.reset()
+        base = observation[0] if batched else observation
+        tmm_action = self.tmm.predict(base)[0]
+        features = residual_observation(base, tmm_action, self.normalize_observation)
+        residual, _ = self.model.predict(features, deterministic=deterministic)
+        action = residual_to_action(np.asarray(residual).reshape(2), tmm_action, self.config).astype(np.float32)
+        return (action[None, :] if batched else action), None
+
+
+def load_residual_policy(
+    model_path: str | Path | None = None, env: Any = None, gains: PolicyConfig | None = None
+) -> ResidualPolicy:
+    """Load a trained residual model (default: the shipped one) with the residual config saved beside it.
+
+    The config is read from the ``residual`` section of ``<model stem>.yaml`` next to the zip.
+    """
+    from stable_baselines3 import PPO
+
+    path = Path(model_path) if model_path is not None else shipped_model_path()
+    if not path.is_file():
+        raise ConfigError(
+            f"residual model not found: {path}; train one with `slip-bench train` or pass its path"
+        )
+    config_path = path.with_suffix(".yaml")
+    config = load_section(ResidualConfig, config_path, "residual") if config_path.is_file() else ResidualConfig()
+    base = getattr(env, "unwrapped", env)
+    tmm = TMMPolicy(robot=getattr(base, "robot", None), strategy=getattr(base, "strategy", None), gains=gains)
+    model = PPO.load(path, device="cpu")
+    return ResidualPolicy(model, config, tmm)
