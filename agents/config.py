@@ -1,0 +1,96 @@
+"""``configs/ppo_residual.yaml``: every hyperparameter of the residual PPO training in one place."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+
+from agents.residual import ResidualConfig
+from baselines.config import ConfigError, from_mapping, load_yaml, require
+
+
+@dataclasses.dataclass(frozen=True)
+class PPOConfig:
+    """stable-baselines3 PPO hyperparameters (names as in ``stable_baselines3.PPO``)."""
+
+    total_timesteps: int = 60_000
+    n_envs: int = 2
+    n_steps: int = 256
+    batch_size: int = 128
+    n_epochs: int = 10
+    learning_rate: float = 3.0e-4
+    gamma: float = 0.9
+    gae_lambda: float = 0.9
+    clip_range: float = 0.2
+    ent_coef: float = 0.0
+    vf_coef: float = 0.5
+    max_grad_norm: float = 0.5
+    log_std_init: float = -1.0
+    net_arch: tuple[int, ...] = (64, 64)
+    seed: int = 1000
+
+    def __post_init__(self) -> None:
+        require(self.total_timesteps >= 1, "total_timesteps must be >= 1")
+        require(self.n_envs >= 1, "n_envs must be >= 1")
+        require(self.n_steps >= 2, "n_steps must be >= 2")
+        require(1 <= self.batch_size <= self.n_steps * self.n_envs, "batch_size must be in [1, n_steps * n_envs]")
+        require(self.n_epochs >= 1, "n_epochs must be >= 1")
+        require(self.learning_rate > 0, "learning_rate must be > 0")
+        require(0 < self.gamma <= 1, "gamma must be in (0, 1]")
+        require(0 < self.gae_lambda <= 1, "gae_lambda must be in (0, 1]")
+        require(self.clip_range > 0, "clip_range must be > 0")
+        require(all(w >= 1 for w in self.net_arch), "net_arch widths must be >= 1")
+
+
+@dataclasses.dataclass(frozen=True)
+class TrainingConfig:
+    """What the training episodes look like and how often to checkpoint and evaluate.
+
+    Each training episode follows a random multistep profile: a start speed drawn uniformly from
+    ``target_speed_range_m_per_s``, then a step of +-``speed_step_m_per_s`` (staying in range) every
+    ``hops_per_step`` hops, for ``hops_per_episode`` hops. The ``randomize_*`` fractions draw the body
+    mass and the foot friction per episode uniformly within +-fraction of nominal (0 = off).
+    """
+
+    target_speed_range_m_per_s: tuple[float, float] = (1.0, 8.0)
+    speed_step_m_per_s: float = 1.0
+    hops_per_step: int = 15
+    hops_per_episode: int = 90
+    randomize_mass_fraction: float = 0.0
+    randomize_friction_fraction: float = 0.0
+    checkpoint_every_steps: int = 5_000
+    eval_every_steps: int = 5_000
+    eval_episodes: int = 1
+    eval_profile: str = "paper"
+    eval_seed: int = 10_000
+
+    def __post_init__(self) -> None:
+        low, high = self.target_speed_range_m_per_s
+        require(0 < low <= high, "target_speed_range_m_per_s must be [low, high] with 0 < low <= high")
+        require(self.speed_step_m_per_s >= 0, "speed_step_m_per_s must be >= 0")
+        require(self.hops_per_step >= 1, "hops_per_step must be >= 1")
+        require(self.hops_per_episode >= 1, "hops_per_episode must be >= 1")
+        require(0 <= self.randomize_mass_fraction < 1, "randomize_mass_fraction must be in [0, 1)")
+        require(0 <= self.randomize_friction_fraction < 1, "randomize_friction_fraction must be in [0, 1)")
+        require(self.checkpoint_every_steps >= 1, "checkpoint_every_steps must be >= 1")
+        require(self.eval_every_steps >= 1, "eval_every_steps must be >= 1")
+        require(self.eval_episodes >= 1, "eval_episodes must be >= 1")
+
+
+@dataclasses.dataclass(frozen=True)
+class ResidualTrainingConfig:
+    """The whole of ``configs/ppo_residual.yaml``."""
+
+    residual: ResidualConfig = dataclasses.field(default_factory=ResidualConfig)
+    ppo: PPOConfig = dataclasses.field(default_factory=PPOConfig)
+    training: TrainingConfig = dataclasses.field(default_factory=TrainingConfig)
+
+
+def load_training_config(path: str | Path | None = None) -> ResidualTrainingConfig:
+    """Load and validate the training config; unknown sections or keys raise a ConfigError by name."""
+    if path is None:
+        return ResidualTrainingConfig()
+    data = load_yaml(path)
+    if not data:
+        raise ConfigError(f"{path}: empty training config")
+    return from_mapping(ResidualTrainingConfig, data, str(path))
