@@ -200,7 +200,9 @@ def train(
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--config", type=Path, default=DEFAULT_CONFIG, help=f"training YAML (default: {DEFAULT_CONFIG})")
+    parser.add_argument(
+        "--config", type=Path, default=DEFAULT_CONFIG, help="training YAML (default: configs/ppo_residual.yaml)"
+    )
     parser.add_argument("--out", type=Path, default=Path("runs/ppo_residual"), help="output folder")
     parser.add_argument("--resume", type=Path, default=None, metavar="CKPT", help="checkpoint zip to resume from")
     parser.add_argument("--total-timesteps", type=int, default=None, help="override ppo.total_timesteps")
