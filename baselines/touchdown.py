@@ -1,0 +1,104 @@
+"""The touchdown state shared by every stance model: its validation and the nominal stance time.
+
+A touchdown is ``(mass, leg_length, touchdown_angle, forward_speed, vertical_speed)`` plus
+``gravity``: SI units, the angle a positive magnitude in radians (the leg is at ``-touchdown_angle``
+behind the vertical), ``vertical_speed`` negative downward. Every model validates it here so that a bad
+argument fails the same way everywhere: a ``ValueError`` that names the argument.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import NamedTuple
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+
+class Touchdown(NamedTuple):
+    """Validated touchdown arrays, broadcast to one common shape (SI units, radians)."""
+
+    mass: NDArray[np.float64]
+    leg_length: NDArray[np.float64]
+    touchdown_angle: NDArray[np.float64]
+    forward_speed: NDArray[np.float64]
+    vertical_speed: NDArray[np.float64]
+    gravity: NDArray[np.float64]
+
+
+def _as_float_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    try:
+        array = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a real number or array of them, got {value!r}") from exc
+    if not np.all(np.isfinite(array)):
+        raise ValueError(f"{name} must be finite, got {value!r}")
+    return array
+
+
+def validate_touchdown(
+    mass: ArrayLike,
+    leg_length: ArrayLike,
+    touchdown_angle: ArrayLike,
+    forward_speed: ArrayLike,
+    vertical_speed: ArrayLike,
+    gravity: ArrayLike = 9.81,
+) -> Touchdown:
+    """Check a touchdown state and broadcast it.
+
+    Args:
+        mass: point mass in kg, > 0.
+        leg_length: leg rest length L0 in m, > 0.
+        touchdown_angle: leg angle behind the vertical at touchdown in rad, in (0, pi/2).
+        forward_speed: horizontal speed u at touchdown in m/s, > 0.
+        vertical_speed: vertical speed vy0 at touchdown in m/s, <= 0 (negative = downward).
+        gravity: gravitational acceleration in m/s^2, >= 0.
+
+    Returns:
+        The six values as float arrays of one broadcast shape.
+
+    Raises:
+        ValueError: naming the first argument that is non-finite, out of its domain, or does not
+            broadcast with the others.
+    """
+    values = {
+        "mass": _as_float_array("mass", mass),
+        "leg_length": _as_float_array("leg_length", leg_length),
+        "touchdown_angle": _as_float_array("touchdown_angle", touchdown_angle),
+        "forward_speed": _as_float_array("forward_speed", forward_speed),
+        "vertical_speed": _as_float_array("vertical_speed", vertical_speed),
+        "gravity": _as_float_array("gravity", gravity),
+    }
+    checks = {
+        "mass": (lambda a: a > 0, "must be > 0 kg"),
+        "leg_length": (lambda a: a > 0, "must be > 0 m"),
+        "touchdown_angle": (lambda a: (a > 0) & (a < math.pi / 2), "must be in (0, pi/2) rad"),
+        "forward_speed": (lambda a: a > 0, "must be > 0 m/s"),
+        "vertical_speed": (lambda a: a <= 0, "must be <= 0 m/s (downward or zero at touchdown)"),
+        "gravity": (lambda a: a >= 0, "must be >= 0 m/s^2"),
+    }
+    for name, (ok, rule) in checks.items():
+        if not np.all(ok(values[name])):
+            raise ValueError(f"{name} {rule}, got {values[name].tolist()!r}")
+    try:
+        broadcast = np.broadcast_arrays(*values.values())
+    except ValueError as exc:
+        shapes = ", ".join(f"{name}{np.shape(v)}" for name, v in values.items())
+        raise ValueError(f"touchdown arguments do not broadcast together: {shapes}") from exc
+    return Touchdown(*(np.array(b, dtype=float) for b in broadcast))
+
+
+def nominal_stance_time(leg_length: ArrayLike, touchdown_angle: ArrayLike, forward_speed: ArrayLike) -> ArrayLike:
+    """The symmetric uniform-speed stance time ``Ts0 = 2 L0 sin(theta0) / u`` in s.
+
+    Args:
+        leg_length: L0 in m.
+        touchdown_angle: theta0 in rad.
+        forward_speed: u in m/s.
+    """
+    return 2.0 * np.asarray(leg_length) * np.sin(touchdown_angle) / np.asarray(forward_speed)
+
+
+def scalar_or_array(array: NDArray[np.float64]) -> float | NDArray[np.float64]:
+    """A 0-d result as a Python float, anything else unchanged."""
+    return float(array) if np.ndim(array) == 0 else array
