@@ -254,3 +254,226 @@ def vertical_stiffness_of_stance(stance: StanceResult, leg_length: float) -> flo
     if drop <= 0:
         raise ValueError("the mass never drops below its touchdown height: vertical stiffness is undefined")
     return float(np.max(vertical_force) / drop)
+
+
+class StiffnessCriterion(enum.StrEnum):
+    """What the numerical stiffness must achieve."""
+
+    #: The stance lasts the nominal ``Ts0 = 2 L0 sin(theta0) / u`` (the paper's criterion): ``K_time``.
+    TIME = "time"
+    #: The leg lifts off at ``+theta0`` (a symmetric stance): ``K_sym``.
+    SYMMETRIC = "symmetric"
+
+
+class NoStanceSolutionError(ValueError):
+    """No stiffness gives a forward (liftoff) stance that meets the criterion."""
+
+
+class StiffnessConvergenceError(RuntimeError):
+    """The Newton search did not converge within its iteration budget."""
+
+
+@dataclasses.dataclass(frozen=True)
+class StiffnessSolution:
+    """The result of :func:`numerical_stiffness`.
+
+    Attributes:
+        stiffness: the leg stiffness found, N/m.
+        iterations: number of Newton (or safeguarding bisection) updates of ``k`` taken from the
+            initial value; 0 when the initial value already meets the tolerance.
+        stance: the :class:`StanceResult` at ``stiffness``.
+        criterion: the criterion met (:class:`StiffnessCriterion`).
+        initial_stiffness: the starting value, N/m.
+        relative_residual: signed relative residual at the solution (see :func:`numerical_stiffness`).
+        stance_evaluations: number of stance integrations spent (the derivative costs one each).
+        bisections: how many of the ``iterations`` were safeguarding bisections rather than Newton steps.
+    """
+
+    stiffness: float
+    iterations: int
+    stance: StanceResult
+    criterion: StiffnessCriterion
+    initial_stiffness: float
+    relative_residual: float
+    stance_evaluations: int
+    bisections: int
+
+
+#: Relative step of the forward-difference derivative dr/dk.
+_DERIVATIVE_STEP = 1e-6
+#: Largest factor by which one update may change k while the bracket is still open on that side.
+_MAX_STEP_FACTOR = 8.0
+#: The search gives up outside this range of ``k / (m g / L0)`` (dimensionless stiffness).
+_DIMENSIONLESS_STIFFNESS_RANGE = (1e-3, 1e9)
+
+
+def numerical_stiffness(
+    mass: float,
+    leg_length: float,
+    touchdown_angle: float,
+    forward_speed: float,
+    vertical_speed: float,
+    *,
+    gravity: float = 9.81,
+    criterion: str = "time",
+    initial: float | None = None,
+    rtol: float = 1e-6,
+    max_iterations: int = 100,
+) -> StiffnessSolution:
+    """The stiffness (N/m) whose exact stance meets ``criterion``: the paper's Newton search on k.
+
+    The residual is relative: for ``criterion="time"`` it is ``(Ts(k) - Ts0) / Ts0`` with
+    ``Ts0 = 2 L0 sin(theta0) / u`` (s); for ``"symmetric"`` it is ``(theta_liftoff(k) - theta0) / theta0``
+    (rad). Both fall as k grows. The search is **converged** when a forward liftoff stance has
+    ``|relative residual| <= rtol``.
+
+    Each update is a Newton step with a forward-difference derivative (relative step 1e-6). Every
+    stance evaluated narrows a bracket ``[k_low, k_high]`` (a residual > 0, a fall or a timeout means
+    k is too soft; a residual < 0 means too stiff; a bounce-back counts as too stiff when the spring
+    throws the mass backwards, ``vx < 0``, and as too soft when the mass sinks back below the
+    touchdown line still moving forward). A Newton step that leaves the bracket, or that cannot be
+    taken (no liftoff to linearise at), is replaced by a geometric bisection of the bracket, or by a
+    factor-8 expansion while the bracket is open on that side; so the search can never wander.
+
+    Args:
+        mass: kg. leg_length: L0 in m. touchdown_angle: theta0 in rad, in (0, pi/2).
+        forward_speed: u in m/s, > 0. vertical_speed: vy0 in m/s, <= 0. gravity: m/s^2.
+        criterion: ``"time"`` (``K_time``) or ``"symmetric"`` (``K_sym``).
+        initial: starting stiffness in N/m (default: :func:`baselines.stiffness.tmm_stiffness`, or
+            HMM where TMM has no root).
+        rtol: tolerance on the relative residual, in (0, 0.1).
+        max_iterations: largest number of updates of k, >= 1.
+
+    Returns:
+        A :class:`StiffnessSolution`.
+
+    Raises:
+        ValueError: naming a bad argument.
+        NoStanceSolutionError: no stiffness gives a forward liftoff meeting the criterion (the
+            bracket closed on a boundary between liftoff and another outcome without the residual
+            changing sign, or k left the searched range); the message says which.
+        StiffnessConvergenceError: ``max_iterations`` updates were not enough.
+    """
+    from baselines.stiffness import hmm_stiffness, tmm_stiffness  # local: stiffness does not import stance
+
+    try:
+        criterion = StiffnessCriterion(criterion)
+    except ValueError as exc:
+        choices = ", ".join(repr(c.value) for c in StiffnessCriterion)
+        raise ValueError(f"criterion must be one of {choices}, got {criterion!r}") from exc
+    mass, L0, theta0, u, vy0, g = _scalar_touchdown(
+        mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity
+    )
+    if not (isinstance(rtol, (int, float)) and 0 < rtol < 0.1):
+        raise ValueError(f"rtol must be a number in (0, 0.1), got {rtol!r}")
+    if isinstance(max_iterations, bool) or not isinstance(max_iterations, int) or max_iterations < 1:
+        raise ValueError(f"max_iterations must be an integer >= 1, got {max_iterations!r}")
+    if initial is None:
+        try:
+            initial = float(tmm_stiffness(mass, L0, theta0, u, vy0, gravity=g))
+        except ValueError:
+            initial = float(hmm_stiffness(mass, L0, theta0, u, vy0, gravity=g))
+    else:
+        try:
+            initial = _validate_stiffness(initial)
+        except ValueError as exc:
+            raise ValueError(str(exc).replace("stiffness", "initial", 1)) from exc
+
+    nominal_time = 2.0 * L0 * math.sin(theta0) / u
+    stiffness_scale = mass * max(g, 1.0) / L0
+    k_min, k_max = (f * stiffness_scale for f in _DIMENSIONLESS_STIFFNESS_RANGE)
+    evaluations = 0
+
+    def evaluate(k: float) -> tuple[StanceResult, float | None, bool]:
+        """The stance at k, its relative residual (None unless liftoff), and whether k is too soft."""
+        nonlocal evaluations
+        evaluations += 1
+        stance = simulate_stance(mass, L0, k, theta0, u, vy0, gravity=g)
+        if stance.is_liftoff:
+            if criterion is StiffnessCriterion.TIME:
+                residual = (stance.stance_time - nominal_time) / nominal_time
+            else:
+                residual = (stance.liftoff_angle - theta0) / theta0
+            return stance, residual, residual > 0
+        if stance.outcome is StanceOutcome.BOUNCE_BACK:
+            # Kicked backwards by the spring: too stiff; sinking back below the touchdown line: too soft.
+            return stance, None, stance.liftoff_velocity[0] >= 0
+        return stance, None, True
+
+    k_low, k_high = 0.0, math.inf
+    low_stance: StanceResult | None = None
+    high_stance: StanceResult | None = None
+    k = initial
+    bisections = 0
+    for iteration in range(max_iterations + 1):
+        stance, residual, too_soft = evaluate(k)
+        if residual is not None and abs(residual) <= rtol:
+            return StiffnessSolution(k, iteration, stance, criterion, initial, residual, evaluations, bisections)
+        if iteration == max_iterations:
+            break
+        if too_soft and k > k_low:
+            k_low, low_stance = k, stance
+        elif not too_soft and k < k_high:
+            k_high, high_stance = k, stance
+        if math.isfinite(k_high) and k_high - k_low <= 1e-10 * k_high:
+            raise NoStanceSolutionError(_no_solution_message(criterion, k_low, k_high, low_stance, high_stance))
+
+        newton_k = None
+        if residual is not None:
+            for probe_k in (k * (1 + _DERIVATIVE_STEP), k * (1 - _DERIVATIVE_STEP)):
+                probe_stance, probe_residual, _ = evaluate(probe_k)
+                if probe_residual is not None:
+                    slope = (probe_residual - residual) / (probe_k - k)
+                    if slope < 0:
+                        newton_k = k - residual / slope
+                    break
+        if newton_k is not None and k_low < newton_k < k_high and k / _MAX_STEP_FACTOR <= newton_k:
+            k = min(newton_k, k * _MAX_STEP_FACTOR)
+        elif math.isfinite(k_high) and k_low > 0:
+            k = math.sqrt(k_low * k_high)
+            bisections += 1
+        elif math.isinf(k_high):
+            k = k_low * _MAX_STEP_FACTOR
+            bisections += 1
+        else:
+            k = k_high / _MAX_STEP_FACTOR
+            bisections += 1
+        if not k_min <= k <= k_max:
+            raise NoStanceSolutionError(
+                f"no stiffness in [{k_min:.4g}, {k_max:.4g}] N/m gives a liftoff stance meeting the "
+                f"{criterion.value!r} criterion (u={u} m/s, theta0={theta0} rad, vy0={vy0} m/s): "
+                f"the search left that range at k={k:.4g} N/m"
+            )
+    raise StiffnessConvergenceError(
+        f"numerical_stiffness ({criterion.value!r}) did not reach rtol={rtol} in {max_iterations} updates "
+        f"(bracket [{k_low:.6g}, {k_high:.6g}] N/m)"
+    )
+
+
+def _no_solution_message(
+    criterion: StiffnessCriterion,
+    k_low: float,
+    k_high: float,
+    low_stance: StanceResult | None,
+    high_stance: StanceResult | None,
+) -> str:
+    def describe(stance: StanceResult | None) -> str:
+        if stance is None:
+            return "not evaluated"
+        if stance.is_liftoff:
+            return (
+                f"liftoff after {stance.stance_time:.6g} s at {math.degrees(stance.liftoff_angle):.4g} deg"
+            )
+        return f"{stance.outcome.value} after {stance.stance_time:.6g} s"
+
+    if not any(st is not None and st.is_liftoff for st in (low_stance, high_stance)):
+        return (
+            f"no stiffness gives a forward liftoff stance at all (criterion {criterion.value!r}): near "
+            f"k = {k_low:.6g} N/m the stance changes from ({describe(low_stance)}) to ({describe(high_stance)}); "
+            "the mass cannot vault over the foot at this speed and touchdown angle"
+        )
+    return (
+        f"no stiffness gives a liftoff stance meeting the {criterion.value!r} criterion: the residual does not change "
+        f"sign across k = {k_low:.6g} .. {k_high:.6g} N/m, where the stance changes from "
+        f"({describe(low_stance)}) to ({describe(high_stance)})"
+    )
