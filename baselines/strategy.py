@@ -1,0 +1,101 @@
+"""The paper's touchdown plan (its Figure 2, spec section 4): desired speed -> touchdown angle, stance time.
+
+Below the angle limit the stance time is held at ``Ts_specify`` and the touchdown angle grows with
+speed (``arcsin(u Ts_specify / (2 L0))``); once that angle reaches ``theta_max`` the angle is held and the
+stance time shrinks (``2 L0 sin(theta_max) / u``), down to the minimum stance time.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from baselines.config import RobotConfig, StrategyConfig
+
+
+@dataclasses.dataclass(frozen=True)
+class TouchdownPlan:
+    """The planned touchdown for one desired speed.
+
+    Attributes:
+        touchdown_angle: leg angle magnitude behind the vertical at touchdown, rad.
+        stance_time: planned stance duration, s.
+        theta_max: the largest touchdown angle allowed at this speed, rad.
+        angle_limited: True when ``theta_max`` binds (the angle is held, the stance time shrinks).
+        stance_time_floored: True when the minimum stance time binds.
+    """
+
+    touchdown_angle: float
+    stance_time: float
+    theta_max: float
+    angle_limited: bool
+    stance_time_floored: bool
+
+
+def _check_speed(desired_speed_m_per_s: float) -> float:
+    try:
+        speed = float(desired_speed_m_per_s)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"desired_speed_m_per_s must be a real number, got {desired_speed_m_per_s!r}") from exc
+    if not math.isfinite(speed) or speed <= 0:
+        raise ValueError(f"desired_speed_m_per_s must be finite and > 0 m/s, got {desired_speed_m_per_s!r}")
+    return speed
+
+
+def theta_max(desired_speed_m_per_s: float, strategy: StrategyConfig) -> float:
+    """The largest touchdown angle allowed at a desired speed, rad.
+
+    Piecewise linear through the configured (speed, angle) points and held flat outside them.
+
+    Args:
+        desired_speed_m_per_s: desired forward speed, m/s, > 0.
+        strategy: the schedule (``theta_max_speeds_m_per_s``, ``theta_max_deg``).
+
+    Raises:
+        ValueError: the speed is non-finite or <= 0.
+    """
+    speed = _check_speed(desired_speed_m_per_s)
+    return float(np.interp(speed, strategy.theta_max_speeds_m_per_s, strategy.theta_max_rad))
+
+
+def touchdown_plan(desired_speed_m_per_s: float, robot: RobotConfig, strategy: StrategyConfig) -> TouchdownPlan:
+    """The touchdown angle (rad) and stance time (s) the paper's strategy picks for a desired speed.
+
+    Args:
+        desired_speed_m_per_s: desired forward speed u, m/s, > 0.
+        robot: gives the leg rest length L0.
+        strategy: ``Ts_specify``, the minimum stance time and the ``theta_max`` schedule.
+
+    Returns:
+        A :class:`TouchdownPlan`. The angle is ``arcsin(u Ts_specify / (2 L0))`` while that stays below
+        ``theta_max``; otherwise ``theta_max``, with stance time ``2 L0 sin(theta_max) / u`` floored at
+        ``stance_time_min_s`` (the floored stance time is then shorter than the geometric one would be;
+        the angle stays ``theta_max``).
+
+    Raises:
+        ValueError: the speed is non-finite or <= 0.
+    """
+    speed = _check_speed(desired_speed_m_per_s)
+    leg_length = robot.leg_rest_length_m
+    angle_limit = theta_max(speed, strategy)
+    sine = speed * strategy.stance_time_specified_s / (2.0 * leg_length)
+    # sine >= 1 means no angle keeps Ts_specify at all: the limit binds.
+    if sine < 1.0 and math.asin(sine) < angle_limit:
+        return TouchdownPlan(
+            touchdown_angle=math.asin(sine),
+            stance_time=strategy.stance_time_specified_s,
+            theta_max=angle_limit,
+            angle_limited=False,
+            stance_time_floored=False,
+        )
+    geometric_stance_time = 2.0 * leg_length * math.sin(angle_limit) / speed
+    floored = geometric_stance_time < strategy.stance_time_min_s
+    return TouchdownPlan(
+        touchdown_angle=angle_limit,
+        stance_time=max(geometric_stance_time, strategy.stance_time_min_s),
+        theta_max=angle_limit,
+        angle_limited=True,
+        stance_time_floored=floored,
+    )

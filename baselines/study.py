@@ -1,0 +1,143 @@
+"""``slip-bench stiffness``: the paper's numerical stiffness study (its Figures 5 and 6).
+
+Sweeps, on the configured robot: stiffness vs forward speed (touchdown angle from the strategy, and
+a fixed angle), vs touchdown angle at a few speeds, and vs touchdown vertical speed; at every point
+the numerical ``K_time`` and ``K_sym`` (Newton started from TMM and from HMM), TMM, TMM-implicit,
+HMM and ``K_vert``, and the stance-time error of each closed form in the exact integrator.
+
+Writes into ``--out`` (default ``reports/stiffness``): ``points.csv``, ``errors.md`` and PNG figures.
+The report is built in a temporary sibling folder and renamed into place, so a crash never leaves
+half a report behind.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import math
+import shutil
+import tempfile
+import time
+from pathlib import Path
+
+from tqdm import tqdm
+
+from baselines.config import CONFIG_DIR
+from baselines.strategy import touchdown_plan
+from baselines.study_config import StudyInputs, load_study_inputs
+from baselines.study_plots import plot_figure5, plot_figure6
+from baselines.study_points import StudyPoint, evaluate_point
+from baselines.study_report import errors_markdown, write_points_csv
+
+DEFAULT_OUT_DIR = Path("reports/stiffness")
+
+
+@dataclasses.dataclass(frozen=True)
+class StudyResult:
+    """What :func:`run_study` produced.
+
+    Attributes:
+        out_dir: the report folder. csv_path: every point. errors_path: the markdown error table.
+        plot_paths: the PNG figures. points: the computed points. wall_time_s: seconds spent.
+    """
+
+    out_dir: Path
+    csv_path: Path
+    errors_path: Path
+    plot_paths: tuple[Path, ...]
+    points: tuple[StudyPoint, ...]
+    wall_time_s: float
+
+
+def study_touchdowns(inputs: StudyInputs) -> list[tuple[str, str, float, float, float]]:
+    """Every ``(sweep, curve, touchdown_angle_rad, forward_speed_m_per_s, vertical_speed_m_per_s)`` to compute."""
+    study = inputs.study
+    vy = study.vertical_speed_m_per_s
+    touchdowns = []
+    for speed in study.forward_speeds_m_per_s:
+        plan = touchdown_plan(speed, inputs.robot, inputs.strategy)
+        touchdowns.append(("speed", "strategy", plan.touchdown_angle, speed, vy))
+    fixed = math.radians(study.fixed_touchdown_angle_deg)
+    touchdowns += [("speed", "fixed", fixed, speed, vy) for speed in study.forward_speeds_m_per_s]
+    for speed in study.angle_sweep_speeds_m_per_s:
+        touchdowns += [("angle", f"u={speed:g}", angle, speed, vy) for angle in study.angle_sweep_rad]
+    vertical_angle = math.radians(study.vertical_sweep_angle_deg)
+    vertical_speed_u = study.vertical_sweep_forward_speed_m_per_s
+    touchdowns += [
+        ("vertical", f"u={vertical_speed_u:g}", vertical_angle, vertical_speed_u, v)
+        for v in study.vertical_sweep_m_per_s
+    ]
+    return touchdowns
+
+
+def compute_points(inputs: StudyInputs, *, progress: bool = True) -> list[StudyPoint]:
+    """Evaluate every study touchdown (see :func:`study_touchdowns`), with a tqdm progress bar."""
+    touchdowns = study_touchdowns(inputs)
+    return [
+        evaluate_point(inputs.robot, sweep, curve, angle, speed, vy, rtol=inputs.study.newton_rtol)
+        for sweep, curve, angle, speed, vy in tqdm(touchdowns, desc="stiffness study", unit="pt", disable=not progress)
+    ]
+
+
+def _replace_dir(staging: Path, out_dir: Path) -> None:
+    # Rename the old report aside first so that out_dir always holds one whole report.
+    backup = None
+    if out_dir.exists():
+        backup = out_dir.with_name(f".{out_dir.name}.old-{time.time_ns()}")
+        out_dir.rename(backup)
+    staging.rename(out_dir)
+    if backup is not None:
+        shutil.rmtree(backup, ignore_errors=True)
+
+
+def run_study(config: StudyInputs | str | Path | None, out_dir: str | Path, *, progress: bool = True) -> StudyResult:
+    """Run the whole study and write its report atomically into ``out_dir``.
+
+    Args:
+        config: the inputs, or a YAML path holding ``robot``/``strategy``/``study`` (None: defaults).
+        out_dir: report folder; replaced as a whole when the report is complete.
+        progress: show a tqdm progress bar.
+
+    Returns:
+        A :class:`StudyResult` with the final paths.
+    """
+    inputs = config if isinstance(config, StudyInputs) else load_study_inputs(config)
+    out_dir = Path(out_dir)
+    started = time.perf_counter()
+    points = compute_points(inputs, progress=progress)
+    out_dir.parent.mkdir(parents=True, exist_ok=True)
+    staging = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.tmp-", dir=out_dir.parent))
+    try:
+        write_points_csv(points, staging / "points.csv")
+        (staging / "errors.md").write_text(errors_markdown(points, inputs))
+        plots = plot_figure5(points, staging, fixed_angle_deg=inputs.study.fixed_touchdown_angle_deg)
+        plots += plot_figure6(points, staging)
+        _replace_dir(staging, out_dir)
+    except BaseException:
+        shutil.rmtree(staging, ignore_errors=True)
+        raise
+    return StudyResult(
+        out_dir=out_dir,
+        csv_path=out_dir / "points.csv",
+        errors_path=out_dir / "errors.md",
+        plot_paths=tuple(out_dir / p.name for p in plots),
+        points=tuple(points),
+        wall_time_s=time.perf_counter() - started,
+    )
+
+
+def configure_parser(parser: argparse.ArgumentParser) -> None:
+    """Add the ``stiffness`` subcommand's options."""
+    parser.add_argument(
+        "--config", type=Path, default=CONFIG_DIR / "paper.yaml",
+        help="YAML with robot, strategy and study sections (default: configs/paper.yaml)",
+    )
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT_DIR, help="report folder (default: reports/stiffness)")
+    parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+
+
+def run(args: argparse.Namespace) -> int:
+    """Run the study from parsed arguments; returns the exit status."""
+    result = run_study(args.config, args.out, progress=not args.no_progress)
+    print(f"stiffness study: {len(result.points)} points in {result.wall_time_s:.1f} s -> {result.out_dir}")
+    return 0
