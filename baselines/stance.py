@@ -96,10 +96,11 @@ def _validate_stiffness(stiffness: float) -> float:
 def _scalar_touchdown(
     mass: float, leg_length: float, touchdown_angle: float, forward_speed: float, vertical_speed: float, gravity: float
 ) -> tuple[float, float, float, float, float, float]:
-    td = validate_touchdown(mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
-    for name, value in zip(td._fields, td, strict=True):
-        if value.ndim != 0:
-            raise ValueError(f"{name} must be a scalar for a single stance, got shape {value.shape}")
+    raw = (mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
+    td = validate_touchdown(*raw)
+    for name, value in zip(td._fields, raw, strict=True):
+        if np.ndim(value) != 0:
+            raise ValueError(f"{name} must be a scalar for a single stance, got shape {np.shape(value)}")
     return tuple(float(v) for v in td)  # type: ignore[return-value]
 
 
