@@ -13,7 +13,7 @@ import dataclasses
 import time
 from pathlib import Path
 
-from baselines.config import CONFIG_DIR, load_paper_config
+from baselines.config import CONFIG_DIR
 from evaluation.commands import DEFAULT_CONFIG, evaluate
 from evaluation.config import load_evaluation_config
 
@@ -46,8 +46,7 @@ def run(args: argparse.Namespace) -> int:
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     paper_path = CONFIG_DIR / "paper.yaml"
-    run_study(load_paper_config(paper_path if paper_path.is_file() else None), out / "stiffness",
-              progress=not args.no_progress, config_path=paper_path if paper_path.is_file() else None)
+    run_study(paper_path if paper_path.is_file() else None, out / "stiffness", progress=not args.no_progress)
     config_path = DEFAULT_CONFIG if DEFAULT_CONFIG.is_file() else None
     config = load_evaluation_config(config_path)
     config = dataclasses.replace(config, policies=available_policies(config.policies))
