@@ -15,13 +15,12 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import math
-import shutil
-import tempfile
 import time
 from pathlib import Path
 
 from tqdm import tqdm
 
+from baselines.atomic_io import atomic_directory
 from baselines.config import CONFIG_DIR
 from baselines.strategy import touchdown_plan
 from baselines.study_config import StudyInputs, load_study_inputs
@@ -79,17 +78,6 @@ def compute_points(inputs: StudyInputs, *, progress: bool = True) -> list[StudyP
     ]
 
 
-def _replace_dir(staging: Path, out_dir: Path) -> None:
-    # Rename the old report aside first so that out_dir always holds one whole report.
-    backup = None
-    if out_dir.exists():
-        backup = out_dir.with_name(f".{out_dir.name}.old-{time.time_ns()}")
-        out_dir.rename(backup)
-    staging.rename(out_dir)
-    if backup is not None:
-        shutil.rmtree(backup, ignore_errors=True)
-
-
 def run_study(config: StudyInputs | str | Path | None, out_dir: str | Path, *, progress: bool = True) -> StudyResult:
     """Run the whole study and write its report atomically into ``out_dir``.
 
@@ -105,17 +93,11 @@ def run_study(config: StudyInputs | str | Path | None, out_dir: str | Path, *, p
     out_dir = Path(out_dir)
     started = time.perf_counter()
     points = compute_points(inputs, progress=progress)
-    out_dir.parent.mkdir(parents=True, exist_ok=True)
-    staging = Path(tempfile.mkdtemp(prefix=f".{out_dir.name}.tmp-", dir=out_dir.parent))
-    try:
+    with atomic_directory(out_dir) as staging:
         write_points_csv(points, staging / "points.csv")
         (staging / "errors.md").write_text(errors_markdown(points, inputs))
         plots = plot_figure5(points, staging, fixed_angle_deg=inputs.study.fixed_touchdown_angle_deg)
         plots += plot_figure6(points, staging)
-        _replace_dir(staging, out_dir)
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
     return StudyResult(
         out_dir=out_dir,
         csv_path=out_dir / "points.csv",

@@ -10,11 +10,10 @@ from __future__ import annotations
 
 import json
 import math
-import shutil
-from collections.abc import Callable, Iterator
-from contextlib import contextmanager
+from collections.abc import Callable
 from pathlib import Path
 
+from baselines.atomic_io import atomic_directory
 from evaluation.metrics import METRIC_NAMES, MetricSettings, aggregate, episode_metrics
 from evaluation.plots import write_plots
 from evaluation.runner import RunLog, write_run_csv
@@ -31,27 +30,6 @@ TABLE_FORMAT: dict[str, tuple[str, float, int]] = {
     "stance_time_error": ("stance-time err (%)", 100.0, 1),
     "falls": ("falls", 1.0, 2),
 }
-
-
-@contextmanager
-def atomic_directory(target: Path) -> Iterator[Path]:
-    """Yield a fresh sibling folder to fill; on success it replaces ``target`` whole, else vanishes."""
-    target = Path(target)
-    target.parent.mkdir(parents=True, exist_ok=True)
-    staging = target.with_name(f".{target.name}.writing")
-    shutil.rmtree(staging, ignore_errors=True)
-    staging.mkdir()
-    try:
-        yield staging
-    except BaseException:
-        shutil.rmtree(staging, ignore_errors=True)
-        raise
-    previous = target.with_name(f".{target.name}.previous")
-    shutil.rmtree(previous, ignore_errors=True)
-    if target.exists():
-        target.rename(previous)
-    staging.rename(target)
-    shutil.rmtree(previous, ignore_errors=True)
 
 
 def compute_metrics(

@@ -13,6 +13,7 @@ import dataclasses
 import time
 from pathlib import Path
 
+from baselines.atomic_io import atomic_write_text
 from baselines.config import CONFIG_DIR
 from evaluation.commands import DEFAULT_CONFIG, evaluate
 from evaluation.config import load_evaluation_config
@@ -68,8 +69,6 @@ def run(args: argparse.Namespace) -> int:
         "[error table](stiffness/errors.md) · [folder](stiffness/)\n\n"
         f"{stiffness_table}\n\n" + "\n".join(sections)
     )
-    temp = out / ".index.md.writing"
-    temp.write_text(index)
-    temp.replace(out / "index.md")
+    atomic_write_text(out / "index.md", index)
     print(f"wrote {out / 'index.md'} in {elapsed:.0f} s")
     return 0

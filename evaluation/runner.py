@@ -10,9 +10,9 @@ from __future__ import annotations
 
 import csv
 import dataclasses
+import io
 import math
 import os
-import tempfile
 from collections.abc import Callable, Iterable, Sequence
 from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
@@ -20,8 +20,10 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from baselines.strategy import theta_max
 from tqdm import tqdm
+
+from baselines.atomic_io import atomic_write_text
+from baselines.strategy import theta_max
 
 #: The per-hop columns of a log, in CSV order. Angles in rad, times in s, speeds in m/s.
 LOG_COLUMNS: tuple[str, ...] = (
@@ -122,16 +124,14 @@ def run_episode(env: gym.Env, policy: Any, profile: Any, seed: int) -> tuple[dic
 
 
 def write_run_csv(log: RunLog, path: Path) -> None:
-    """Write a run's log atomically (temp file + rename); the termination is the last comment line."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    with tempfile.NamedTemporaryFile("w", dir=path.parent, suffix=".tmp", delete=False, newline="") as handle:
-        writer = csv.writer(handle)
-        writer.writerow(LOG_COLUMNS)
-        for index in range(log.hops):
-            writer.writerow([repr(float(log.columns[name][index])) for name in LOG_COLUMNS])
-        handle.write(f"# termination={log.termination or ''}\n")
-        temp_name = handle.name
-    os.replace(temp_name, path)
+    """Write a run's log atomically; the termination is the closing comment line (its absence marks a cut file)."""
+    buffer = io.StringIO()
+    writer = csv.writer(buffer, lineterminator="\n")
+    writer.writerow(LOG_COLUMNS)
+    for index in range(log.hops):
+        writer.writerow([repr(float(log.columns[name][index])) for name in LOG_COLUMNS])
+    buffer.write(f"# termination={log.termination or ''}\n")
+    atomic_write_text(path, buffer.getvalue())
 
 
 def read_run_csv(spec: RunSpec, path: Path) -> RunLog:
