@@ -1,0 +1,67 @@
+# SlipHopper-v0: the MuJoCo hopper, its in-hop controller and the env. SI units (one exception:
+# hip_damping_n_m_s_per_deg, the paper's unit). The dataclass defaults in slip_env/config.py equal
+# these values (tests/test_env_config.py checks it). Any key can be overridden by name as a
+# SlipHopperEnv(...) keyword.
+hopper:
+  mass_kg: 30.0                    # body
+  body_pitch_inertia_kg_m2: 1.0    # ~ a 0.6 m x 0.2 m box of 30 kg
+  body_to_leg_mass_ratio: 20.0     # leg 1.5 kg, split evenly over thigh and shank
+  leg_rest_length_m: 0.6           # hip to foot contact point
+  thigh_length_m: 0.3
+  foot_radius_m: 0.01
+  gravity_m_per_s2: 9.81
+  friction_coefficient: 0.75       # paper: 0.8 static / 0.75 dynamic; MuJoCo has one: the dynamic one
+  leg_damping_n_s_per_m: 10.0
+  hip_damping_n_m_s_per_deg: 1.0e-6
+  leg_compression_max_m: 0.25      # hard stop of the prismatic joint
+  leg_extension_max_m: 0.05
+  timestep_s: 1.0e-4
+  integrator: Euler
+  contact_timeconst_s: 2.0e-4
+  contact_dampratio: 1.0
+  friction_impratio: 10.0          # friction constraints 10x harder than normal ones: no creep
+
+controller:
+  control_period_s: 1.0e-3         # hip torques are held for this long (zero-order hold)
+  swing_kp_n_m_per_rad: 300.0
+  swing_kd_n_m_s_per_rad: 15.0
+  swing_torque_max_n_m: 150.0
+  pitch_kp_n_m_per_rad: 300.0
+  pitch_kd_n_m_s_per_rad: 40.0
+  pitch_torque_max_n_m: 100.0
+  leg_servo_kp_n_per_m: 20000.0
+  leg_servo_damping_ratio: 1.0
+  leg_retraction_m: 0.1
+  thrust_height_gain: 0.5
+  thrust_max_n: 3000.0
+
+env:
+  stiffness_min_n_per_m: 1000.0
+  stiffness_max_n_per_m: 100000.0
+  touchdown_angle_min_rad: 0.0
+  touchdown_angle_max_rad: 0.7
+  apex_height_target_m: 0.65
+  target_speed_min_m_per_s: 0.5
+  target_speed_max_m_per_s: 8.0
+  initial_speed_noise_m_per_s: 0.3
+  initial_height_noise_m: 0.01
+  max_hops: 1000
+  reward_speed_weight: 1.0
+  reward_speed_scale_m_per_s: 0.5
+  reward_sweep_weight: 0.5
+  reward_height_weight: 0.2
+  reward_height_scale_m: 0.05
+  reward_alive_weight: 0.1
+  termination_penalty: 10.0
+  fall_height_m: 0.3
+  fall_pitch_rad: 0.8
+  foot_slip_max_m: 0.05
+  apex_time_cap_s: 2.0
+  render_fps: 30
+  render_width: 480
+  render_height: 360
+  strategy:                        # theta_max schedule for the sweep-use reward (= configs/paper.yaml)
+    stance_time_specified_s: 0.2
+    stance_time_min_s: 0.07
+    theta_max_speeds_m_per_s: [1.0, 3.0]
+    theta_max_deg: [15.0, 30.0]

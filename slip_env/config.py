@@ -1,0 +1,280 @@
+"""Configuration of ``SlipHopper-v0``: the physical hopper, its low-level controller and the env.
+
+Three frozen dataclasses, one per YAML section of ``configs/hopper.yaml`` (their defaults equal that
+file; ``tests/test_env_config.py`` checks it):
+
+* :class:`HopperConfig` (``hopper``): the MuJoCo model (masses, lengths, joints, contact, timestep);
+* :class:`ControllerConfig` (``controller``): gains and limits of the in-hop three-part controller;
+* :class:`EnvConfig` (``env``): action bounds, reward weights, termination thresholds, targets.
+
+SI units throughout; the one exception is ``hip_damping_n_m_s_per_deg`` (the paper's unit), whose
+SI value is the property :attr:`HopperConfig.hip_damping_n_m_s_per_rad`.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from baselines.config import (
+    CONFIG_DIR,
+    ConfigError,
+    RobotConfig,
+    StrategyConfig,
+    from_mapping,
+    load_yaml,
+    replace_checked,
+    require,
+)
+
+#: The env's default YAML file (present in a source checkout; the dataclass defaults equal it).
+DEFAULT_CONFIG_PATH = CONFIG_DIR / "hopper.yaml"
+
+INTEGRATORS = ("Euler", "implicitfast", "implicit", "RK4")
+
+
+@dataclasses.dataclass(frozen=True)
+class HopperConfig:
+    """The planar one-legged hopper of the paper's co-simulation (spec section 5).
+
+    A body (``mass_kg``, pitch inertia) slides in x and z and pitches; a thigh hangs on a hip hinge
+    at the body's centre of mass, so leg forces through the hip exert no pitch torque; a shank
+    slides on a prismatic joint along the thigh, its spring being MuJoCo's joint spring (stiffness
+    written per hop, ``springref`` at rest length). The leg mass ``mass_kg / body_to_leg_mass_ratio``
+    is split evenly between thigh and shank. ``leg_rest_length_m`` is hip to foot contact point.
+
+    MuJoCo has one sliding friction coefficient; ``friction_coefficient`` defaults to the paper's
+    *dynamic* 0.75 (not the static 0.8): the foot of a soft-contact simulator always creeps a little,
+    so the kinetic value is the one that bounds the force ratio it can sustain, and the lower value
+    is the conservative one (tan 30 deg = 0.58 still fits inside it).
+
+    Numerics (checked by ``tests/test_env_physics.py`` against the exact SLIP stance): semi-implicit
+    Euler at 0.1 ms keeps the 0.75 kg shank on the stiffest leg (1e5 N/m, 365 rad/s) at
+    omega*dt = 0.04; contacts are 0.2 ms stiff (MuJoCo's floor of 2 dt) so the ground adds < 1 mm
+    of give to the leg; ``friction_impratio`` 10 makes the friction constraint ten times harder than
+    the normal one, so the foot does not creep under high tangential force.
+    """
+
+    mass_kg: float = 30.0
+    body_pitch_inertia_kg_m2: float = 1.0
+    body_to_leg_mass_ratio: float = 20.0
+    leg_rest_length_m: float = 0.6
+    thigh_length_m: float = 0.3
+    foot_radius_m: float = 0.01
+    gravity_m_per_s2: float = 9.81
+    friction_coefficient: float = 0.75
+    leg_damping_n_s_per_m: float = 10.0
+    hip_damping_n_m_s_per_deg: float = 1e-6
+    leg_compression_max_m: float = 0.25
+    leg_extension_max_m: float = 0.05
+    timestep_s: float = 1e-4
+    integrator: str = "Euler"
+    contact_timeconst_s: float = 2e-4
+    contact_dampratio: float = 1.0
+    friction_impratio: float = 10.0
+
+    def __post_init__(self) -> None:
+        for name in (
+            "friction_impratio",
+            "mass_kg",
+            "body_pitch_inertia_kg_m2",
+            "body_to_leg_mass_ratio",
+            "leg_rest_length_m",
+            "thigh_length_m",
+            "foot_radius_m",
+            "gravity_m_per_s2",
+            "friction_coefficient",
+            "leg_compression_max_m",
+            "leg_extension_max_m",
+            "timestep_s",
+            "contact_timeconst_s",
+            "contact_dampratio",
+        ):
+            require(getattr(self, name) > 0, f"{name} must be > 0, got {getattr(self, name)}")
+        for name in ("leg_damping_n_s_per_m", "hip_damping_n_m_s_per_deg"):
+            require(getattr(self, name) >= 0, f"{name} must be >= 0, got {getattr(self, name)}")
+        require(
+            self.foot_radius_m < self.thigh_length_m < self.leg_rest_length_m - self.foot_radius_m,
+            "need foot_radius_m < thigh_length_m < leg_rest_length_m - foot_radius_m",
+        )
+        require(
+            self.leg_compression_max_m < self.leg_rest_length_m - self.thigh_length_m,
+            "leg_compression_max_m must be shorter than the shank (leg_rest_length_m - thigh_length_m)",
+        )
+        require(self.integrator in INTEGRATORS, f"integrator must be one of {INTEGRATORS}, got {self.integrator!r}")
+        require(
+            self.contact_timeconst_s >= 2 * self.timestep_s,
+            "contact_timeconst_s must be >= 2 * timestep_s (MuJoCo's stability rule for soft contacts)",
+        )
+
+    @property
+    def leg_mass_kg(self) -> float:
+        """Thigh plus shank mass, kg."""
+        return self.mass_kg / self.body_to_leg_mass_ratio
+
+    @property
+    def segment_mass_kg(self) -> float:
+        """Mass of the thigh and of the shank (each half the leg), kg."""
+        return 0.5 * self.leg_mass_kg
+
+    @property
+    def hip_damping_n_m_s_per_rad(self) -> float:
+        """The hip damping in SI: N m s/deg * (180/pi) deg/rad."""
+        return self.hip_damping_n_m_s_per_deg * 180.0 / math.pi
+
+    def robot_config(self) -> RobotConfig:
+        """The point-mass SLIP runner this hopper approximates (body mass, rest length, gravity)."""
+        return RobotConfig(
+            mass_kg=self.mass_kg, leg_rest_length_m=self.leg_rest_length_m, gravity_m_per_s2=self.gravity_m_per_s2
+        )
+
+
+@dataclasses.dataclass(frozen=True)
+class ControllerConfig:
+    """Gains of the in-hop three-part controller (see :mod:`slip_env.controller`).
+
+    Hip gains act on the absolute leg angle (body pitch + hip angle) in flight and on body pitch in
+    stance; the leg servo acts on the prismatic joint in flight only.
+    """
+
+    control_period_s: float = 1e-3
+    swing_kp_n_m_per_rad: float = 300.0
+    swing_kd_n_m_s_per_rad: float = 15.0
+    swing_torque_max_n_m: float = 150.0
+    pitch_kp_n_m_per_rad: float = 300.0
+    pitch_kd_n_m_s_per_rad: float = 40.0
+    pitch_torque_max_n_m: float = 100.0
+    leg_servo_kp_n_per_m: float = 2e4
+    leg_servo_damping_ratio: float = 1.0
+    leg_retraction_m: float = 0.1
+    thrust_height_gain: float = 0.5
+    thrust_max_n: float = 3000.0
+
+    def __post_init__(self) -> None:
+        for f in dataclasses.fields(self):
+            value = getattr(self, f.name)
+            if f.name == "thrust_height_gain":
+                require(value >= 0, f"{f.name} must be >= 0, got {value}")
+            else:
+                require(value > 0, f"{f.name} must be > 0, got {value}")
+
+
+@dataclasses.dataclass(frozen=True)
+class EnvConfig:
+    """Settings of ``SlipHopper-v0``: action bounds, targets, reward, termination, rendering.
+
+    The reward weights and the sweep-use reference (``theta_max`` from
+    :class:`baselines.config.StrategyConfig`) are described term by term in
+    :class:`slip_env.hopper.SlipHopperEnv`.
+    """
+
+    stiffness_min_n_per_m: float = 1e3
+    stiffness_max_n_per_m: float = 1e5
+    touchdown_angle_min_rad: float = 0.0
+    touchdown_angle_max_rad: float = 0.7
+    apex_height_target_m: float = 0.65
+    target_speed_min_m_per_s: float = 0.5
+    target_speed_max_m_per_s: float = 8.0
+    initial_speed_noise_m_per_s: float = 0.3
+    initial_height_noise_m: float = 0.01
+    max_hops: int = 1000
+    reward_speed_weight: float = 1.0
+    reward_speed_scale_m_per_s: float = 0.5
+    reward_sweep_weight: float = 0.5
+    reward_height_weight: float = 0.2
+    reward_height_scale_m: float = 0.05
+    reward_alive_weight: float = 0.1
+    termination_penalty: float = 10.0
+    fall_height_m: float = 0.3
+    fall_pitch_rad: float = 0.8
+    foot_slip_max_m: float = 0.05
+    apex_time_cap_s: float = 2.0
+    render_fps: int = 30
+    render_width: int = 480
+    render_height: int = 360
+    strategy: StrategyConfig = dataclasses.field(default_factory=StrategyConfig)
+
+    def __post_init__(self) -> None:
+        require(
+            0 < self.stiffness_min_n_per_m < self.stiffness_max_n_per_m,
+            "need 0 < stiffness_min_n_per_m < stiffness_max_n_per_m",
+        )
+        require(
+            0 <= self.touchdown_angle_min_rad < self.touchdown_angle_max_rad < math.pi / 2,
+            "need 0 <= touchdown_angle_min_rad < touchdown_angle_max_rad < pi/2",
+        )
+        require(
+            0 <= self.target_speed_min_m_per_s <= self.target_speed_max_m_per_s,
+            "need 0 <= target_speed_min_m_per_s <= target_speed_max_m_per_s",
+        )
+        require(self.apex_height_target_m > 0, "apex_height_target_m must be > 0")
+        require(self.max_hops >= 1, f"max_hops must be >= 1, got {self.max_hops}")
+        for name in (
+            "reward_speed_scale_m_per_s",
+            "reward_height_scale_m",
+            "fall_height_m",
+            "fall_pitch_rad",
+            "foot_slip_max_m",
+            "apex_time_cap_s",
+            "render_fps",
+            "render_width",
+            "render_height",
+        ):
+            require(getattr(self, name) > 0, f"{name} must be > 0, got {getattr(self, name)}")
+        for name in (
+            "initial_speed_noise_m_per_s",
+            "initial_height_noise_m",
+            "reward_speed_weight",
+            "reward_sweep_weight",
+            "reward_height_weight",
+            "reward_alive_weight",
+            "termination_penalty",
+        ):
+            require(getattr(self, name) >= 0, f"{name} must be >= 0, got {getattr(self, name)}")
+
+    def theta_max_rad(self, speed_m_per_s: float) -> float:
+        """The paper's largest touchdown angle at ``speed_m_per_s`` (piecewise linear, flat outside)."""
+        return float(np.interp(speed_m_per_s, self.strategy.theta_max_speeds_m_per_s, self.strategy.theta_max_rad))
+
+
+@dataclasses.dataclass(frozen=True)
+class SlipHopperConfig:
+    """All three sections together (what :class:`slip_env.hopper.SlipHopperEnv` is built from)."""
+
+    hopper: HopperConfig = dataclasses.field(default_factory=HopperConfig)
+    controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
+    env: EnvConfig = dataclasses.field(default_factory=EnvConfig)
+
+
+_SECTIONS: dict[str, type] = {"hopper": HopperConfig, "controller": ControllerConfig, "env": EnvConfig}
+
+
+def load_hopper_config(path: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> SlipHopperConfig:
+    """Load ``path`` (default ``configs/hopper.yaml`` if present, else the defaults) and apply ``overrides``.
+
+    ``overrides`` are flat keys of any of the three sections (their names are disjoint); a key no
+    section knows raises :class:`ConfigError` naming it.
+    """
+    if path is None:
+        path = DEFAULT_CONFIG_PATH if DEFAULT_CONFIG_PATH.is_file() else None
+    config = SlipHopperConfig() if path is None else from_mapping(SlipHopperConfig, load_yaml(path), str(path))
+    overrides = dict(overrides or {})
+    sections = {name: getattr(config, name) for name in _SECTIONS}
+    known = {name: {f.name for f in dataclasses.fields(cls)} for name, cls in _SECTIONS.items()}
+    unknown = sorted(k for k in overrides if not any(k in keys for keys in known.values()))
+    if unknown:
+        all_keys = sorted(set().union(*known.values()))
+        raise ConfigError(
+            f"unknown SlipHopperEnv option(s) {', '.join(repr(k) for k in unknown)}; "
+            f"known options: {', '.join(all_keys)}"
+        )
+    for name in _SECTIONS:
+        section_overrides = {k: v for k, v in overrides.items() if k in known[name]}
+        if section_overrides:
+            sections[name] = replace_checked(sections[name], section_overrides, f"SlipHopperEnv options ({name})")
+    return SlipHopperConfig(**sections)

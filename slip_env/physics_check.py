@@ -1,0 +1,139 @@
+"""The MuJoCo hopper as a SLIP: one stance from a given touchdown state, for comparison with the exact model.
+
+:func:`mujoco_stance` builds the env's own model (same template, timestep, contact) with the leg
+mass made negligible and leg/hip damping off, places the foot on the ground with the leg at rest
+length and angle ``-touchdown_angle`` (behind the vertical: the foot ahead of the hip), gives the
+body the velocity ``(forward_speed, vertical_speed)`` and the leg joints the rates that keep the
+foot still, and steps MuJoCo until the foot-floor contact disappears. No hip torque and no thrust
+act; with the hip at the body's centre of mass and a massless leg the pitch stays put by itself.
+
+The result has the fields of :class:`baselines.stance.StanceResult` that a stance measures, so a
+test can compare it with :func:`baselines.stance.simulate_stance` field by field.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import mujoco
+import numpy as np
+
+from slip_env.config import HopperConfig
+from slip_env.controller import LiftoffDetector
+from slip_env.model import HopperIndices, build_model
+
+#: Body : leg mass ratio that makes the leg's inertia negligible in the check.
+NEGLIGIBLE_LEG_MASS_RATIO = 1000
+
+
+@dataclasses.dataclass(frozen=True)
+class MujocoStance:
+    """One MuJoCo stance. SI units; angles in rad from the vertical, positive ahead of it.
+
+    Attributes:
+        outcome: ``"liftoff"``, or ``"fall"`` if the body dropped below 10 % of the rest length,
+            or ``"timeout"`` if the foot stayed down for ``max_time_s``.
+        stance_time: contact duration, s (to the first physics step with no foot-floor contact).
+        liftoff_angle: absolute leg angle (body pitch + hip angle) at liftoff, rad.
+        liftoff_velocity: body ``(vx, vz)`` at liftoff, m/s.
+        max_compression: largest leg compression, m.
+        peak_leg_force: largest spring force ``k * compression``, N.
+        max_foot_slip: largest horizontal travel of the foot centre during the stance, m.
+        max_pitch: largest ``|body pitch|`` during the stance, rad.
+    """
+
+    outcome: str
+    stance_time: float
+    liftoff_angle: float
+    liftoff_velocity: tuple[float, float]
+    max_compression: float
+    peak_leg_force: float
+    max_foot_slip: float
+    max_pitch: float
+
+
+def mujoco_stance(
+    mass: float,
+    leg_length: float,
+    stiffness: float,
+    touchdown_angle: float,
+    forward_speed: float,
+    vertical_speed: float,
+    *,
+    gravity: float = 9.81,
+    hopper: HopperConfig | None = None,
+    max_time_s: float = 2.0,
+) -> MujocoStance:
+    """Simulate one passive stance of the hopper in MuJoCo (arguments as in ``simulate_stance``).
+
+    ``hopper`` supplies everything else (timestep, integrator, contact, foot radius); its mass, leg
+    length, gravity, leg mass and dampings are replaced by the SLIP values.
+    """
+    base = hopper or HopperConfig()
+    config = dataclasses.replace(
+        base,
+        mass_kg=mass,
+        leg_rest_length_m=leg_length,
+        thigh_length_m=0.5 * leg_length,
+        leg_compression_max_m=0.45 * leg_length,
+        gravity_m_per_s2=gravity,
+        body_to_leg_mass_ratio=NEGLIGIBLE_LEG_MASS_RATIO,
+        leg_damping_n_s_per_m=0.0,
+        hip_damping_n_m_s_per_deg=0.0,
+    )
+    model = build_model(config)
+    ids = HopperIndices.of(model)
+    model.jnt_stiffness[ids.leg_joint] = stiffness
+    data = mujoco.MjData(model)
+
+    # Foot sphere resting on the floor at x = 0; the leg pivots about the sphere centre.
+    radius = config.foot_radius_m
+    pivot_length = leg_length - radius
+    hip_x = -pivot_length * math.sin(touchdown_angle)
+    hip_z = radius + pivot_length * math.cos(touchdown_angle)
+    data.qpos[ids.qpos_x] = hip_x
+    data.qpos[ids.qpos_z] = hip_z
+    data.qpos[ids.qpos_hip] = -touchdown_angle
+    rel_x, rel_z = hip_x, hip_z - radius
+    data.qvel[ids.dof_x] = forward_speed
+    data.qvel[ids.dof_z] = vertical_speed
+    # Leg rates that keep the foot still: l' = r.v / l, theta' = (z u - x v) / l^2.
+    data.qvel[ids.dof_leg] = -(rel_x * forward_speed + rel_z * vertical_speed) / pivot_length
+    data.qvel[ids.dof_hip] = (rel_z * forward_speed - rel_x * vertical_speed) / pivot_length**2
+    mujoco.mj_forward(model, data)
+    foot_x0 = float(data.geom_xpos[ids.foot_geom][0])
+
+    max_compression = 0.0
+    max_slip = 0.0
+    max_pitch = 0.0
+    liftoff = LiftoffDetector(model.opt.timestep)
+    outcome = "timeout"
+    while data.time < max_time_s:
+        mujoco.mj_step(model, data)
+        compression = float(data.qpos[ids.qpos_leg])
+        max_compression = max(max_compression, compression)
+        max_slip = max(max_slip, abs(float(data.geom_xpos[ids.foot_geom][0]) - foot_x0))
+        max_pitch = max(max_pitch, abs(float(data.qpos[ids.qpos_pitch])))
+        if liftoff.update(data.ncon > 0, max_compression, float(data.qvel[ids.dof_leg]), data):
+            outcome = "liftoff"
+            break
+        if data.qpos[ids.qpos_z] < 0.1 * leg_length:
+            outcome = "fall"
+            break
+    state = liftoff.liftoff_state if outcome == "liftoff" else _state(data)
+    stance_time, qpos, qvel = state
+    return MujocoStance(
+        outcome=outcome,
+        stance_time=stance_time,
+        liftoff_angle=float(qpos[ids.qpos_pitch] + qpos[ids.qpos_hip]),
+        liftoff_velocity=(float(qvel[ids.dof_x]), float(qvel[ids.dof_z])),
+        max_compression=max_compression,
+        peak_leg_force=stiffness * max_compression,
+        max_foot_slip=max_slip,
+        max_pitch=max_pitch,
+    )
+
+
+def _state(data: mujoco.MjData) -> tuple[float, np.ndarray, np.ndarray]:
+    return float(data.time), data.qpos.copy(), data.qvel.copy()
