@@ -4,7 +4,7 @@
 # SlipHopperEnv(...) keyword.
 hopper:
   mass_kg: 30.0                    # body
-  body_pitch_inertia_kg_m2: 1.0    # ~ a 0.6 m x 0.2 m box of 30 kg
+  body_pitch_inertia_kg_m2: 2.5    # ~ a 1 m x 0.2 m box of 30 kg: leg swing tilts it little
   body_to_leg_mass_ratio: 20.0     # leg 1.5 kg, split evenly over thigh and shank
   leg_rest_length_m: 0.6           # hip to foot contact point
   thigh_length_m: 0.3
@@ -24,11 +24,13 @@ hopper:
 controller:
   control_period_s: 1.0e-3         # hip torques are held for this long (zero-order hold)
   swing_kp_n_m_per_rad: 300.0
-  swing_kd_n_m_s_per_rad: 15.0
-  swing_torque_max_n_m: 150.0
-  pitch_kp_n_m_per_rad: 300.0
-  pitch_kd_n_m_s_per_rad: 40.0
-  pitch_torque_max_n_m: 100.0
+  swing_kd_n_m_s_per_rad: 20.0
+  swing_torque_max_n_m: 80.0
+  retraction_speed_ratio: 1.0      # swing-leg retraction: 1 = foot ground speed zero at touchdown
+  retraction_offset_max_rad: 0.3
+  pitch_kp_n_m_per_rad: 1000.0
+  pitch_kd_n_m_s_per_rad: 100.0
+  pitch_torque_max_n_m: 200.0
   leg_servo_kp_n_per_m: 20000.0
   leg_servo_damping_ratio: 1.0
   leg_retraction_m: 0.1

@@ -61,7 +61,7 @@ class HopperConfig:
     """
 
     mass_kg: float = 30.0
-    body_pitch_inertia_kg_m2: float = 1.0
+    body_pitch_inertia_kg_m2: float = 2.5
     body_to_leg_mass_ratio: float = 20.0
     leg_rest_length_m: float = 0.6
     thigh_length_m: float = 0.3
@@ -144,11 +144,13 @@ class ControllerConfig:
 
     control_period_s: float = 1e-3
     swing_kp_n_m_per_rad: float = 300.0
-    swing_kd_n_m_s_per_rad: float = 15.0
-    swing_torque_max_n_m: float = 150.0
-    pitch_kp_n_m_per_rad: float = 300.0
-    pitch_kd_n_m_s_per_rad: float = 40.0
-    pitch_torque_max_n_m: float = 100.0
+    swing_kd_n_m_s_per_rad: float = 20.0
+    swing_torque_max_n_m: float = 80.0
+    retraction_speed_ratio: float = 1.0
+    retraction_offset_max_rad: float = 0.3
+    pitch_kp_n_m_per_rad: float = 1000.0
+    pitch_kd_n_m_s_per_rad: float = 100.0
+    pitch_torque_max_n_m: float = 200.0
     leg_servo_kp_n_per_m: float = 2e4
     leg_servo_damping_ratio: float = 1.0
     leg_retraction_m: float = 0.1
@@ -158,7 +160,7 @@ class ControllerConfig:
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if f.name == "thrust_height_gain":
+            if f.name in ("thrust_height_gain", "retraction_speed_ratio", "retraction_offset_max_rad"):
                 require(value >= 0, f"{f.name} must be >= 0, got {value}")
             else:
                 require(value > 0, f"{f.name} must be > 0, got {value}")

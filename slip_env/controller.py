@@ -1,14 +1,70 @@
-"""The in-hop low-level controller (placeholder; filled below)."""
+"""The in-hop low-level controller: the paper's three-part controller, run inside one env step.
+
+One env step is one hop, apex to apex; the policy sets the leg stiffness and the touchdown angle at
+the apex and this controller does the rest, at ``control_period_s`` (the hip torque is held between
+updates) and at the hop's events:
+
+* **Flight, leg placement** (speed part). The hip servo drives the *absolute* leg angle
+  ``phi = body pitch + hip angle`` (rad from the vertical, positive = foot behind the hip) to
+  ``-touchdown_angle``, whatever the body pitch: ``tau = Kp (phi* - phi) - Kd phi'``, clipped.
+  Between liftoff and the apex the next action is not known yet, so the target is the last
+  commanded angle; at the apex the new one takes over. Before touchdown the leg *retracts*
+  (:meth:`ThreePartController.retraction_target`): it arrives at the touchdown angle rotating
+  backwards so that the foot's ground speed is about zero; a 0.75 kg foot landing at the body's
+  forward speed would otherwise slide before the spring builds up the normal force.
+* **Flight, foot clearance.** The prismatic leg actuator is a position servo on the leg
+  compression ``q`` (m): ``F = Kp (q* - q) - Kv q' + k q``. The ``+ k q`` term holds the spring
+  (the actuator is in series with it, like a ball-screw leg), so the servo's stiffness is ``Kp``
+  whatever the hop's ``k``; ``Kv`` gives the shank the damping ratio ``leg_servo_damping_ratio``.
+  After liftoff ``q* = leg_retraction_m`` (the foot swings forward under the hip retracted); at
+  the apex ``q* = 0`` (rest length), so the leg is extended and settled when the foot lands. At
+  touchdown the servo lets go (the actuator force is zero): only the MuJoCo joint spring
+  (``jnt_stiffness``) and the joint damping act on the leg in stance.
+* **Stance, attitude.** A small hip torque holds body pitch at zero:
+  ``tau = Kp_pitch * pitch + Kd_pitch * pitch'`` (the body feels ``-tau``), clipped to
+  ``pitch_torque_max_n_m`` and to what the friction cone allows at the current leg force and angle
+  (:meth:`ThreePartController.friction_torque_limit_n_m`), so holding the body never slides the foot.
+* **Stance, hop height** (the thrust). From maximum compression to liftoff a constant force ``F``
+  pushes along the leg (extension). Its work ``W = F * q_max`` replaces the energy the hop loses:
+
+      W = (E_touchdown - E_max_compression)  +  L_rebound  +  thrust_height_gain * M g (h* - h_apex)
+
+  ``E`` is the model's total mechanical energy (MuJoCo's ``mj_energyPos + mj_energyVel``: gravity,
+  kinetic and joint-spring energy), so the first term is what the impact and the damping took
+  during compression; ``L_rebound`` is the loss measured over the previous hop's rebound
+  (``E_max_compression + W - E_liftoff``; zero on the first hop); the last term corrects the
+  apex height error of the hop that started this step (``M`` the total mass). ``F`` is clipped to
+  ``+-thrust_max_n``; it is switched off the moment the foot leaves the ground.
+
+Events come from MuJoCo: touchdown = a foot-floor contact appears in flight; maximum compression =
+the leg stops compressing; liftoff = the contact disappears during the rebound for good
+(:class:`LiftoffDetector`); apex = the body's vertical velocity turns non-positive in flight.
+"""
 
 from __future__ import annotations
 
+import enum
+import math
+
 import mujoco
 import numpy as np
+
+from slip_env.config import ControllerConfig, HopperConfig
+from slip_env.model import HopperIndices
 
 #: A stance counts as loaded (its contact losses are liftoffs, not impact chatter) past this compression, m.
 LOADED_COMPRESSION_M = 1e-3
 #: The foot must stay off the floor this long for a contact loss to count as a liftoff, s.
 LIFTOFF_DEBOUNCE_S = 5e-4
+
+
+class Phase(enum.IntEnum):
+    """Where the hopper is in a hop (the env's step starts and ends at the apex)."""
+
+    DESCENT = 0
+    COMPRESSION = 1
+    REBOUND = 2
+    ASCENT = 3
 
 
 class LiftoffDetector:
@@ -42,3 +98,169 @@ class LiftoffDetector:
             self.liftoff_state = (float(data.time), data.qpos.copy(), data.qvel.copy())
         self.steps_without_contact += 1
         return self.steps_without_contact >= self.debounce_steps
+
+
+def mechanical_energy(model: mujoco.MjModel, data: mujoco.MjData) -> float:
+    """Total mechanical energy of the model, J: gravity + joint springs + kinetic."""
+    mujoco.mj_energyPos(model, data)
+    mujoco.mj_energyVel(model, data)
+    return float(data.energy[0] + data.energy[1])
+
+
+class ThreePartController:
+    """Writes the hip torque and the leg actuator of one hopper (laws in the module docstring)."""
+
+    def __init__(
+        self,
+        config: ControllerConfig,
+        hopper: HopperConfig,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        ids: HopperIndices,
+    ) -> None:
+        self.config = config
+        self.model = model
+        self.data = data
+        self.ids = ids
+        self.total_weight_n = (hopper.mass_kg + hopper.leg_mass_kg) * hopper.gravity_m_per_s2
+        self.gravity = hopper.gravity_m_per_s2
+        self.friction_angle_rad = math.atan(hopper.friction_coefficient)
+        self.leg_rest_length_m = hopper.leg_rest_length_m
+        self.foot_radius_m = hopper.foot_radius_m
+        self.pivot_length_m = hopper.leg_rest_length_m - hopper.foot_radius_m
+        self.leg_servo_kv = 2.0 * config.leg_servo_damping_ratio * math.sqrt(
+            config.leg_servo_kp_n_per_m * hopper.segment_mass_kg
+        )
+        self.reset()
+
+    def reset(self) -> None:
+        """Forget the previous hops (the rebound-loss estimate) and set the flight servos."""
+        self.stiffness_n_per_m = float(self.model.jnt_stiffness[self.ids.leg_joint])
+        self.swing_target_rad = 0.0
+        self.rebound_loss_j = 0.0
+        self.thrust_force_n = 0.0
+        self.thrust_on = False
+        self.energy_touchdown_j = 0.0
+        self.energy_max_compression_j = 0.0
+        self.compression_at_max_m = 0.0
+        self.set_leg_servo(0.0)
+        self.data.ctrl[self.ids.hip_actuator] = 0.0
+
+    # --- leg actuator modes -------------------------------------------------------------------
+    def set_leg_servo(self, target_compression_m: float) -> None:
+        """Flight mode: position servo on the compression, holding the spring (``+ k q``)."""
+        a = self.ids.leg_actuator
+        kp = self.config.leg_servo_kp_n_per_m
+        self.model.actuator_gainprm[a, 0] = kp
+        self.model.actuator_biasprm[a, 0:3] = (0.0, -kp + self.stiffness_n_per_m, -self.leg_servo_kv)
+        self.data.ctrl[a] = target_compression_m
+
+    def set_leg_force(self, extension_force_n: float) -> None:
+        """Stance mode: a plain force along the leg, positive = extending (pushing the foot down)."""
+        a = self.ids.leg_actuator
+        self.model.actuator_gainprm[a, 0] = 1.0
+        self.model.actuator_biasprm[a, 0:3] = 0.0
+        self.data.ctrl[a] = -extension_force_n
+
+    # --- hip --------------------------------------------------------------------------------
+    def update_hip(self, phase: Phase) -> None:
+        """Write the hip torque for ``phase`` (called every control period)."""
+        cfg = self.config
+        qpos, qvel, ids = self.data.qpos, self.data.qvel, self.ids
+        pitch = qpos[ids.qpos_pitch]
+        pitch_rate = qvel[ids.dof_pitch]
+        if phase is Phase.COMPRESSION or phase is Phase.REBOUND:
+            torque = cfg.pitch_kp_n_m_per_rad * pitch + cfg.pitch_kd_n_m_s_per_rad * pitch_rate
+            limit = min(cfg.pitch_torque_max_n_m, self.friction_torque_limit_n_m(pitch + qpos[ids.qpos_hip]))
+        else:
+            target, target_rate = self.swing_target_rad, 0.0
+            if phase is Phase.DESCENT:
+                target, target_rate = self.retraction_target(target)
+            leg_angle = pitch + qpos[ids.qpos_hip]
+            leg_rate = pitch_rate + qvel[ids.dof_hip]
+            torque = cfg.swing_kp_n_m_per_rad * (target - leg_angle) + cfg.swing_kd_n_m_s_per_rad * (
+                target_rate - leg_rate
+            )
+            limit = cfg.swing_torque_max_n_m
+        self.data.ctrl[ids.hip_actuator] = min(max(torque, -limit), limit)
+
+    def friction_torque_limit_n_m(self, leg_angle_rad: float) -> float:
+        """Largest stance hip torque that keeps the ground force inside the friction cone, N m.
+
+        A hip torque ``tau`` adds a force ``tau / l`` across the leg to the force ``F`` along it; the
+        ground force then leans ``atan(tau / (F l))`` off the leg axis, which itself leans
+        ``|theta|`` off the vertical. Keeping the sum under ``atan(mu)`` with a 20 % margin:
+        ``tau <= 0.8 tan(atan(mu) - |theta|) F l``.
+        """
+        compression = float(self.data.qpos[self.ids.qpos_leg])
+        leg_force = self.stiffness_n_per_m * compression + (self.thrust_force_n if self.thrust_on else 0.0)
+        spare_angle = self.friction_angle_rad - abs(leg_angle_rad)
+        if leg_force <= 0.0 or spare_angle <= 0.0:
+            return 0.0
+        return 0.8 * math.tan(spare_angle) * leg_force * (self.leg_rest_length_m - compression)
+
+    def retraction_target(self, touchdown_leg_angle_rad: float) -> tuple[float, float]:
+        """Swing-leg retraction: the leg angle target and its rate (rad, rad/s) before touchdown.
+
+        The leg reaches ``touchdown_leg_angle_rad`` at the predicted touchdown time while rotating
+        backwards at ``retraction_speed_ratio * u / (L0 cos theta)``, the rate at which the foot's
+        horizontal speed over the ground is zero: the foot lands without sliding. Earlier it waits
+        ahead of that angle by at most ``retraction_offset_max_rad``.
+        """
+        qpos, qvel, ids = self.data.qpos, self.data.qvel, self.ids
+        foot_height_at_touchdown = self.pivot_length_m * math.cos(touchdown_leg_angle_rad) + self.foot_radius_m
+        drop = float(qpos[ids.qpos_z]) - foot_height_at_touchdown
+        vz = float(qvel[ids.dof_z])
+        time_to_touchdown = (vz + math.sqrt(max(vz * vz + 2.0 * self.gravity * drop, 0.0))) / self.gravity
+        rate = (
+            self.config.retraction_speed_ratio
+            * max(float(qvel[ids.dof_x]), 0.0)
+            / (self.leg_rest_length_m * math.cos(touchdown_leg_angle_rad))
+        )
+        offset = min(rate * max(time_to_touchdown, 0.0), self.config.retraction_offset_max_rad)
+        return touchdown_leg_angle_rad - offset, (rate if offset < self.config.retraction_offset_max_rad else 0.0)
+
+    # --- events -------------------------------------------------------------------------------
+    def on_apex(self, stiffness_n_per_m: float, touchdown_angle_rad: float) -> None:
+        """Start a hop: set the spring, aim the leg at ``-touchdown_angle_rad``, extend it to rest."""
+        self.stiffness_n_per_m = stiffness_n_per_m
+        self.model.jnt_stiffness[self.ids.leg_joint] = stiffness_n_per_m
+        self.swing_target_rad = -touchdown_angle_rad
+        self.set_leg_servo(0.0)
+
+    def on_touchdown(self) -> None:
+        """Let the leg go: spring and damping only until maximum compression."""
+        self.set_leg_force(0.0)
+        self.thrust_force_n = 0.0
+        self.thrust_on = False
+        self.energy_touchdown_j = mechanical_energy(self.model, self.data)
+
+    def on_max_compression(self, apex_height_error_m: float) -> None:
+        """Start the thrust; ``apex_height_error_m`` = target - height of this hop's starting apex."""
+        self.energy_max_compression_j = mechanical_energy(self.model, self.data)
+        self.compression_at_max_m = max(float(self.data.qpos[self.ids.qpos_leg]), LOADED_COMPRESSION_M)
+        work_j = (
+            (self.energy_touchdown_j - self.energy_max_compression_j)
+            + self.rebound_loss_j
+            + self.config.thrust_height_gain * self.total_weight_n * apex_height_error_m
+        )
+        limit = self.config.thrust_max_n
+        self.thrust_force_n = min(max(work_j / self.compression_at_max_m, -limit), limit)
+        self.set_thrust(True)
+
+    def set_thrust(self, on: bool) -> None:
+        """Switch the rebound thrust on or off (off while the foot is in the air)."""
+        self.thrust_on = on
+        self.set_leg_force(self.thrust_force_n if on else 0.0)
+
+    def on_liftoff(self, liftoff_compression_m: float, liftoff_energy_j: float) -> None:
+        """Measure the rebound loss for the next hop, then retract the leg for the swing."""
+        thrust_work_j = self.thrust_force_n * (self.compression_at_max_m - liftoff_compression_m)
+        self.rebound_loss_j = max(self.energy_max_compression_j + thrust_work_j - liftoff_energy_j, 0.0)
+        self.thrust_on = False
+        self.set_leg_servo(self.config.leg_retraction_m)
+
+    def leg_force_n(self) -> float:
+        """Spring plus thrust force along the leg now, N (positive = pushing the foot down)."""
+        spring = self.stiffness_n_per_m * float(self.data.qpos[self.ids.qpos_leg])
+        return spring + (self.thrust_force_n if self.thrust_on else 0.0)

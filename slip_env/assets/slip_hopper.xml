@@ -31,7 +31,7 @@
       <joint name="rootz" type="slide" axis="0 0 1"/>
       <joint name="rooty" type="hinge" axis="0 1 0"/>
       <inertial pos="0 0 0" mass="${body_mass}" diaginertia="${body_inertia_side} ${body_pitch_inertia} ${body_inertia_side}"/>
-      <geom name="torso_geom" type="box" size="0.3 0.08 0.08" rgba="0.8 0.5 0.2 1"/>
+      <geom name="torso_geom" type="box" size="0.5 0.08 0.08" rgba="0.8 0.5 0.2 1"/>
       <body name="thigh" pos="0 0 0">
         <joint name="hip" type="hinge" axis="0 1 0" damping="${hip_damping}"/>
         <inertial pos="0 0 -${thigh_com}" mass="${segment_mass}" diaginertia="${thigh_inertia} ${thigh_inertia} ${rod_axial_inertia}"/>

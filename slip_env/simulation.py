@@ -1,0 +1,198 @@
+"""One hop of the MuJoCo hopper, apex to apex: the physics loop, its events and its measurements.
+
+:class:`HopSimulator` owns the compiled model, its data and the :class:`ThreePartController`. Its
+:meth:`HopSimulator.run_hop` steps MuJoCo until the next apex (or a termination) and returns a
+:class:`HopMeasurement`.
+
+Speed: the loop advances one control period (``nstep`` physics steps in one ``mj_step`` call) where
+no event can occur inside it, and single physics steps only near an event: before touchdown (the
+foot is closer to the floor than it can travel in a period), before liftoff (the leg is close to
+the length where the spring and thrust unload) and before the apex (the ballistic time to the apex
+is under 1.5 periods). Events are therefore located to one physics step.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+
+from slip_env.config import ControllerConfig, EnvConfig, HopperConfig
+from slip_env.controller import LiftoffDetector, Phase, ThreePartController, mechanical_energy
+from slip_env.model import HopperIndices, build_model
+
+#: MuJoCo warnings that mean the simulation went unstable or overflowed.
+UNSTABLE_WARNINGS = (
+    mujoco.mjtWarning.mjWARN_BADQACC,
+    mujoco.mjtWarning.mjWARN_BADQPOS,
+    mujoco.mjtWarning.mjWARN_BADQVEL,
+    mujoco.mjtWarning.mjWARN_CONTACTFULL,
+    mujoco.mjtWarning.mjWARN_CNSTRFULL,
+)
+
+
+@dataclasses.dataclass
+class HopMeasurement:
+    """What one hop measured. SI units; angles from the vertical (rad); NaN = not reached.
+
+    ``touchdown_angle`` is the magnitude behind the vertical, ``liftoff_angle`` the signed angle
+    ahead of it (both of the leg axis: body pitch + hip angle).
+    """
+
+    stance_time: float = math.nan
+    touchdown_angle: float = math.nan
+    liftoff_angle: float = math.nan
+    touchdown_vertical_speed: float = math.nan
+    max_compression: float = math.nan
+    peak_leg_force: float = math.nan
+    thrust_force: float = math.nan
+    foot_slip: float = math.nan
+    apex_height: float = math.nan
+    forward_speed: float = math.nan
+    termination: str | None = None
+
+
+class HopSimulator:
+    """The hopper's model, data and low-level controller, stepped one hop at a time."""
+
+    def __init__(self, hopper: HopperConfig, controller: ControllerConfig, env: EnvConfig) -> None:
+        self.hopper = hopper
+        self.env_config = env
+        self.model = build_model(hopper)
+        self.data = mujoco.MjData(self.model)
+        self.ids = HopperIndices.of(self.model)
+        self.controller = ThreePartController(controller, hopper, self.model, self.data, self.ids)
+        self.steps_per_period = max(1, round(controller.control_period_s / hopper.timestep_s))
+        self.period_s = self.steps_per_period * self.model.opt.timestep
+        self.liftoff = LiftoffDetector(self.model.opt.timestep)
+        self.physics_steps = 0
+
+    # --- state --------------------------------------------------------------------------------
+    def reset_to_apex(self, height_m: float, forward_speed_m_per_s: float, leg_angle_rad: float, stiffness: float) -> None:
+        """Put the hopper at a flight apex: body at ``height_m`` moving at ``forward_speed_m_per_s``,
+        level and still, leg at rest length at absolute angle ``leg_angle_rad``, servos set."""
+        m, d, ids = self.model, self.data, self.ids
+        mujoco.mj_resetData(m, d)
+        m.jnt_stiffness[ids.leg_joint] = stiffness
+        d.qpos[ids.qpos_z] = height_m
+        d.qpos[ids.qpos_hip] = leg_angle_rad
+        d.qvel[ids.dof_x] = forward_speed_m_per_s
+        self.controller.reset()
+        self.controller.swing_target_rad = leg_angle_rad
+        mujoco.mj_forward(m, d)
+
+    def state_is_finite(self) -> bool:
+        return bool(np.isfinite(self.data.qpos).all() and np.isfinite(self.data.qvel).all())
+
+    def has_unstable_warning(self) -> bool:
+        warnings = self.data.warning
+        return any(warnings[w].number > 0 for w in UNSTABLE_WARNINGS)
+
+    # --- one hop ------------------------------------------------------------------------------
+    def run_hop(
+        self,
+        stiffness_n_per_m: float,
+        touchdown_angle_rad: float,
+        apex_height_error_m: float,
+        frame_period_s: float | None = None,
+        on_frame: Callable[[], None] | None = None,
+    ) -> HopMeasurement:
+        """Simulate from this apex to the next one with the given leg stiffness and touchdown angle.
+
+        ``apex_height_error_m`` (target minus the current apex height) feeds the thrust law.
+        ``on_frame`` is called every ``frame_period_s`` of simulated time (for video frames).
+        """
+        m, d, ids, ctrl, cfg = self.model, self.data, self.ids, self.controller, self.env_config
+        qpos, qvel = d.qpos, d.qvel
+        foot_xpos = d.geom_xpos[ids.foot_geom]
+        foot_radius = float(m.geom_size[ids.foot_geom][0])
+        gravity = self.hopper.gravity_m_per_s2
+        n_period, period = self.steps_per_period, self.period_s
+        result = HopMeasurement()
+        ctrl.on_apex(stiffness_n_per_m, touchdown_angle_rad)
+        self.liftoff.reset()
+        phase = Phase.DESCENT
+        start_time = float(d.time)
+        next_frame = start_time if on_frame is not None and frame_period_s else math.inf
+        touchdown_time = touchdown_foot_x = 0.0
+        max_compression = peak_force = max_slip = 0.0
+        while True:
+            ctrl.update_hip(phase)
+            # How many physics steps can run before an event might happen?
+            if phase is Phase.DESCENT:
+                clearance = foot_xpos[2] - foot_radius
+                reach = (abs(qvel[ids.dof_z]) + abs(qvel[ids.dof_leg])) * period * 1.5 + 0.002
+                nstep = n_period if clearance > reach else 1
+            elif phase is Phase.REBOUND:
+                unloaded_at = -ctrl.thrust_force_n / ctrl.stiffness_n_per_m
+                reach = abs(qvel[ids.dof_leg]) * period * 1.5 + 0.002
+                nstep = n_period if qpos[ids.qpos_leg] - unloaded_at > reach else 1
+            elif phase is Phase.ASCENT:
+                nstep = n_period if qvel[ids.dof_z] > 1.5 * period * gravity else 1
+            else:
+                nstep = n_period
+            mujoco.mj_step(m, d, nstep=nstep)
+            self.physics_steps += nstep
+            if d.time >= next_frame:
+                on_frame()
+                next_frame += frame_period_s
+            in_contact = d.ncon > 0
+
+            if phase is Phase.DESCENT:
+                if in_contact:
+                    phase = Phase.COMPRESSION
+                    touchdown_time = float(d.time)
+                    touchdown_foot_x = float(foot_xpos[0])
+                    result.touchdown_angle = -float(qpos[ids.qpos_pitch] + qpos[ids.qpos_hip])
+                    result.touchdown_vertical_speed = float(qvel[ids.dof_z])
+                    ctrl.on_touchdown()
+            elif phase is Phase.COMPRESSION or phase is Phase.REBOUND:
+                compression = float(qpos[ids.qpos_leg])
+                max_compression = max(max_compression, compression)
+                peak_force = max(peak_force, ctrl.leg_force_n())
+                if in_contact:
+                    max_slip = max(max_slip, abs(float(foot_xpos[0]) - touchdown_foot_x))
+                if phase is Phase.COMPRESSION:
+                    if max_compression > 1e-3 and qvel[ids.dof_leg] < 0.0:
+                        phase = Phase.REBOUND
+                        ctrl.on_max_compression(apex_height_error_m)
+                else:
+                    if ctrl.thrust_on != in_contact:
+                        ctrl.set_thrust(in_contact)
+                    if self.liftoff.update(in_contact, max_compression, float(qvel[ids.dof_leg]), d):
+                        liftoff_time, liftoff_qpos, _ = self.liftoff.liftoff_state
+                        result.stance_time = liftoff_time - touchdown_time
+                        result.liftoff_angle = float(liftoff_qpos[ids.qpos_pitch] + liftoff_qpos[ids.qpos_hip])
+                        result.max_compression = max_compression
+                        result.peak_leg_force = peak_force
+                        result.thrust_force = ctrl.thrust_force_n
+                        result.foot_slip = max_slip
+                        ctrl.on_liftoff(float(liftoff_qpos[ids.qpos_leg]), mechanical_energy(m, d))
+                        phase = Phase.ASCENT
+                if max_slip > cfg.foot_slip_max_m:
+                    result.foot_slip = max_slip
+                    result.termination = "foot_slip"
+            elif qvel[ids.dof_z] <= 0.0:  # ascent -> apex
+                result.apex_height = float(qpos[ids.qpos_z])
+                result.forward_speed = float(qvel[ids.dof_x])
+                return result
+
+            if result.termination is None:
+                result.termination = self._termination(start_time)
+            if result.termination is not None:
+                return result
+
+    def _termination(self, start_time: float) -> str | None:
+        cfg, d, ids = self.env_config, self.data, self.ids
+        if not self.state_is_finite() or self.has_unstable_warning():
+            return "unstable"
+        if d.qpos[ids.qpos_z] < cfg.fall_height_m:
+            return "fall_height"
+        if abs(d.qpos[ids.qpos_pitch]) > cfg.fall_pitch_rad:
+            return "fall_pitch"
+        if d.time - start_time > cfg.apex_time_cap_s:
+            return "no_apex"
+        return None
