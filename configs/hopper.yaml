@@ -25,7 +25,7 @@ controller:
   control_period_s: 1.0e-3         # hip torques are held for this long (zero-order hold)
   swing_kp_n_m_per_rad: 300.0
   swing_kd_n_m_s_per_rad: 20.0
-  swing_torque_max_n_m: 80.0
+  swing_torque_max_n_m: 150.0
   retraction_speed_ratio: 1.0      # swing-leg retraction: 1 = foot ground speed zero at touchdown
   retraction_offset_max_rad: 0.3
   pitch_kp_n_m_per_rad: 1000.0
@@ -34,7 +34,8 @@ controller:
   leg_servo_kp_n_per_m: 20000.0
   leg_servo_damping_ratio: 1.0
   leg_retraction_m: 0.1
-  thrust_height_gain: 0.5
+  leg_extension_lead_s: 0.06       # the leg extends to rest length this long before touchdown
+  thrust_height_gain: 1.0
   thrust_max_n: 3000.0
 
 env:
@@ -42,7 +43,7 @@ env:
   stiffness_max_n_per_m: 100000.0
   touchdown_angle_min_rad: 0.0
   touchdown_angle_max_rad: 0.7
-  apex_height_target_m: 0.65
+  apex_height_target_m: 0.7
   target_speed_min_m_per_s: 0.5
   target_speed_max_m_per_s: 8.0
   initial_speed_noise_m_per_s: 0.3

@@ -145,7 +145,7 @@ class ControllerConfig:
     control_period_s: float = 1e-3
     swing_kp_n_m_per_rad: float = 300.0
     swing_kd_n_m_s_per_rad: float = 20.0
-    swing_torque_max_n_m: float = 80.0
+    swing_torque_max_n_m: float = 150.0
     retraction_speed_ratio: float = 1.0
     retraction_offset_max_rad: float = 0.3
     pitch_kp_n_m_per_rad: float = 1000.0
@@ -154,7 +154,8 @@ class ControllerConfig:
     leg_servo_kp_n_per_m: float = 2e4
     leg_servo_damping_ratio: float = 1.0
     leg_retraction_m: float = 0.1
-    thrust_height_gain: float = 0.5
+    leg_extension_lead_s: float = 0.06
+    thrust_height_gain: float = 1.0
     thrust_max_n: float = 3000.0
 
     def __post_init__(self) -> None:
@@ -179,7 +180,7 @@ class EnvConfig:
     stiffness_max_n_per_m: float = 1e5
     touchdown_angle_min_rad: float = 0.0
     touchdown_angle_max_rad: float = 0.7
-    apex_height_target_m: float = 0.65
+    apex_height_target_m: float = 0.7
     target_speed_min_m_per_s: float = 0.5
     target_speed_max_m_per_s: float = 8.0
     initial_speed_noise_m_per_s: float = 0.3

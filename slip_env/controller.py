@@ -16,8 +16,10 @@ updates) and at the hop's events:
   compression ``q`` (m): ``F = Kp (q* - q) - Kv q' + k q``. The ``+ k q`` term holds the spring
   (the actuator is in series with it, like a ball-screw leg), so the servo's stiffness is ``Kp``
   whatever the hop's ``k``; ``Kv`` gives the shank the damping ratio ``leg_servo_damping_ratio``.
-  After liftoff ``q* = leg_retraction_m`` (the foot swings forward under the hip retracted); at
-  the apex ``q* = 0`` (rest length), so the leg is extended and settled when the foot lands. At
+  After liftoff ``q* = leg_retraction_m`` (the foot swings forward under the hip retracted); when
+  the ballistic time to touchdown falls under ``leg_extension_lead_s``, ``q* = 0`` (rest length),
+  so the leg is extended and settled (the servo's time constant is ~1/sqrt(Kp/m) = 6 ms) when the
+  foot lands. At
   touchdown the servo lets go (the actuator force is zero): only the MuJoCo joint spring
   (``jnt_stiffness``) and the joint damping act on the leg in stance.
 * **Stance, attitude.** A small hip torque holds body pitch at zero:
@@ -73,8 +75,9 @@ class LiftoffDetector:
     A soft contact under a light foot can drop out for a step or two while the leg is still loaded
     (the foot, shot down by the spring, is back at once): such chatter is part of the stance. A
     liftoff is a contact loss (i) after the leg has rebounded (compressed past
-    :data:`LOADED_COMPRESSION_M` and extending again) that (ii) lasts :data:`LIFTOFF_DEBOUNCE_S`;
-    its time and state are those of the first step without contact.
+    :data:`LOADED_COMPRESSION_M` and the body moving away from the foot again, see
+    :func:`hip_extension_rate`) that (ii) lasts :data:`LIFTOFF_DEBOUNCE_S`; its time and state are
+    those of the first step without contact.
     """
 
     def __init__(self, timestep_s: float) -> None:
@@ -87,10 +90,10 @@ class LiftoffDetector:
         self.liftoff_state: tuple[float, np.ndarray, np.ndarray] | None = None
 
     def update(
-        self, in_contact: bool, max_compression_m: float, compression_rate_m_per_s: float, data: mujoco.MjData
+        self, in_contact: bool, max_compression_m: float, extension_rate_m_per_s: float, data: mujoco.MjData
     ) -> bool:
         """Feed one physics step; True once the liftoff is confirmed (see :attr:`liftoff_state`)."""
-        self.rebounding = self.rebounding or (max_compression_m > LOADED_COMPRESSION_M and compression_rate_m_per_s < 0)
+        self.rebounding = self.rebounding or (max_compression_m > LOADED_COMPRESSION_M and extension_rate_m_per_s > 0)
         if in_contact or not self.rebounding:
             self.steps_without_contact = 0
             return False
@@ -98,6 +101,17 @@ class LiftoffDetector:
             self.liftoff_state = (float(data.time), data.qpos.copy(), data.qvel.copy())
         self.steps_without_contact += 1
         return self.steps_without_contact >= self.debounce_steps
+
+
+def hip_extension_rate(data: mujoco.MjData, ids: HopperIndices) -> float:
+    """Rate (m/s) at which the hip moves away from a planted foot along the leg axis.
+
+    ``vx sin(phi) + vz cos(phi)`` with ``phi`` the absolute leg angle. Maximum compression is where
+    this turns positive: unlike the prismatic joint's own rate, it follows the 30 kg body, not the
+    light shank that rattles on the ground for a few milliseconds after impact.
+    """
+    phi = data.qpos[ids.qpos_pitch] + data.qpos[ids.qpos_hip]
+    return float(data.qvel[ids.dof_x] * math.sin(phi) + data.qvel[ids.dof_z] * math.cos(phi))
 
 
 def mechanical_energy(model: mujoco.MjModel, data: mujoco.MjData) -> float:
@@ -143,6 +157,7 @@ class ThreePartController:
         self.energy_touchdown_j = 0.0
         self.energy_max_compression_j = 0.0
         self.compression_at_max_m = 0.0
+        self.leg_retracted = False
         self.set_leg_servo(0.0)
         self.data.ctrl[self.ids.hip_actuator] = 0.0
 
@@ -163,8 +178,8 @@ class ThreePartController:
         self.data.ctrl[a] = -extension_force_n
 
     # --- hip --------------------------------------------------------------------------------
-    def update_hip(self, phase: Phase) -> None:
-        """Write the hip torque for ``phase`` (called every control period)."""
+    def update(self, phase: Phase) -> None:
+        """Write the hip torque for ``phase`` and release the leg retraction when due (every period)."""
         cfg = self.config
         qpos, qvel, ids = self.data.qpos, self.data.qvel, self.ids
         pitch = qpos[ids.qpos_pitch]
@@ -175,7 +190,11 @@ class ThreePartController:
         else:
             target, target_rate = self.swing_target_rad, 0.0
             if phase is Phase.DESCENT:
-                target, target_rate = self.retraction_target(target)
+                time_to_touchdown = self.time_to_touchdown_s(target)
+                target, target_rate = self.retraction_target(target, time_to_touchdown)
+                if self.leg_retracted and time_to_touchdown < self.config.leg_extension_lead_s:
+                    self.leg_retracted = False
+                    self.set_leg_servo(0.0)
             leg_angle = pitch + qpos[ids.qpos_hip]
             leg_rate = pitch_rate + qvel[ids.dof_hip]
             torque = cfg.swing_kp_n_m_per_rad * (target - leg_angle) + cfg.swing_kd_n_m_s_per_rad * (
@@ -199,7 +218,15 @@ class ThreePartController:
             return 0.0
         return 0.8 * math.tan(spare_angle) * leg_force * (self.leg_rest_length_m - compression)
 
-    def retraction_target(self, touchdown_leg_angle_rad: float) -> tuple[float, float]:
+    def time_to_touchdown_s(self, touchdown_leg_angle_rad: float) -> float:
+        """Ballistic time (s) until the hip is low enough for a rest-length leg at this angle to land."""
+        qpos, qvel, ids = self.data.qpos, self.data.qvel, self.ids
+        foot_height_at_touchdown = self.pivot_length_m * math.cos(touchdown_leg_angle_rad) + self.foot_radius_m
+        drop = float(qpos[ids.qpos_z]) - foot_height_at_touchdown
+        vz = float(qvel[ids.dof_z])
+        return max((vz + math.sqrt(max(vz * vz + 2.0 * self.gravity * drop, 0.0))) / self.gravity, 0.0)
+
+    def retraction_target(self, touchdown_leg_angle_rad: float, time_to_touchdown_s: float) -> tuple[float, float]:
         """Swing-leg retraction: the leg angle target and its rate (rad, rad/s) before touchdown.
 
         The leg reaches ``touchdown_leg_angle_rad`` at the predicted touchdown time while rotating
@@ -207,17 +234,12 @@ class ThreePartController:
         horizontal speed over the ground is zero: the foot lands without sliding. Earlier it waits
         ahead of that angle by at most ``retraction_offset_max_rad``.
         """
-        qpos, qvel, ids = self.data.qpos, self.data.qvel, self.ids
-        foot_height_at_touchdown = self.pivot_length_m * math.cos(touchdown_leg_angle_rad) + self.foot_radius_m
-        drop = float(qpos[ids.qpos_z]) - foot_height_at_touchdown
-        vz = float(qvel[ids.dof_z])
-        time_to_touchdown = (vz + math.sqrt(max(vz * vz + 2.0 * self.gravity * drop, 0.0))) / self.gravity
         rate = (
             self.config.retraction_speed_ratio
-            * max(float(qvel[ids.dof_x]), 0.0)
+            * max(float(self.data.qvel[self.ids.dof_x]), 0.0)
             / (self.leg_rest_length_m * math.cos(touchdown_leg_angle_rad))
         )
-        offset = min(rate * max(time_to_touchdown, 0.0), self.config.retraction_offset_max_rad)
+        offset = min(rate * time_to_touchdown_s, self.config.retraction_offset_max_rad)
         return touchdown_leg_angle_rad - offset, (rate if offset < self.config.retraction_offset_max_rad else 0.0)
 
     # --- events -------------------------------------------------------------------------------
@@ -226,7 +248,9 @@ class ThreePartController:
         self.stiffness_n_per_m = stiffness_n_per_m
         self.model.jnt_stiffness[self.ids.leg_joint] = stiffness_n_per_m
         self.swing_target_rad = -touchdown_angle_rad
-        self.set_leg_servo(0.0)
+        # Stay retracted: the servo extends the leg leg_extension_lead_s before touchdown (see update).
+        self.set_leg_servo(self.config.leg_retraction_m)
+        self.leg_retracted = True
 
     def on_touchdown(self) -> None:
         """Let the leg go: spring and damping only until maximum compression."""
@@ -259,6 +283,7 @@ class ThreePartController:
         self.rebound_loss_j = max(self.energy_max_compression_j + thrust_work_j - liftoff_energy_j, 0.0)
         self.thrust_on = False
         self.set_leg_servo(self.config.leg_retraction_m)
+        self.leg_retracted = True
 
     def leg_force_n(self) -> float:
         """Spring plus thrust force along the leg now, N (positive = pushing the foot down)."""

@@ -21,7 +21,14 @@ import mujoco
 import numpy as np
 
 from slip_env.config import ControllerConfig, EnvConfig, HopperConfig
-from slip_env.controller import LiftoffDetector, Phase, ThreePartController, mechanical_energy
+from slip_env.controller import (
+    LOADED_COMPRESSION_M,
+    LiftoffDetector,
+    Phase,
+    ThreePartController,
+    hip_extension_rate,
+    mechanical_energy,
+)
 from slip_env.model import HopperIndices, build_model
 
 #: MuJoCo warnings that mean the simulation went unstable or overflowed.
@@ -71,7 +78,9 @@ class HopSimulator:
         self.physics_steps = 0
 
     # --- state --------------------------------------------------------------------------------
-    def reset_to_apex(self, height_m: float, forward_speed_m_per_s: float, leg_angle_rad: float, stiffness: float) -> None:
+    def reset_to_apex(
+        self, height_m: float, forward_speed_m_per_s: float, leg_angle_rad: float, stiffness: float
+    ) -> None:
         """Put the hopper at a flight apex: body at ``height_m`` moving at ``forward_speed_m_per_s``,
         level and still, leg at rest length at absolute angle ``leg_angle_rad``, servos set."""
         m, d, ids = self.model, self.data, self.ids
@@ -120,7 +129,7 @@ class HopSimulator:
         touchdown_time = touchdown_foot_x = 0.0
         max_compression = peak_force = max_slip = 0.0
         while True:
-            ctrl.update_hip(phase)
+            ctrl.update(phase)
             # How many physics steps can run before an event might happen?
             if phase is Phase.DESCENT:
                 clearance = foot_xpos[2] - foot_radius
@@ -156,13 +165,13 @@ class HopSimulator:
                 if in_contact:
                     max_slip = max(max_slip, abs(float(foot_xpos[0]) - touchdown_foot_x))
                 if phase is Phase.COMPRESSION:
-                    if max_compression > 1e-3 and qvel[ids.dof_leg] < 0.0:
+                    if max_compression > LOADED_COMPRESSION_M and hip_extension_rate(d, ids) > 0.0:
                         phase = Phase.REBOUND
                         ctrl.on_max_compression(apex_height_error_m)
                 else:
                     if ctrl.thrust_on != in_contact:
                         ctrl.set_thrust(in_contact)
-                    if self.liftoff.update(in_contact, max_compression, float(qvel[ids.dof_leg]), d):
+                    if self.liftoff.update(in_contact, max_compression, hip_extension_rate(d, ids), d):
                         liftoff_time, liftoff_qpos, _ = self.liftoff.liftoff_state
                         result.stance_time = liftoff_time - touchdown_time
                         result.liftoff_angle = float(liftoff_qpos[ids.qpos_pitch] + liftoff_qpos[ids.qpos_hip])
