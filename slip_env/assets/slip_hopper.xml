@@ -26,7 +26,7 @@
     <geom name="floor" type="plane" size="0 0 0.1" material="grid" contype="1" conaffinity="1" condim="3"
           friction="${friction} 0.005 0.0001" solref="${contact_timeconst} ${contact_dampratio}"/>
     <body name="torso" pos="0 0 0">
-      <camera name="side_track" mode="trackcom" pos="0 -3.5 0.1" xyaxes="1 0 0 0 0 1"/>
+      <camera name="side_track" mode="trackcom" pos="0 -2.6 0.25" xyaxes="1 0 0 0 0.2 1"/>
       <joint name="rootx" type="slide" axis="1 0 0"/>
       <joint name="rootz" type="slide" axis="0 0 1"/>
       <joint name="rooty" type="hinge" axis="0 1 0"/>

@@ -1,0 +1,373 @@
+"""``SlipHopper-v0``: a planar MuJoCo one-legged SLIP hopper whose action, once per hop, is the leg
+stiffness and the touchdown angle."""
+
+from __future__ import annotations
+
+import math
+from pathlib import Path
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
+
+from slip_env import observation as obs_layout
+from slip_env.config import load_hopper_config
+from slip_env.profiles import ConstantProfile, SpeedProfile
+from slip_env.simulation import HopMeasurement, HopSimulator
+
+ACTION_NAMES = ("stiffness", "touchdown_angle")
+RESET_OPTIONS = ("target_speed", "speed_profile", "initial_speed")
+TERMINATIONS = ("fall_height", "fall_pitch", "foot_slip", "unstable", "no_apex")
+
+
+class SlipHopperEnv(gym.Env):
+    """
+    ## Description
+    A planar one-legged hopper after the ADAMS co-simulation of the triangle-motion-model paper: a
+    30 kg body (sliding in x and z, pitching about y), a thigh on a hip hinge at the body's centre
+    of mass and a shank on a prismatic joint whose spring is MuJoCo's joint spring, leg rest length
+    0.6 m (hip to foot contact), body : leg mass 20 : 1, friction 0.75, prismatic damping 10 N s/m,
+    hip damping 1e-6 N m s/deg (all in ``configs/hopper.yaml``, overridable by keyword).
+
+    **One step is one hop, apex to apex.** At the apex the agent picks the leg stiffness and the
+    touchdown angle; the in-hop three-part controller (:mod:`slip_env.controller`) then swings the
+    leg to that angle (absolute, whatever the body pitch) with the foot retracted, lands, holds the
+    body pitch in stance with a hip torque, pushes along the leg while it rebounds to give back the
+    energy lost (holding the apex height at ``apex_height_target_m``), and the step returns at the
+    next apex. The spring-mass stance is checked against the exact SLIP integrator of
+    :mod:`baselines.stance` by ``tests/test_env_physics.py``.
+
+    ## Action Space
+    ``Box(float32, (2,))``. Out-of-bounds values are clipped (and ``info["action_clipped"]`` is
+    True); a non-finite value raises ``ValueError`` naming the element.
+
+    | Num | Action          | Control min | Control max | Unit | Meaning                                         |
+    |-----|-----------------|-------------|-------------|------|-------------------------------------------------|
+    | 0   | stiffness       | 1e3         | 1e5         | N/m  | leg spring stiffness for this hop's stance      |
+    | 1   | touchdown_angle | 0.0         | 0.7         | rad  | leg angle behind the vertical at touchdown      |
+
+    (bounds: ``stiffness_min_n_per_m`` .. ``stiffness_max_n_per_m``, ``touchdown_angle_min_rad``
+    .. ``touchdown_angle_max_rad``; the HMM asks ~6e4 N/m at 8 m/s with a 70 ms stance.)
+
+    ## Observation Space
+    ``Box(float32, (10,))``, taken at the apex; the layout is :mod:`slip_env.observation`:
+
+    | Num | Observation                   | Unit  |
+    |-----|-------------------------------|-------|
+    | 0   | forward_speed                 | m/s   |
+    | 1   | apex_height                   | m     |
+    | 2   | target_speed (coming hop)     | m/s   |
+    | 3   | last_stance_time              | s     |
+    | 4   | last_touchdown_angle          | rad   |
+    | 5   | last_liftoff_angle            | rad   |
+    | 6   | body_pitch                    | rad   |
+    | 7   | body_pitch_rate               | rad/s |
+    | 8   | next_touchdown_vertical_speed | m/s   |
+    | 9   | last_touchdown_vertical_speed | m/s   |
+
+    ## Rewards
+    Per hop, with ``u`` the forward speed at the new apex, ``v`` the target of the hop just made,
+    ``h`` the new apex height; each term is in ``info`` under its name:
+
+    - ``reward_speed = reward_speed_weight * exp(-((u - v) / reward_speed_scale_m_per_s)^2)``:
+      speed tracking.
+    - ``reward_sweep = reward_sweep_weight * clip(sweep_angle / (2 theta_max(v)), 0, 1)``: use of
+      the sweep the paper allows at that speed (``theta_max`` 15 deg at 1 m/s rising to 30 deg by
+      3 m/s, from the ``strategy`` block of the ``env`` config).
+    - ``reward_height = reward_height_weight * exp(-((h - apex_height_target_m) / reward_height_scale_m)^2)``.
+    - ``reward_alive = reward_alive_weight`` for a hop that did not end the episode.
+    - ``reward_termination = -termination_penalty`` on a terminating hop, else 0.
+
+    A terminated hop earns no speed, sweep or height reward. ``reward`` is the sum of the five.
+
+    ## Starting State
+    At a flight apex: body at ``apex_height_target_m``, level and still in pitch, moving forward at
+    the initial speed, leg at rest length at the neutral-point angle ``min(asin(u Ts/(2 L0)),
+    theta_max(u))`` (Ts = 0.2 s). Without options the episode's target speed is uniform in
+    [``target_speed_min_m_per_s``, ``target_speed_max_m_per_s``], the initial speed is that target
+    plus uniform noise of ``+-initial_speed_noise_m_per_s`` (floored at 0) and the height gets
+    ``+-initial_height_noise_m``. ``reset(options=...)`` accepts ``target_speed`` (a constant
+    target), or ``speed_profile`` (a :class:`slip_env.profiles.SpeedProfile`), and optionally
+    ``initial_speed``; then nothing is random.
+
+    ## Episode End
+    ### Termination (``info["termination"]`` names it; None otherwise)
+    - ``"fall_height"``: the hip below ``fall_height_m``;
+    - ``"fall_pitch"``: ``|body pitch|`` above ``fall_pitch_rad``;
+    - ``"foot_slip"``: the foot slid more than ``foot_slip_max_m`` during the stance;
+    - ``"unstable"``: non-finite state or a MuJoCo instability/overflow warning;
+    - ``"no_apex"``: no apex within ``apex_time_cap_s`` of the last one.
+    ### Truncation
+    After ``max_hops`` hops, or at the end of a finite speed profile (``num_hops``).
+
+    ## Info (per hop; SI units, angles in rad from the vertical; NaN where a terminating hop did not get)
+    ``hop`` (index of the hop just made), ``time`` (s, simulated), ``stance_time`` (s),
+    ``touchdown_angle`` (measured, magnitude behind the vertical), ``liftoff_angle`` (ahead of the
+    vertical), ``sweep_angle`` (= touchdown + liftoff), ``asymmetry`` (= liftoff - touchdown),
+    ``apex_height`` (m), ``forward_speed`` (m/s, at the new apex), ``target_speed`` (m/s, of the hop
+    just made), ``touchdown_vertical_speed`` (m/s, measured), ``max_compression`` (m),
+    ``peak_leg_force`` (N, spring + thrust), ``thrust_force`` (N), ``foot_slip`` (m),
+    ``stiffness`` (N/m, applied), ``commanded_touchdown_angle`` (rad, applied), ``action_clipped``,
+    ``termination``, ``reward_speed``, ``reward_sweep``, ``reward_height``, ``reward_alive``,
+    ``reward_termination``, ``x_position`` (m), ``body_pitch`` (rad).
+
+    ## Rendering
+    ``render_mode="rgb_array"`` or ``"human"`` through Gymnasium's ``MujocoRenderer``, from the
+    model's ``side_track`` camera (tracks the body's centre of mass). Since a step is a whole hop,
+    in ``rgb_array`` mode every step also records frames at ``render_fps`` of simulated time:
+    :meth:`render_hop_frames` returns those of the last hop (``render()`` gives the apex frame);
+    in ``human`` mode the window is refreshed at that rate during the hop.
+
+    ## Arguments
+    ``SlipHopperEnv(render_mode=None, config_path=None, **overrides)``: ``config_path`` is a YAML
+    file with sections ``hopper``, ``controller``, ``env`` (default ``configs/hopper.yaml``);
+    ``overrides`` are keys of :class:`~slip_env.config.HopperConfig` (e.g. ``mass_kg``,
+    ``leg_rest_length_m``, ``friction_coefficient``, ``timestep_s``),
+    :class:`~slip_env.config.ControllerConfig` or :class:`~slip_env.config.EnvConfig` (e.g.
+    ``max_hops``, ``apex_height_target_m``, ``stiffness_max_n_per_m``); an unknown key raises
+    :class:`baselines.config.ConfigError` naming it.
+
+    ## Version History
+    - v0: initial version.
+    """
+
+    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
+
+    def __init__(self, render_mode: str | None = None, config_path: str | Path | None = None, **overrides: Any) -> None:
+        self.config = load_hopper_config(config_path, overrides)
+        env_cfg = self.config.env
+        self.metadata = {**type(self).metadata, "render_fps": env_cfg.render_fps}
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        self.render_mode = render_mode
+        self.sim = HopSimulator(self.config.hopper, self.config.controller, env_cfg)
+        self.action_space = spaces.Box(
+            low=np.array([env_cfg.stiffness_min_n_per_m, env_cfg.touchdown_angle_min_rad], dtype=np.float32),
+            high=np.array([env_cfg.stiffness_max_n_per_m, env_cfg.touchdown_angle_max_rad], dtype=np.float32),
+            dtype=np.float32,
+        )
+        self.observation_space = spaces.Box(-np.inf, np.inf, shape=(obs_layout.OBSERVATION_SIZE,), dtype=np.float32)
+        self.mujoco_renderer = self._make_renderer()
+        self._hop_frames: list[np.ndarray] = []
+        self._profile: SpeedProfile = ConstantProfile(env_cfg.target_speed_min_m_per_s)
+        self._hop = 0
+        self._last = HopMeasurement()
+        self._observation = np.zeros(obs_layout.OBSERVATION_SIZE, dtype=np.float32)
+
+    # --- gymnasium API ----------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        options = dict(options or {})
+        unknown = sorted(set(options) - set(RESET_OPTIONS))
+        if unknown:
+            raise ValueError(f"unknown reset option(s) {unknown}; known: {list(RESET_OPTIONS)}")
+        cfg = self.config.env
+        randomised = "target_speed" not in options and "speed_profile" not in options
+        if "speed_profile" in options:
+            if "target_speed" in options:
+                raise ValueError("give either target_speed or speed_profile, not both")
+            profile = options["speed_profile"]
+            if not isinstance(profile, SpeedProfile):
+                raise ValueError(f"speed_profile must have target_speed(hop) and num_hops, got {profile!r}")
+        elif "target_speed" in options:
+            profile = ConstantProfile(options["target_speed"])
+        else:
+            profile = ConstantProfile(
+                float(self.np_random.uniform(cfg.target_speed_min_m_per_s, cfg.target_speed_max_m_per_s))
+            )
+        self._profile = profile
+        target = profile.target_speed(0)
+        if "initial_speed" in options:
+            initial_speed = float(options["initial_speed"])
+            if not math.isfinite(initial_speed) or initial_speed < 0:
+                raise ValueError(f"initial_speed must be a finite speed >= 0 m/s, got {options['initial_speed']!r}")
+        elif randomised:
+            noise = cfg.initial_speed_noise_m_per_s
+            initial_speed = max(target + float(self.np_random.uniform(-noise, noise)), 0.0)
+        else:
+            initial_speed = target
+        height = cfg.apex_height_target_m
+        if randomised:
+            height += float(self.np_random.uniform(-cfg.initial_height_noise_m, cfg.initial_height_noise_m))
+
+        strategy = cfg.strategy
+        robot = self.config.hopper
+        leg_angle = min(
+            math.asin(min(initial_speed * strategy.stance_time_specified_s / (2 * robot.leg_rest_length_m), 1.0)),
+            cfg.theta_max_rad(initial_speed),
+        )
+        stiffness = float(np.clip(robot.mass_kg * (math.pi / strategy.stance_time_specified_s) ** 2,
+                                  cfg.stiffness_min_n_per_m, cfg.stiffness_max_n_per_m))
+        self.sim.reset_to_apex(height, initial_speed, -leg_angle, stiffness)
+        self._hop = 0
+        vy = obs_layout.touchdown_vertical_speed(height, leg_angle, robot.leg_rest_length_m, robot.gravity_m_per_s2)
+        self._last = HopMeasurement(
+            stance_time=strategy.stance_time_specified_s,
+            touchdown_angle=leg_angle,
+            liftoff_angle=leg_angle,
+            touchdown_vertical_speed=vy,
+        )
+        self._observation = self._observe()
+        self._hop_frames = []
+        if self.render_mode == "human":
+            self.render()
+        return self._observation.copy(), {"target_speed": target, "initial_speed": initial_speed}
+
+    def step(self, action):
+        raw = np.asarray(action, dtype=np.float64)
+        if raw.shape != self.action_space.shape:
+            raise ValueError(f"action must have shape {self.action_space.shape}, got {raw.shape}")
+        for index, name in enumerate(ACTION_NAMES):
+            if not math.isfinite(raw[index]):
+                raise ValueError(f"action[{index}] ({name}) must be finite, got {raw[index]}")
+        low = self.action_space.low.astype(np.float64)
+        high = self.action_space.high.astype(np.float64)
+        applied = np.clip(raw, low, high)
+        action_clipped = bool(np.any(applied != raw))
+        stiffness, touchdown_angle = float(applied[0]), float(applied[1])
+
+        cfg = self.config.env
+        target = self._profile.target_speed(self._hop)
+        apex_height = float(self._observation[obs_layout.APEX_HEIGHT])
+        self._hop_frames = []
+        frame_period, on_frame = None, None
+        if self.render_mode is not None:
+            frame_period = 1.0 / cfg.render_fps
+            on_frame = self._capture_frame
+        hop = self.sim.run_hop(
+            stiffness, touchdown_angle, cfg.apex_height_target_m - apex_height, frame_period, on_frame
+        )
+        terminated = hop.termination is not None
+        rewards = self._reward_terms(hop, target)
+        hop_index = self._hop
+        self._hop += 1
+        if not terminated:
+            self._last = hop
+        if self.sim.state_is_finite():
+            self._observation = self._observe()
+        truncated = not terminated and (
+            self._hop >= cfg.max_hops or (self._profile.num_hops is not None and self._hop >= self._profile.num_hops)
+        )
+        info = self._info(hop, hop_index, target, stiffness, touchdown_angle, action_clipped, rewards)
+        if self.render_mode == "human":
+            self.render()
+        return self._observation.copy(), float(sum(rewards.values())), terminated, truncated, info
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'.")
+            return None
+        return self.mujoco_renderer.render(self.render_mode)
+
+    def render_hop_frames(self) -> list[np.ndarray]:
+        """The ``rgb_array`` frames of the last hop, one every 1/``render_fps`` s of simulated time."""
+        return list(self._hop_frames)
+
+    def close(self) -> None:
+        if self.mujoco_renderer is not None:
+            self.mujoco_renderer.close()
+
+    # --- pickling: the renderer holds an OpenGL context; rebuild it instead -----------------------
+    def __getstate__(self) -> dict[str, Any]:
+        state = self.__dict__.copy()
+        state["mujoco_renderer"] = None
+        state["_hop_frames"] = []
+        return state
+
+    def __setstate__(self, state: dict[str, Any]) -> None:
+        self.__dict__.update(state)
+        self.mujoco_renderer = self._make_renderer()
+
+    # --- pieces ---------------------------------------------------------------------------------
+    @property
+    def profile(self) -> SpeedProfile:
+        """The speed profile of the current episode."""
+        return self._profile
+
+    def _make_renderer(self) -> MujocoRenderer:
+        cfg = self.config.env
+        return MujocoRenderer(
+            self.sim.model, self.sim.data, None, cfg.render_width, cfg.render_height, camera_name="side_track"
+        )
+
+    def _capture_frame(self) -> None:
+        frame = self.mujoco_renderer.render(self.render_mode)
+        if self.render_mode == "rgb_array":
+            self._hop_frames.append(frame)
+
+    def _observe(self) -> np.ndarray:
+        d, ids, robot = self.sim.data, self.sim.ids, self.config.hopper
+        height = float(d.qpos[ids.qpos_z])
+        values = np.zeros(obs_layout.OBSERVATION_SIZE, dtype=np.float64)
+        values[obs_layout.FORWARD_SPEED] = d.qvel[ids.dof_x]
+        values[obs_layout.APEX_HEIGHT] = height
+        values[obs_layout.TARGET_SPEED] = self._profile.target_speed(self._hop)
+        values[obs_layout.LAST_STANCE_TIME] = self._last.stance_time
+        values[obs_layout.LAST_TOUCHDOWN_ANGLE] = self._last.touchdown_angle
+        values[obs_layout.LAST_LIFTOFF_ANGLE] = self._last.liftoff_angle
+        values[obs_layout.BODY_PITCH] = d.qpos[ids.qpos_pitch]
+        values[obs_layout.BODY_PITCH_RATE] = d.qvel[ids.dof_pitch]
+        values[obs_layout.NEXT_TOUCHDOWN_VERTICAL_SPEED] = obs_layout.touchdown_vertical_speed(
+            height, self._last.touchdown_angle, robot.leg_rest_length_m, robot.gravity_m_per_s2
+        )
+        values[obs_layout.LAST_TOUCHDOWN_VERTICAL_SPEED] = self._last.touchdown_vertical_speed
+        return values.astype(np.float32)
+
+    def _reward_terms(self, hop: HopMeasurement, target: float) -> dict[str, float]:
+        cfg = self.config.env
+        if hop.termination is not None:
+            return {
+                "reward_speed": 0.0,
+                "reward_sweep": 0.0,
+                "reward_height": 0.0,
+                "reward_alive": 0.0,
+                "reward_termination": -cfg.termination_penalty,
+            }
+        speed_error = (hop.forward_speed - target) / cfg.reward_speed_scale_m_per_s
+        sweep = hop.touchdown_angle + hop.liftoff_angle
+        height_error = (hop.apex_height - cfg.apex_height_target_m) / cfg.reward_height_scale_m
+        return {
+            "reward_speed": cfg.reward_speed_weight * math.exp(-(speed_error**2)),
+            "reward_sweep": cfg.reward_sweep_weight * min(max(sweep / (2.0 * cfg.theta_max_rad(target)), 0.0), 1.0),
+            "reward_height": cfg.reward_height_weight * math.exp(-(height_error**2)),
+            "reward_alive": cfg.reward_alive_weight,
+            "reward_termination": 0.0,
+        }
+
+    def _info(
+        self,
+        hop: HopMeasurement,
+        hop_index: int,
+        target: float,
+        stiffness: float,
+        touchdown_angle: float,
+        action_clipped: bool,
+        rewards: dict[str, float],
+    ) -> dict[str, Any]:
+        d, ids = self.sim.data, self.sim.ids
+        return {
+            "hop": hop_index,
+            "time": float(d.time),
+            "stance_time": hop.stance_time,
+            "touchdown_angle": hop.touchdown_angle,
+            "liftoff_angle": hop.liftoff_angle,
+            "sweep_angle": hop.touchdown_angle + hop.liftoff_angle,
+            "asymmetry": hop.liftoff_angle - hop.touchdown_angle,
+            "apex_height": hop.apex_height,
+            "forward_speed": hop.forward_speed,
+            "target_speed": target,
+            "touchdown_vertical_speed": hop.touchdown_vertical_speed,
+            "max_compression": hop.max_compression,
+            "peak_leg_force": hop.peak_leg_force,
+            "thrust_force": hop.thrust_force,
+            "foot_slip": hop.foot_slip,
+            "stiffness": stiffness,
+            "commanded_touchdown_angle": touchdown_angle,
+            "action_clipped": action_clipped,
+            "termination": hop.termination,
+            **rewards,
+            "x_position": float(d.qpos[ids.qpos_x]),
+            "body_pitch": float(d.qpos[ids.qpos_pitch]),
+        }
