@@ -28,7 +28,6 @@ from baselines.config import (
     StrategyConfig,
     from_mapping,
     load_yaml,
-    replace_checked,
     require,
 )
 
@@ -279,5 +278,11 @@ def load_hopper_config(path: str | Path | None = None, overrides: Mapping[str, A
     for name in _SECTIONS:
         section_overrides = {k: v for k, v in overrides.items() if k in known[name]}
         if section_overrides:
-            sections[name] = replace_checked(sections[name], section_overrides, f"SlipHopperEnv options ({name})")
+            # asdict, not replace_checked: the env section nests a dataclass (strategy), which the
+            # strict loader accepts as a mapping only.
+            merged = dataclasses.asdict(sections[name])
+            merged.update(
+                {k: dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v for k, v in section_overrides.items()}
+            )
+            sections[name] = from_mapping(_SECTIONS[name], merged, f"SlipHopperEnv options ({name})")
     return SlipHopperConfig(**sections)

@@ -1,0 +1,200 @@
+"""SlipHopper-v0 conventions: checkers, determinism, vector envs, pickling, actions, resets, info."""
+
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium.utils.env_checker import check_env
+from stable_baselines3.common.env_checker import check_env as sb3_check_env
+
+import slip_env
+from slip_env import observation as obs_layout
+from slip_env.hopper import TERMINATIONS, SlipHopperEnv
+from slip_env.profiles import ConstantProfile, MultistepProfile
+
+INFO_KEYS = {
+    "hop", "time", "stance_time", "touchdown_angle", "liftoff_angle", "sweep_angle", "asymmetry", "apex_height",
+    "forward_speed", "target_speed", "touchdown_vertical_speed", "max_compression", "peak_leg_force", "stiffness",
+    "commanded_touchdown_angle", "action_clipped", "termination", "reward_speed", "reward_sweep", "x_position",
+}  # fmt: skip
+GOOD_ACTION = np.array([7402.0, 0.34], dtype=np.float32)
+
+
+def test_gym_make_and_registration() -> None:
+    env = gym.make("SlipHopper-v0")
+    assert isinstance(env.unwrapped, SlipHopperEnv)
+    assert slip_env.ENV_ID == "SlipHopper-v0"
+    assert env.observation_space.shape == (obs_layout.OBSERVATION_SIZE,)
+    assert env.observation_space.dtype == np.float32
+    assert env.action_space.dtype == np.float32
+    env.close()
+
+
+def test_gymnasium_checker() -> None:
+    # The render check would open a window for "human" mode; rendering has its own test.
+    check_env(gym.make("SlipHopper-v0").unwrapped, skip_render_check=True)
+
+
+def test_sb3_checker() -> None:
+    sb3_check_env(SlipHopperEnv(), warn=False)
+
+
+def _rollout(env: gym.Env, actions: np.ndarray, seed: int) -> list[np.ndarray]:
+    obs, _ = env.reset(seed=seed)
+    trace = [obs]
+    for action in actions:
+        obs, reward, terminated, truncated, info = env.step(action)
+        trace.append(np.append(obs, [reward, info["time"], info["x_position"]]))
+        if terminated or truncated:
+            obs, _ = env.reset()
+            trace.append(obs)
+    return trace
+
+
+def test_same_seed_same_actions_same_trajectory() -> None:
+    rng = np.random.default_rng(0)
+    env = SlipHopperEnv()
+    actions = np.stack([env.action_space.sample() for _ in range(6)])
+    actions[:, 0] = rng.uniform(5e3, 1.5e4, size=6)
+    a = _rollout(SlipHopperEnv(), actions, seed=3)
+    b = _rollout(SlipHopperEnv(), actions, seed=3)
+    assert len(a) == len(b)
+    for x, y in zip(a, b, strict=True):
+        np.testing.assert_array_equal(x, y)
+
+
+def test_reset_seed_randomises_target_and_start() -> None:
+    env = SlipHopperEnv()
+    obs1, info1 = env.reset(seed=1)
+    obs2, info2 = env.reset(seed=2)
+    cfg = env.config.env
+    for info in (info1, info2):
+        assert cfg.target_speed_min_m_per_s <= info["target_speed"] <= cfg.target_speed_max_m_per_s
+        assert abs(info["initial_speed"] - info["target_speed"]) <= cfg.initial_speed_noise_m_per_s + 1e-9
+    assert info1["target_speed"] != info2["target_speed"]
+    np.testing.assert_array_equal(env.reset(seed=1)[0], obs1)
+
+
+@pytest.mark.parametrize("mode", ["sync", "async"])
+def test_vector_envs(mode: str) -> None:
+    envs = gym.make_vec("SlipHopper-v0", num_envs=2, vectorization_mode=mode)
+    try:
+        obs, _ = envs.reset(seed=0)
+        assert obs.shape == (2, obs_layout.OBSERVATION_SIZE)
+        obs, reward, terminated, truncated, info = envs.step(np.stack([GOOD_ACTION, GOOD_ACTION]))
+        assert obs.shape == (2, obs_layout.OBSERVATION_SIZE)
+        assert reward.shape == (2,)
+        assert np.isfinite(obs).all()
+    finally:
+        envs.close()
+
+
+def test_pickled_env_steps_identically() -> None:
+    env = SlipHopperEnv()
+    env.reset(seed=5, options={"target_speed": 2.0})
+    env.step(GOOD_ACTION)
+    clone = pickle.loads(pickle.dumps(env))
+    for _ in range(3):
+        a = env.step(GOOD_ACTION)
+        b = clone.step(GOOD_ACTION)
+        np.testing.assert_array_equal(a[0], b[0])
+        assert a[1:4] == b[1:4]
+        assert a[4] == b[4] or all(a[4][k] == b[4][k] or (a[4][k] != a[4][k]) for k in a[4])
+
+
+@pytest.mark.parametrize("index", [0, 1])
+@pytest.mark.parametrize("bad", [float("nan"), float("inf"), -float("inf")])
+def test_non_finite_action_raises_naming_element(index: int, bad: float) -> None:
+    env = SlipHopperEnv()
+    env.reset(seed=0)
+    action = GOOD_ACTION.copy()
+    action[index] = bad
+    name = ("stiffness", "touchdown_angle")[index]
+    with pytest.raises(ValueError, match=rf"action\[{index}\] \({name}\)"):
+        env.step(action)
+
+
+def test_out_of_bounds_action_is_clipped_and_flagged() -> None:
+    env = SlipHopperEnv()
+    env.reset(seed=0, options={"target_speed": 2.0})
+    *_, info = env.step(np.array([1e9, 0.34], dtype=np.float32))
+    assert info["action_clipped"] is True
+    assert info["stiffness"] == pytest.approx(env.config.env.stiffness_max_n_per_m)
+    env.reset(seed=0, options={"target_speed": 2.0})
+    *_, info = env.step(GOOD_ACTION)
+    assert info["action_clipped"] is False
+    assert info["stiffness"] == pytest.approx(float(GOOD_ACTION[0]))
+
+
+def test_info_keys_and_units() -> None:
+    env = SlipHopperEnv()
+    env.reset(options={"target_speed": 2.0})
+    obs, reward, terminated, truncated, info = env.step(GOOD_ACTION)
+    assert set(info) >= INFO_KEYS
+    assert not terminated and info["termination"] is None
+    assert info["hop"] == 0 and info["target_speed"] == 2.0
+    assert 0.05 < info["stance_time"] < 0.5
+    assert info["sweep_angle"] == pytest.approx(info["touchdown_angle"] + info["liftoff_angle"])
+    assert info["asymmetry"] == pytest.approx(info["liftoff_angle"] - info["touchdown_angle"])
+    assert info["forward_speed"] == pytest.approx(float(obs[obs_layout.FORWARD_SPEED]), rel=1e-5)
+    assert info["apex_height"] == pytest.approx(float(obs[obs_layout.APEX_HEIGHT]), rel=1e-5)
+    assert info["touchdown_angle"] == pytest.approx(float(obs[obs_layout.LAST_TOUCHDOWN_ANGLE]), rel=1e-5)
+    assert info["touchdown_vertical_speed"] < 0
+    assert info["peak_leg_force"] > 0 and info["max_compression"] > 0
+    assert reward == pytest.approx(sum(v for k, v in info.items() if k.startswith("reward_")))
+
+
+def test_speed_profile_truncates_and_sets_targets() -> None:
+    env = SlipHopperEnv()
+    obs, _ = env.reset(options={"speed_profile": MultistepProfile((2.0, 2.5), 2), "initial_speed": 2.0})
+    assert obs[obs_layout.TARGET_SPEED] == 2.0
+    targets, truncated = [], False
+    for _ in range(4):
+        obs, _, terminated, truncated, info = env.step(GOOD_ACTION)
+        targets.append(info["target_speed"])
+        if terminated:
+            pytest.skip("hand-picked action fell")
+    assert targets == [2.0, 2.0, 2.5, 2.5]
+    assert truncated
+
+
+def test_max_hops_truncates() -> None:
+    env = SlipHopperEnv(max_hops=2)
+    env.reset(options={"speed_profile": ConstantProfile(2.0)})
+    assert env.step(GOOD_ACTION)[3] is False
+    assert env.step(GOOD_ACTION)[3] is True
+
+
+def test_bad_reset_options() -> None:
+    env = SlipHopperEnv()
+    with pytest.raises(ValueError, match="target_sped"):
+        env.reset(options={"target_sped": 1.0})
+    with pytest.raises(ValueError, match="speed_profile"):
+        env.reset(options={"speed_profile": 3.0})
+    with pytest.raises(ValueError, match="speed"):
+        env.reset(options={"target_speed": -1.0})
+
+
+def test_termination_is_named() -> None:
+    env = SlipHopperEnv()
+    env.reset(options={"target_speed": 2.0})
+    # A stiff leg planted far ahead at speed throws the hopper over: it must end, by a known name.
+    for _ in range(50):
+        *_, terminated, truncated, info = env.step(np.array([1e3, 0.0], dtype=np.float32))
+        if terminated:
+            break
+    assert terminated
+    assert info["termination"] in TERMINATIONS
+
+
+def test_rgb_array_render_and_hop_frames() -> None:
+    env = SlipHopperEnv(render_mode="rgb_array", render_width=64, render_height=48)
+    env.reset(options={"target_speed": 2.0})
+    frame = env.render()
+    assert frame.shape == (48, 64, 3)
+    env.step(GOOD_ACTION)
+    frames = env.render_hop_frames()
+    assert len(frames) >= 5
+    assert all(f.shape == (48, 64, 3) for f in frames)
+    env.close()

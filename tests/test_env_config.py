@@ -1,0 +1,54 @@
+"""The env's config: YAML defaults equal the dataclasses, overrides apply, unknown keys fail by name."""
+
+import math
+from pathlib import Path
+
+import pytest
+
+from baselines.config import ConfigError
+from slip_env.config import HopperConfig, SlipHopperConfig, load_hopper_config
+from slip_env.hopper import SlipHopperEnv
+
+
+def test_hopper_yaml_equals_dataclass_defaults(configs_dir: Path) -> None:
+    assert load_hopper_config(configs_dir / "hopper.yaml") == SlipHopperConfig()
+
+
+def test_paper_values() -> None:
+    hopper = HopperConfig()
+    assert hopper.mass_kg == 30.0
+    assert hopper.leg_mass_kg == pytest.approx(1.5)
+    assert hopper.segment_mass_kg == pytest.approx(0.75)
+    assert hopper.leg_rest_length_m == 0.6
+    assert hopper.leg_damping_n_s_per_m == 10.0
+    assert hopper.hip_damping_n_m_s_per_rad == pytest.approx(1e-6 * 180 / math.pi)
+    assert 0.75 <= hopper.friction_coefficient <= 0.8
+
+
+def test_kwargs_override_yaml_defaults() -> None:
+    env = SlipHopperEnv(max_hops=7, mass_kg=40.0, leg_rest_length_m=0.7, swing_kp_n_m_per_rad=200.0)
+    assert env.config.env.max_hops == 7
+    assert env.config.hopper.mass_kg == 40.0
+    assert env.config.controller.swing_kp_n_m_per_rad == 200.0
+    torso = env.sim.ids.torso_body
+    assert env.sim.model.body_mass[torso] == pytest.approx(40.0)
+
+
+def test_unknown_kwarg_is_named() -> None:
+    with pytest.raises(ConfigError, match="'stifness_max'"):
+        SlipHopperEnv(stifness_max=1.0)
+
+
+def test_bad_override_value_is_named() -> None:
+    with pytest.raises(ConfigError, match="max_hops"):
+        SlipHopperEnv(max_hops=0)
+
+
+def test_config_path_is_used(tmp_path: Path) -> None:
+    path = tmp_path / "h.yaml"
+    path.write_text("env:\n  max_hops: 3\n")
+    assert SlipHopperEnv(config_path=path).config.env.max_hops == 3
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("env:\n  max_hop: 3\n")
+    with pytest.raises(ConfigError, match="'max_hop'"):
+        SlipHopperEnv(config_path=bad)
