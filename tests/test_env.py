@@ -198,3 +198,23 @@ def test_rgb_array_render_and_hop_frames() -> None:
     assert len(frames) >= 5
     assert all(f.shape == (48, 64, 3) for f in frames)
     env.close()
+
+
+def test_video_command_writes_a_gif(tmp_path) -> None:
+    from slip_bench.cli import main
+
+    out = tmp_path / "run.gif"
+    argv = ["video", "--policy", "random", "--hops", "2", "--out", str(out), "--width", "64", "--height", "48"]
+    assert main(argv) == 0
+    assert out.stat().st_size > 0
+
+
+def test_video_unknown_policy_is_a_clear_error(tmp_path) -> None:
+    from slip_env.video import make_video_policy
+
+    env = SlipHopperEnv()
+    try:
+        import baselines.policies  # noqa: F401
+    except ImportError:
+        with pytest.raises(SystemExit, match="baselines.policies"):
+            make_video_policy("tmm", env, 2.0, 0)

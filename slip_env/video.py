@@ -1,0 +1,107 @@
+"""``slip-bench video``: run a policy on ``SlipHopper-v0`` and save the run as a GIF (or MP4).
+
+Frames are the env's per-hop frames (:meth:`SlipHopperEnv.render_hop_frames`, ``render_fps`` of
+simulated time), so the video plays in real time. Policies: ``constant`` (the neutral-point angle
+and the HMM stiffness for the target speed, fixed), ``random`` (uniform actions), or any name
+:func:`baselines.policies.make_policy` knows (imported only when asked for).
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import os
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+
+class _ConstantPolicy:
+    """The action a Raibert hopper would start with at ``target_speed``, held every hop."""
+
+    def __init__(self, env: Any, target_speed: float) -> None:
+        cfg = env.unwrapped.config
+        stance_time = cfg.env.strategy.stance_time_specified_s
+        leg = cfg.hopper.leg_rest_length_m
+        angle = min(math.asin(min(target_speed * stance_time / (2 * leg), 1.0)), cfg.env.theta_max_rad(target_speed))
+        stiffness = cfg.hopper.mass_kg * (math.pi / stance_time) ** 2
+        self.action = np.array([stiffness, angle], dtype=np.float32)
+
+    def predict(self, observation: np.ndarray, deterministic: bool = True) -> tuple[np.ndarray, None]:
+        return self.action.copy(), None
+
+
+class _RandomPolicy:
+    def __init__(self, env: Any, seed: int) -> None:
+        self.space = env.action_space
+        self.space.seed(seed)
+
+    def predict(self, observation: np.ndarray, deterministic: bool = True) -> tuple[np.ndarray, None]:
+        return self.space.sample(), None
+
+
+def make_video_policy(name: str, env: Any, target_speed: float, seed: int) -> Any:
+    """``constant``, ``random``, or a named policy from :mod:`baselines.policies`."""
+    if name == "constant":
+        return _ConstantPolicy(env, target_speed)
+    if name == "random":
+        return _RandomPolicy(env, seed)
+    try:
+        from baselines.policies import make_policy
+    except ImportError as exc:
+        raise SystemExit(
+            f"policy {name!r} needs baselines.policies.make_policy, which is not available ({exc}); "
+            "use --policy constant or --policy random"
+        ) from exc
+    return make_policy(name, env)
+
+
+def configure_parser(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--policy", default="constant", help="constant, random, or a baselines.policies name")
+    parser.add_argument("--hops", type=int, default=20, help="number of hops to record")
+    parser.add_argument("--target-speed", type=float, default=2.0, help="constant target speed, m/s")
+    parser.add_argument("--out", type=Path, default=Path("run.gif"), help="output file (.gif or .mp4)")
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--width", type=int, default=480)
+    parser.add_argument("--height", type=int, default=360)
+
+
+def record(policy_name: str, hops: int, target_speed: float, seed: int, width: int, height: int) -> list[np.ndarray]:
+    """Frames of ``hops`` hops of ``policy_name``; a terminated episode is reset and continued."""
+    import gymnasium as gym
+
+    import slip_env  # noqa: F401  (registers SlipHopper-v0)
+
+    env = gym.make("SlipHopper-v0", render_mode="rgb_array", render_width=width, render_height=height)
+    try:
+        obs, _ = env.reset(seed=seed, options={"target_speed": target_speed})
+        policy = make_video_policy(policy_name, env, target_speed, seed)
+        frames = [env.render()]
+        for _ in range(hops):
+            action, _ = policy.predict(obs, deterministic=True)
+            obs, _, terminated, truncated, _ = env.step(action)
+            frames.extend(env.unwrapped.render_hop_frames())
+            if terminated or truncated:
+                obs, _ = env.reset(options={"target_speed": target_speed})
+        return frames
+    finally:
+        env.close()
+
+
+def run(args: argparse.Namespace) -> int:
+    import imageio.v2 as imageio
+
+    if args.hops < 1:
+        raise SystemExit("--hops must be >= 1")
+    frames = record(args.policy, args.hops, args.target_speed, args.seed, args.width, args.height)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    fps = 30
+    if args.out.suffix.lower() == ".gif":
+        imageio.mimsave(args.out, frames, duration=1000.0 / fps, loop=0)
+    else:
+        imageio.mimsave(args.out, frames, fps=fps)
+    print(f"wrote {len(frames)} frames ({args.hops} hops of policy {args.policy!r}) to {args.out}")
+    return 0
