@@ -150,11 +150,10 @@ def read_run_csv(spec: RunSpec, path: Path) -> RunLog:
 
 def _execute(spec: RunSpec) -> RunLog:
     # Imported here so that worker processes register the env and build their own policy.
-    from slip_env.profiles import make_profile
-
     import slip_env  # noqa: F401
     from baselines.policies import load_policy_config
     from evaluation.registry import make_policy
+    from slip_env.profiles import make_profile
 
     env = gym.make("SlipHopper-v0", **dict(spec.env_kwargs))
     try:

@@ -12,6 +12,7 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
 
+from baselines.config import RobotConfig, StrategyConfig
 from slip_env import observation as obs_layout
 from slip_env.config import load_hopper_config
 from slip_env.profiles import ConstantProfile, SpeedProfile
@@ -281,6 +282,22 @@ class SlipHopperEnv(gym.Env):
         self.mujoco_renderer = self._make_renderer()
 
     # --- pieces ---------------------------------------------------------------------------------
+    @property
+    def robot(self) -> RobotConfig:
+        """The spring-mass runner an analytic policy should plan for.
+
+        Its mass is the *sprung* mass, body plus thigh (the shank stops at touchdown), so that the
+        SLIP point mass carries what the spring actually carries.
+        """
+        hopper = self.config.hopper
+        thigh_mass_kg = hopper.mass_kg / hopper.body_to_leg_mass_ratio / 2.0
+        return RobotConfig(hopper.mass_kg + thigh_mass_kg, hopper.leg_rest_length_m, hopper.gravity_m_per_s2)
+
+    @property
+    def strategy(self) -> StrategyConfig:
+        """The touchdown strategy (theta_max schedule, stance times) this env rewards sweep against."""
+        return self.config.env.strategy
+
     @property
     def profile(self) -> SpeedProfile:
         """The speed profile of the current episode."""

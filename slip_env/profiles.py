@@ -99,3 +99,14 @@ def ultra_multistep(
 ) -> MultistepProfile:
     """The ultra-high-speed extension: 1 .. 12 m/s in 1 m/s steps, each held ``hops_per_step`` hops."""
     return MultistepProfile(_steps(start, stop, step), hops_per_step)
+
+
+#: Named profiles, for command lines and configs.
+PROFILES = {"paper": paper_multistep, "ultra": ultra_multistep}
+
+
+def make_profile(name: str) -> MultistepProfile:
+    """The profile called ``name`` (one of :data:`PROFILES`) with its default settings."""
+    if name not in PROFILES:
+        raise ValueError(f"unknown speed profile {name!r}; known: {', '.join(PROFILES)}")
+    return PROFILES[name]()
