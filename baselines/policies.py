@@ -2,25 +2,30 @@
 
 All of them follow the paper's strategy (Figure 2 and the co-simulation section):
 
-1. **Touchdown angle** from Raibert's neutral point with the *last measured* stance time, plus a
-   PID correction on the speed error ``e = u - v_target`` (too fast -> foot further forward):
+1. **Plan** from the target speed ``v`` (:func:`baselines.strategy.touchdown_plan`): the stance
+   time to aim for, ``Ts_plan`` (``Ts_specify`` = 0.2 s at low speed; ``2 L0 sin(theta_max) / v``
+   once the angle limit binds, floored at the minimum stance time).
+2. **Stiffness** from a stance model asked for a symmetric stance of duration ``Ts_plan`` at the
+   apex speed ``u``: touchdown angle ``theta_plan = arcsin(u Ts_plan / (2 L0))``, and the touchdown
+   vertical speed the coming fall will give (:func:`slip_env.observation.touchdown_vertical_speed`
+   from the apex height). The models: TMM (the paper's closed form), TMM-implicit, HMM
+   (``m (pi / Ts)^2``), the numerical Newton solve (accurate, slow) and Raibert's constant stiffness.
+3. **Touchdown angle** from Raibert's neutral point with the *last measured* stance time, plus a
+   PID correction on the speed error ``e = u - v`` (too fast -> foot further forward):
 
        x_foot = u * Ts_last / 2 + Kp e + Ki sum(e) + Kd (e - e_prev)
-       theta_td = arcsin(x_foot / L0), clipped to [theta_min, theta_max(v_target)]
+       theta_td = arcsin(x_foot / L0), clipped to [theta_min, theta_max(max(u, v))]
 
-   with ``theta_max`` the config's schedule (15 deg at low speed, 30 deg from 3 m/s).
-2. **Stiffness** from a stance model asked for a symmetric stance at the apex speed ``u``, the
-   touchdown angle ``theta_td`` and the touchdown vertical speed the coming fall will give
-   (:func:`slip_env.observation.touchdown_vertical_speed` from the apex height). The stance time
-   that asks for is ``2 L0 sin(theta_td) / u``; where that falls below the minimum stance time the
-   stiffness is computed for the angle at which it equals the minimum instead (the paper's floor:
-   the leg cannot be made stiffer than its inertia allows).
+With an accurate stiffness model the measured stance time equals ``Ts_plan``, so the neutral point
+lands at ``theta_plan`` and the stance is symmetric with the sweep the plan intended; a model that
+misjudges the stiffness gets a different stance time, the neutral point moves, and the speed,
+sweep and stance-time errors the paper reports follow. (Computing the stiffness from the measured
+stance time instead would let a model error feed back on itself: a too-stiff estimate shortens the
+stance, which narrows the angle, which asks for a stiffer leg.)
 
-The models: TMM (the paper's closed form), TMM-implicit, HMM (``m (pi / Ts)^2``), the numerical
-Newton solve (accurate, slow), and Raibert's classic constant stiffness. Every policy has the
-stable-baselines3 ``predict(observation, state=None, episode_start=None, deterministic=True)``
-interface and keeps the PID state itself; call :meth:`reset` (or pass ``episode_start``) at the
-start of an episode.
+Every policy has the stable-baselines3 ``predict(observation, state=None, episode_start=None,
+deterministic=True)`` interface and keeps the PID state itself; call :meth:`reset` (or pass
+``episode_start``) at the start of an episode. :attr:`last_decision` holds what it planned.
 """
 
 from __future__ import annotations
@@ -36,7 +41,7 @@ import numpy as np
 from baselines.config import ConfigError, PaperConfig, RobotConfig, StrategyConfig, load_section, require
 from baselines.stance import NoStanceSolutionError, numerical_stiffness
 from baselines.stiffness import hmm_stiffness, tmm_implicit_stiffness, tmm_stiffness
-from baselines.strategy import theta_max
+from baselines.strategy import theta_max, touchdown_plan
 from slip_env import observation as obs_index
 from slip_env.observation import touchdown_vertical_speed
 
@@ -46,13 +51,16 @@ class PolicyConfig:
     """Gains shared by every analytic policy (section ``policy`` of ``configs/evaluation.yaml``).
 
     The foot-placement gains are in metres of foot displacement per m/s of speed error (``kp``),
-    per m/s summed over hops (``ki``) and per m/s change between hops (``kd``).
+    per m/s summed over hops (``ki``) and per m/s change between hops (``kd``); the speed error is
+    saturated at ``speed_error_limit_m_per_s`` first.
     """
 
-    kp_m_per_m_per_s: float = 0.04
+    kp_m_per_m_per_s: float = 0.08
     ki_m_per_m_per_s: float = 0.004
     kd_m_per_m_per_s: float = 0.0
+    kt_s_per_m_per_s: float = 0.01
     integral_limit_m: float = 0.05
+    speed_error_limit_m_per_s: float = 0.5
     min_touchdown_angle_deg: float = 0.0
     raibert_stiffness_n_per_m: float = 7402.0
     numerical_criterion: str = "time"
@@ -61,7 +69,9 @@ class PolicyConfig:
         require(self.kp_m_per_m_per_s >= 0, "kp_m_per_m_per_s must be >= 0")
         require(self.ki_m_per_m_per_s >= 0, "ki_m_per_m_per_s must be >= 0")
         require(self.kd_m_per_m_per_s >= 0, "kd_m_per_m_per_s must be >= 0")
+        require(self.kt_s_per_m_per_s >= 0, "kt_s_per_m_per_s must be >= 0")
         require(self.integral_limit_m >= 0, "integral_limit_m must be >= 0")
+        require(self.speed_error_limit_m_per_s > 0, "speed_error_limit_m_per_s must be > 0")
         require(0 <= self.min_touchdown_angle_deg < 45, "min_touchdown_angle_deg must be in [0, 45)")
         require(self.raibert_stiffness_n_per_m > 0, "raibert_stiffness_n_per_m must be > 0")
         require(
@@ -125,8 +135,11 @@ class AnalyticPolicy:
         forward_speed = float(observation[obs_index.FORWARD_SPEED])
         target_speed = float(observation[obs_index.TARGET_SPEED])
         last_stance_time = float(observation[obs_index.LAST_STANCE_TIME])
-        error = forward_speed - target_speed
         gains = self.gains
+        # A target step of several m/s would otherwise ask for one violent hop (the foot under the
+        # hip, the apex lost): the correction acts on a speed error saturated at a few tenths of m/s.
+        error = float(np.clip(forward_speed - target_speed, -gains.speed_error_limit_m_per_s,
+                              gains.speed_error_limit_m_per_s))
         self._integral_m = float(
             np.clip(self._integral_m + gains.ki_m_per_m_per_s * error, -gains.integral_limit_m, gains.integral_limit_m)
         )
@@ -140,7 +153,9 @@ class AnalyticPolicy:
         )
         leg = self.robot.leg_rest_length_m
         angle = math.asin(float(np.clip(foot_offset_m / leg, -1.0, 1.0)))
-        upper = theta_max(max(target_speed, 1e-6), self.strategy)
+        # The limit follows the faster of the actual and the target speed: capping at the target's
+        # limit alone would forbid the forward foot placement a runner that is too fast brakes with.
+        upper = theta_max(max(target_speed, forward_speed, 1e-6), self.strategy)
         lower = math.radians(gains.min_touchdown_angle_deg)
         return float(np.clip(angle, lower, upper)), error
 
@@ -155,14 +170,20 @@ class AnalyticPolicy:
             raise ValueError(f"observation has non-finite values: {observation}")
         angle, error = self.touchdown_angle(observation)
         forward_speed = max(float(observation[obs_index.FORWARD_SPEED]), 1e-3)
+        target_speed = max(float(observation[obs_index.TARGET_SPEED]), 1e-3)
         robot = self.robot
+        plan = touchdown_plan(target_speed, robot, self.strategy)
         vertical_speed = touchdown_vertical_speed(
             float(observation[obs_index.APEX_HEIGHT]), angle, robot.leg_rest_length_m, robot.gravity_m_per_s2
         )
-        # The stance time a symmetric stance at this angle takes, floored at what the leg allows.
-        min_offset = forward_speed * self.strategy.stance_time_min_s / (2.0 * robot.leg_rest_length_m)
-        stiffness_angle = max(angle, math.asin(min(min_offset, 0.99)), 1e-3)
-        desired_stance_time = 2.0 * robot.leg_rest_length_m * math.sin(stiffness_angle) / forward_speed
+        leg = robot.leg_rest_length_m
+        # The longest symmetric stance the angle limit allows at this speed, then the PID share.
+        angle_limit = theta_max(max(target_speed, forward_speed), self.strategy)
+        aim = min(plan.stance_time, 2.0 * leg * math.sin(angle_limit) / forward_speed)
+        aim -= self.gains.kt_s_per_m_per_s * error
+        desired_stance_time = max(aim, self.strategy.stance_time_min_s)
+        stiffness_angle = max(math.asin(min(forward_speed * desired_stance_time / (2.0 * leg), 0.99)), 1e-3)
+        desired_stance_time = 2.0 * leg * math.sin(stiffness_angle) / forward_speed
         stiffness = self.stiffness(stiffness_angle, forward_speed, vertical_speed)
         decision = Decision(
             stiffness_n_per_m=float(stiffness),

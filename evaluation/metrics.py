@@ -153,8 +153,14 @@ def stance_time_error(stance_time: np.ndarray, desired_stance_time: np.ndarray) 
 def episode_metrics(
     log: Mapping[str, np.ndarray], fell: bool, settings: MetricSettings | None = None
 ) -> dict[str, float]:
-    """Every metric of :data:`METRIC_NAMES` for one episode's log; ``falls`` is 1.0 or 0.0."""
+    """Every metric of :data:`METRIC_NAMES` for one episode's log; ``falls`` is 1.0 or 0.0.
+
+    Hops without measurements (the NaN row of a hop that ended in a fall) are left out.
+    """
     settings = settings or MetricSettings()
+    # A hop that ended in a fall has no apex: its measurements are NaN and it counts only as a fall.
+    measured = np.isfinite(np.asarray(log["forward_speed"], float)) & np.isfinite(np.asarray(log["stance_time"], float))
+    log = {name: np.asarray(values, float)[measured] for name, values in log.items()}
     speed, target = log["forward_speed"], log["target_speed"]
     return {
         "speed_rmse": speed_rmse(speed, target),

@@ -111,8 +111,11 @@ def run_episode(env: gym.Env, policy: Any, profile: Any, seed: int) -> tuple[dic
         row["action_clipped"] = float(bool(info["action_clipped"]))
         row["reward"] = float(reward)
         row["theta_max"] = theta_max(float(info["target_speed"]), strategy)
-        row["desired_stance_time"] = desired_stance_time(
-            applied_angle, apex_speed, robot.leg_rest_length_m, strategy.stance_time_min_s
+        decision = getattr(policy, "last_decision", None)
+        row["desired_stance_time"] = (
+            decision.desired_stance_time_s
+            if decision is not None
+            else desired_stance_time(applied_angle, apex_speed, robot.leg_rest_length_m, strategy.stance_time_min_s)
         )
         rows.append(row)
         if terminated:

@@ -26,17 +26,23 @@ updates) and at the hop's events:
   ``tau = Kp_pitch * pitch + Kd_pitch * pitch'`` (the body feels ``-tau``), clipped to
   ``pitch_torque_max_n_m`` and to what the friction cone allows at the current leg force and angle
   (:meth:`ThreePartController.friction_torque_limit_n_m`), so holding the body never slides the foot.
-* **Stance, hop height** (the thrust). From maximum compression to liftoff a constant force ``F``
-  pushes along the leg (extension). Its work ``W = F * q_max`` replaces the energy the hop loses:
+* **Stance, hop height** (the thrust). From maximum compression to liftoff a force ``F`` pushes
+  along the leg (extension), recomputed every control period so that the hopper leaves the ground
+  with the energy of the apex it should reach:
 
-      W = (E_touchdown - E_max_compression)  +  L_rebound  +  thrust_height_gain * M g (h* - h_apex)
+      E* = E_apex + thrust_height_gain * M g (h* - h_apex) + 1/2 M (vx^2 - u_apex^2)
+      F  = (E* - E + L_rebound * q / q_max) / max(q, 1 cm)
 
-  ``E`` is the model's total mechanical energy (MuJoCo's ``mj_energyPos + mj_energyVel``: gravity,
-  kinetic and joint-spring energy), so the first term is what the impact and the damping took
-  during compression; ``L_rebound`` is the loss measured over the previous hop's rebound
-  (``E_max_compression + W - E_liftoff``; zero on the first hop); the last term corrects the
-  apex height error of the hop that started this step (``M`` the total mass). ``F`` is clipped to
-  ``+-thrust_max_n``; it is switched off the moment the foot leaves the ground.
+  ``E`` is the model's total mechanical energy now (MuJoCo's ``mj_energyPos + mj_energyVel``:
+  gravity, kinetic and joint-spring energy), ``E_apex``, ``h_apex`` and ``u_apex`` those of the apex
+  that started the hop (``E_apex`` without the energy of the retracted leg's spring, which the
+  servo takes back before touchdown), ``vx`` the body's forward speed now, ``q`` the compression still to push
+  through, ``M`` the total mass, and ``L_rebound`` the loss measured over the previous hop's
+  rebound (damping; zero on the first hop). The ``vx`` term is what keeps the apex when the runner
+  speeds up: forward kinetic energy gained in a stance comes out of the vertical motion, and a
+  thrust sized from the touchdown energy alone would hand the next hop a lower apex (0.1 m lower
+  after a 2 -> 2.5 m/s hop). ``F`` is clipped to ``+-thrust_max_n`` and switched off the moment the
+  foot leaves the ground.
 
 Events come from MuJoCo: touchdown = a foot-floor contact appears in flight; maximum compression =
 the leg stops compressing; liftoff = the contact disappears during the rebound for good
@@ -136,7 +142,8 @@ class ThreePartController:
         self.model = model
         self.data = data
         self.ids = ids
-        self.total_weight_n = (hopper.mass_kg + hopper.leg_mass_kg) * hopper.gravity_m_per_s2
+        self.total_mass_kg = hopper.mass_kg + hopper.leg_mass_kg
+        self.total_weight_n = self.total_mass_kg * hopper.gravity_m_per_s2
         self.gravity = hopper.gravity_m_per_s2
         self.friction_angle_rad = math.atan(hopper.friction_coefficient)
         self.leg_rest_length_m = hopper.leg_rest_length_m
@@ -157,6 +164,11 @@ class ThreePartController:
         self.energy_touchdown_j = 0.0
         self.energy_max_compression_j = 0.0
         self.compression_at_max_m = 0.0
+        self.energy_apex_j = 0.0
+        self.apex_speed_m_per_s = 0.0
+        self.energy_target_base_j = 0.0
+        self.thrust_work_j = 0.0
+        self.last_thrust_compression_m = 0.0
         self.leg_retracted = False
         self.set_leg_servo(0.0)
         self.data.ctrl[self.ids.hip_actuator] = 0.0
@@ -184,6 +196,8 @@ class ThreePartController:
         qpos, qvel, ids = self.data.qpos, self.data.qvel, self.ids
         pitch = qpos[ids.qpos_pitch]
         pitch_rate = qvel[ids.dof_pitch]
+        if phase is Phase.REBOUND and self.thrust_on:
+            self.update_thrust()
         if phase is Phase.COMPRESSION or phase is Phase.REBOUND:
             torque = cfg.pitch_kp_n_m_per_rad * pitch + cfg.pitch_kd_n_m_s_per_rad * pitch_rate
             limit = min(cfg.pitch_torque_max_n_m, self.friction_torque_limit_n_m(pitch + qpos[ids.qpos_hip]))
@@ -248,6 +262,10 @@ class ThreePartController:
         self.stiffness_n_per_m = stiffness_n_per_m
         self.model.jnt_stiffness[self.ids.leg_joint] = stiffness_n_per_m
         self.swing_target_rad = -touchdown_angle_rad
+        # The leg hangs retracted at the apex, its spring compressed by the servo that will let it
+        # out again before touchdown: that spring energy is not the hop's to keep.
+        self.energy_apex_j = mechanical_energy(self.model, self.data) - self.leg_spring_energy_j()
+        self.apex_speed_m_per_s = float(self.data.qvel[self.ids.dof_x])
         # Stay retracted: the servo extends the leg leg_extension_lead_s before touchdown (see update).
         self.set_leg_servo(self.config.leg_retraction_m)
         self.leg_retracted = True
@@ -263,14 +281,34 @@ class ThreePartController:
         """Start the thrust; ``apex_height_error_m`` = target - height of this hop's starting apex."""
         self.energy_max_compression_j = mechanical_energy(self.model, self.data)
         self.compression_at_max_m = max(float(self.data.qpos[self.ids.qpos_leg]), LOADED_COMPRESSION_M)
-        work_j = (
-            (self.energy_touchdown_j - self.energy_max_compression_j)
-            + self.rebound_loss_j
+        # The target apex energy without its forward kinetic part, which follows vx during the push.
+        self.energy_target_base_j = (
+            self.energy_apex_j
             + self.config.thrust_height_gain * self.total_weight_n * apex_height_error_m
+            - 0.5 * self.total_mass_kg * self.apex_speed_m_per_s**2
         )
-        limit = self.config.thrust_max_n
-        self.thrust_force_n = min(max(work_j / self.compression_at_max_m, -limit), limit)
+        self.thrust_work_j = 0.0
+        self.last_thrust_compression_m = self.compression_at_max_m
+        self.thrust_force_n = self._thrust_for_now(self.energy_max_compression_j)
         self.set_thrust(True)
+
+    def _thrust_for_now(self, energy_now_j: float) -> float:
+        """The constant push (N) that would finish the stance with the target apex energy (module doc)."""
+        compression = float(self.data.qpos[self.ids.qpos_leg])
+        forward_speed = float(self.data.qvel[self.ids.dof_x])
+        target_j = self.energy_target_base_j + 0.5 * self.total_mass_kg * forward_speed**2
+        remaining_loss_j = self.rebound_loss_j * max(compression, 0.0) / self.compression_at_max_m
+        work_j = target_j - energy_now_j + remaining_loss_j
+        limit = self.config.thrust_max_n
+        return min(max(work_j / max(compression, 0.01), -limit), limit)
+
+    def update_thrust(self) -> None:
+        """Rebound, every control period: book the work done so far and re-aim the push."""
+        compression = float(self.data.qpos[self.ids.qpos_leg])
+        self.thrust_work_j += self.thrust_force_n * (self.last_thrust_compression_m - compression)
+        self.last_thrust_compression_m = compression
+        self.thrust_force_n = self._thrust_for_now(mechanical_energy(self.model, self.data))
+        self.set_leg_force(self.thrust_force_n)
 
     def set_thrust(self, on: bool) -> None:
         """Switch the rebound thrust on or off (off while the foot is in the air)."""
@@ -279,11 +317,17 @@ class ThreePartController:
 
     def on_liftoff(self, liftoff_compression_m: float, liftoff_energy_j: float) -> None:
         """Measure the rebound loss for the next hop, then retract the leg for the swing."""
-        thrust_work_j = self.thrust_force_n * (self.compression_at_max_m - liftoff_compression_m)
+        last_push_m = self.last_thrust_compression_m - liftoff_compression_m
+        thrust_work_j = self.thrust_work_j + self.thrust_force_n * last_push_m
         self.rebound_loss_j = max(self.energy_max_compression_j + thrust_work_j - liftoff_energy_j, 0.0)
         self.thrust_on = False
         self.set_leg_servo(self.config.leg_retraction_m)
         self.leg_retracted = True
+
+    def leg_spring_energy_j(self) -> float:
+        """Energy (J) in the leg's joint spring now: 1/2 k (q - q_spring)^2."""
+        q = float(self.data.qpos[self.ids.qpos_leg]) - float(self.model.qpos_spring[self.ids.qpos_leg])
+        return 0.5 * self.stiffness_n_per_m * q * q
 
     def leg_force_n(self) -> float:
         """Spring plus thrust force along the leg now, N (positive = pushing the foot down)."""

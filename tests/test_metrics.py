@@ -95,3 +95,21 @@ def test_episode_metrics_and_aggregate() -> None:
     assert summary["falls"] == {"mean": 0.5, "std": 0.5, "total": 1.0}
     assert summary["speed_rmse"]["mean"] == pytest.approx(one["speed_rmse"] + 0.1)
     assert summary["speed_rmse"]["std"] == pytest.approx(0.1)
+
+
+def test_unmeasured_falling_hop_is_left_out() -> None:
+    log = {
+        "forward_speed": np.array([1.0, 1.2, np.nan]),
+        "target_speed": np.array([1.0, 1.0, 1.0]),
+        "sweep_angle": np.array([0.2, 0.2, np.nan]),
+        "theta_max": np.array([0.2, 0.2, 0.2]),
+        "asymmetry": np.array([0.0, 0.02, np.nan]),
+        "stance_time": np.array([0.2, 0.2, np.nan]),
+        "desired_stance_time": np.array([0.2, 0.25, 0.2]),
+    }
+    result = episode_metrics(log, fell=True)
+    assert result["speed_rmse"] == pytest.approx(math.sqrt(0.04 / 2))
+    assert result["sweep_utilisation"] == pytest.approx(0.5)
+    assert result["stance_time_error"] == pytest.approx(0.1)
+    assert result["asymmetry"] == pytest.approx(0.01)
+    assert result["falls"] == 1.0

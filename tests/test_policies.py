@@ -33,9 +33,12 @@ def test_stiffness_equals_direct_closed_form(policy_cls, model, speed: float) ->
     angle = float(action[1])
     # by hand: the vertical speed of a fall from the apex to the touchdown height at this angle
     vertical_speed = -math.sqrt(2 * 9.81 * (0.65 - 0.6 * math.cos(angle)))
-    floor_angle = math.asin(speed * 0.07 / (2 * 0.6))
-    expected = model(30.0, 0.6, max(angle, floor_angle), speed, vertical_speed)
+    # the plan: 0.2 s up to 3 m/s, then the 30 deg stance 2 L0 sin(30 deg) / u (over 70 ms here)
+    planned_stance_time = 0.2 if speed <= 3.0 else 0.6 / speed
+    planned_angle = math.asin(speed * planned_stance_time / 1.2)
+    expected = model(30.0, 0.6, planned_angle, speed, vertical_speed)
     assert float(action[0]) == pytest.approx(expected, rel=1e-5)
+    assert policy.last_decision.desired_stance_time_s == pytest.approx(planned_stance_time, rel=1e-6)
 
 
 def test_foot_placement_is_the_neutral_point_at_target_speed() -> None:
