@@ -8,6 +8,7 @@ from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
@@ -282,6 +283,16 @@ class SlipHopperEnv(gym.Env):
         self.mujoco_renderer = self._make_renderer()
 
     # --- pieces ---------------------------------------------------------------------------------
+    @property
+    def model(self) -> mujoco.MjModel:
+        """The compiled MuJoCo model (as on Gymnasium's MuJoCo envs)."""
+        return self.sim.model
+
+    @property
+    def data(self) -> mujoco.MjData:
+        """The MuJoCo simulation state (as on Gymnasium's MuJoCo envs)."""
+        return self.sim.data
+
     @property
     def robot(self) -> RobotConfig:
         """The spring-mass runner an analytic policy should plan for.

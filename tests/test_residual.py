@@ -1,0 +1,69 @@
+"""The residual wrapper's arithmetic: zero residual is exactly TMM, bounds hold, and the obs carries TMM."""
+
+import math
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import slip_env  # noqa: F401
+from agents.residual import ResidualConfig, TMMResidualWrapper, residual_to_action
+from baselines.policies import TMMPolicy
+from slip_env.observation import OBSERVATION_SIZE
+
+
+def make_env(**kwargs) -> TMMResidualWrapper:
+    return TMMResidualWrapper(gym.make("SlipHopper-v0"), **kwargs)
+
+
+def test_residual_arithmetic_by_hand() -> None:
+    config = ResidualConfig(stiffness_scale=0.3, angle_scale_deg=3.0)
+    tmm = np.array([10_000.0, 0.4])
+    np.testing.assert_array_equal(residual_to_action(np.zeros(2), tmm, config), tmm)
+    high = residual_to_action(np.array([1.0, 1.0]), tmm, config)
+    assert high[0] == pytest.approx(13_000.0)
+    assert high[1] == pytest.approx(0.4 + math.radians(3.0))
+    low = residual_to_action(np.array([-1.0, -1.0]), tmm, config)
+    assert low[0] == pytest.approx(7_000.0)
+    assert low[1] == pytest.approx(0.4 - math.radians(3.0))
+    # residuals beyond [-1, 1] are clipped, not extrapolated
+    np.testing.assert_allclose(residual_to_action(np.array([5.0, -9.0]), tmm, config), [13_000.0, low[1]])
+
+
+def test_zero_residual_follows_tmm_exactly() -> None:
+    wrapped = make_env(normalize_observation=False)
+    base = gym.make("SlipHopper-v0")
+    tmm = TMMPolicy(robot=base.unwrapped.robot, strategy=base.unwrapped.strategy)
+    obs_w, _ = wrapped.reset(seed=3, options={"target_speed": 1.5})
+    obs_b, _ = base.reset(seed=3, options={"target_speed": 1.5})
+    for _ in range(6):
+        np.testing.assert_array_equal(obs_w[:OBSERVATION_SIZE], obs_b)
+        action_b, _ = tmm.predict(obs_b)
+        np.testing.assert_array_equal(obs_w[OBSERVATION_SIZE:], action_b)  # the obs carries TMM's action
+        obs_w, reward_w, term_w, _, info_w = wrapped.step(np.zeros(2, dtype=np.float32))
+        obs_b, reward_b, term_b, _, info_b = base.step(action_b)
+        assert info_w["stiffness"] == info_b["stiffness"] == float(action_b[0])
+        assert info_w["commanded_touchdown_angle"] == info_b["commanded_touchdown_angle"]
+        assert reward_w == reward_b and term_w == term_b
+
+
+def test_spaces_and_bad_actions() -> None:
+    env = make_env()
+    assert env.action_space == gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
+    obs, _ = env.reset(seed=0, options={"target_speed": 2.0})
+    assert obs.shape == (OBSERVATION_SIZE + 2,) and obs.dtype == np.float32
+    assert np.all(np.abs(obs) < 10), "normalised observation should be of order one"
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([np.nan, 0.0], dtype=np.float32))
+    _, _, _, _, info = env.step(np.array([1.0, -1.0], dtype=np.float32))
+    assert info["stiffness"] == pytest.approx(info["tmm_stiffness"] * 1.3, rel=1e-6)
+    assert info["commanded_touchdown_angle"] == pytest.approx(info["tmm_touchdown_angle"] - math.radians(3.0), abs=1e-6)
+
+
+def test_config_bounds_are_checked() -> None:
+    from baselines.config import ConfigError, from_mapping
+
+    with pytest.raises(ConfigError, match="stiffness_scale"):
+        from_mapping(ResidualConfig, {"stiffness_scale": 1.5}, "residual")
+    with pytest.raises(ConfigError, match="angle_scale_deg"):
+        from_mapping(ResidualConfig, {"angle_scale_deg": -1.0}, "residual")
