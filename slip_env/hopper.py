@@ -88,11 +88,12 @@ class SlipHopperEnv(gym.Env):
     At a flight apex: body at ``apex_height_target_m``, level and still in pitch, moving forward at
     the initial speed, leg at rest length at the neutral-point angle ``min(asin(u Ts/(2 L0)),
     theta_max(u))`` (Ts = 0.2 s). Without options the episode's target speed is uniform in
-    [``target_speed_min_m_per_s``, ``target_speed_max_m_per_s``], the initial speed is that target
-    plus uniform noise of ``+-initial_speed_noise_m_per_s`` (floored at 0) and the height gets
-    ``+-initial_height_noise_m``. ``reset(options=...)`` accepts ``target_speed`` (a constant
-    target), or ``speed_profile`` (a :class:`slip_env.profiles.SpeedProfile`), and optionally
-    ``initial_speed``; then nothing is random.
+    [``target_speed_min_m_per_s``, ``target_speed_max_m_per_s``]. The initial speed is the first
+    target plus uniform noise of ``+-initial_speed_noise_m_per_s`` (floored at 0) and the height
+    gets ``+-initial_height_noise_m``, from the seed, whatever the options (set both to 0 for an
+    exact start). ``reset(options=...)`` accepts ``target_speed`` (a constant target), or
+    ``speed_profile`` (a :class:`slip_env.profiles.SpeedProfile`), and optionally
+    ``initial_speed`` (exact, no noise).
 
     ## Episode End
     ### Termination (``info["termination"]`` names it; None otherwise)
@@ -166,7 +167,6 @@ class SlipHopperEnv(gym.Env):
         if unknown:
             raise ValueError(f"unknown reset option(s) {unknown}; known: {list(RESET_OPTIONS)}")
         cfg = self.config.env
-        randomised = "target_speed" not in options and "speed_profile" not in options
         if "speed_profile" in options:
             if "target_speed" in options:
                 raise ValueError("give either target_speed or speed_profile, not both")
@@ -185,14 +185,13 @@ class SlipHopperEnv(gym.Env):
             initial_speed = float(options["initial_speed"])
             if not math.isfinite(initial_speed) or initial_speed < 0:
                 raise ValueError(f"initial_speed must be a finite speed >= 0 m/s, got {options['initial_speed']!r}")
-        elif randomised:
+        else:
             noise = cfg.initial_speed_noise_m_per_s
             initial_speed = max(target + float(self.np_random.uniform(-noise, noise)), 0.0)
-        else:
-            initial_speed = target
+        # As in Gymnasium's MuJoCo envs the start is perturbed from the seed whatever the options, so
+        # that seeds of an evaluation are distinct runs; the noise scales are config keys (0 = exact).
         height = cfg.apex_height_target_m
-        if randomised:
-            height += float(self.np_random.uniform(-cfg.initial_height_noise_m, cfg.initial_height_noise_m))
+        height += float(self.np_random.uniform(-cfg.initial_height_noise_m, cfg.initial_height_noise_m))
 
         strategy = cfg.strategy
         robot = self.config.hopper

@@ -101,8 +101,15 @@ def ultra_multistep(
     return MultistepProfile(_steps(start, stop, step), hops_per_step)
 
 
+def low_multistep(
+    start: float = 1.0, stop: float = 2.0, step: float = 0.5, hops_per_step: int = 8
+) -> MultistepProfile:
+    """A short low-speed check: 1, 1.5, 2 m/s, each held 8 hops (quick runs and tests)."""
+    return MultistepProfile(_steps(start, stop, step), hops_per_step)
+
+
 #: Named profiles, for command lines and configs.
-PROFILES = {"paper": paper_multistep, "ultra": ultra_multistep}
+PROFILES = {"paper": paper_multistep, "ultra": ultra_multistep, "low": low_multistep}
 
 
 def make_profile(name: str) -> MultistepProfile:

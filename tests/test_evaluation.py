@@ -1,0 +1,71 @@
+"""The evaluation harness: every policy runs a low-speed profile; runs resume; the CLI writes a report."""
+
+import json
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+
+import slip_env  # noqa: F401
+from baselines.config import ConfigError
+from baselines.policies import POLICIES
+from evaluation.metrics import METRIC_NAMES
+from evaluation.registry import make_policy
+from evaluation.runner import LOG_COLUMNS, RunLog, make_specs, run_all, run_episode
+from slip_bench.cli import main
+from slip_env.profiles import make_profile
+
+
+@pytest.mark.parametrize("name", sorted(POLICIES))
+def test_each_policy_completes_a_low_speed_profile(name: str) -> None:
+    env = gym.make("SlipHopper-v0")
+    profile = make_profile("low")
+    columns, termination = run_episode(env, make_policy(name, env), profile, seed=0)
+    assert termination is None, f"{name} fell ({termination})"
+    assert columns["hop"].size == profile.num_hops
+    assert set(columns) == set(LOG_COLUMNS)
+    assert np.all(np.isfinite(columns["forward_speed"]))
+    # the last target is 2 m/s: after 8 hops at it the runner is there to within 0.3 m/s
+    assert np.mean(columns["forward_speed"][-3:]) == pytest.approx(2.0, abs=0.3)
+
+
+def test_runs_resume_from_the_cache(tmp_path: Path) -> None:
+    specs = make_specs(["tmm", "raibert"], "low", [0])
+    executed = []
+
+    def fake_execute(spec):
+        executed.append(spec.key)
+        columns = {name: np.arange(3, dtype=float) for name in LOG_COLUMNS}
+        return RunLog(spec, columns, None)
+
+    first = run_all(specs, tmp_path, workers=1, progress=False, execute=fake_execute)
+    assert executed == [s.key for s in specs]
+    (tmp_path / f"{specs[1].key}.csv").write_text("hop\n0\n")  # a cut file is redone, not trusted
+    second = run_all(specs, tmp_path, workers=1, progress=False, execute=fake_execute)
+    assert executed == [s.key for s in specs] + [specs[1].key]
+    np.testing.assert_array_equal(second[0].columns["stiffness"], first[0].columns["stiffness"])
+
+
+def test_evaluate_command_writes_the_report(tmp_path: Path, configs_dir: Path) -> None:
+    out = tmp_path / "eval"
+    code = main(["evaluate", "--config", str(configs_dir / "evaluation.yaml"), "--policies", "tmm,hmm",
+                 "--profile", "low", "--seeds", "2", "--workers", "2", "--out", str(out), "--no-progress"])
+    assert code == 0
+    metrics = json.loads((out / "metrics.json").read_text())
+    assert list(metrics) == ["tmm", "hmm"]
+    for policy in metrics.values():
+        assert set(METRIC_NAMES) <= set(policy)
+        assert all(set(v) >= {"mean", "std"} for v in policy.values())
+        assert policy["falls"]["mean"] == 0.0
+    assert len(list((out / "logs").glob("*.csv"))) == 4
+    assert "| tmm |" in (out / "report.md").read_text()
+    assert not list(tmp_path.glob(".*")), "no staging or cache folder may be left behind"
+
+
+def test_evaluate_rejects_unknown_policy_and_profile(tmp_path: Path) -> None:
+    with pytest.raises(ConfigError, match="'pid'"):
+        main(["evaluate", "--policies", "tmm,pid", "--out", str(tmp_path / "x")])
+    with pytest.raises(ValueError, match="unknown speed profile 'moon'"):
+        main(["evaluate", "--profile", "moon", "--out", str(tmp_path / "x"), "--no-progress"])
+    assert not (tmp_path / "x").exists()
