@@ -18,7 +18,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "evaluate": ("evaluation.commands", "run policies on speed profiles and write a report"),
     "run": ("evaluation.run_all", "the main job: stiffness study + evaluation into one report"),
     "train": ("agents.train", "train the PPO residual policy on top of TMM"),
-    "video": ("slip_env.video", "save a video or GIF of a policy running the hopper"),
+    "video": ("evaluation.video", "save a video or GIF of a policy running the hopper"),
 }
 
 

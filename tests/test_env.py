@@ -209,12 +209,20 @@ def test_video_command_writes_a_gif(tmp_path) -> None:
     assert out.stat().st_size > 0
 
 
-def test_video_unknown_policy_is_a_clear_error(tmp_path) -> None:
-    from slip_env.video import make_video_policy
+def test_video_unknown_policy_is_a_clear_error() -> None:
+    from baselines.config import ConfigError
+    from evaluation.video import make_video_policy
 
-    env = SlipHopperEnv()
-    try:
-        import baselines.policies  # noqa: F401
-    except ImportError:
-        with pytest.raises(SystemExit, match="baselines.policies"):
-            make_video_policy("tmm", env, 2.0, 0)
+    with pytest.raises(ConfigError, match="unknown policy 'pid'"):
+        make_video_policy("pid", SlipHopperEnv(), 2.0, 0)
+
+
+def test_video_named_policy_and_bad_suffix(tmp_path) -> None:
+    from slip_bench.cli import main
+
+    out = tmp_path / "tmm.gif"
+    assert main(["video", "--policy", "tmm", "--hops", "1", "--out", str(out), "--width", "64", "--height", "48"]) == 0
+    assert out.stat().st_size > 0
+    with pytest.raises(SystemExit, match=".gif or .mp4"):
+        main(["video", "--hops", "1", "--out", str(tmp_path / "run.avi")])
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["tmm.gif"]

@@ -3,7 +3,8 @@
 Frames are the env's per-hop frames (:meth:`SlipHopperEnv.render_hop_frames`, ``render_fps`` of
 simulated time), so the video plays in real time. Policies: ``constant`` (the neutral-point angle
 and the HMM stiffness for the target speed, fixed), ``random`` (uniform actions), or any name
-:func:`baselines.policies.make_policy` knows (imported only when asked for).
+:func:`evaluation.registry.make_policy` knows (the analytic baselines and ``ppo-residual``).
+The file is written whole or not at all.
 """
 
 from __future__ import annotations
@@ -44,23 +45,18 @@ class _RandomPolicy:
 
 
 def make_video_policy(name: str, env: Any, target_speed: float, seed: int) -> Any:
-    """``constant``, ``random``, or a named policy from :mod:`baselines.policies`."""
+    """``constant``, ``random``, or a named policy of :mod:`evaluation.registry`."""
     if name == "constant":
         return _ConstantPolicy(env, target_speed)
     if name == "random":
         return _RandomPolicy(env, seed)
-    try:
-        from baselines.policies import make_policy
-    except ImportError as exc:
-        raise SystemExit(
-            f"policy {name!r} needs baselines.policies.make_policy, which is not available ({exc}); "
-            "use --policy constant or --policy random"
-        ) from exc
+    from evaluation.registry import make_policy
+
     return make_policy(name, env)
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--policy", default="constant", help="constant, random, or a baselines.policies name")
+    parser.add_argument("--policy", default="constant", help="constant, random, or a policy name (tmm, hmm, ...)")
     parser.add_argument("--hops", type=int, default=20, help="number of hops to record")
     parser.add_argument("--target-speed", type=float, default=2.0, help="constant target speed, m/s")
     parser.add_argument("--out", type=Path, default=Path("run.gif"), help="output file (.gif or .mp4)")
@@ -86,6 +82,8 @@ def record(policy_name: str, hops: int, target_speed: float, seed: int, width: i
             frames.extend(env.unwrapped.render_hop_frames())
             if terminated or truncated:
                 obs, _ = env.reset(options={"target_speed": target_speed})
+                if hasattr(policy, "reset"):
+                    policy.reset()
         return frames
     finally:
         env.close()
@@ -97,11 +95,19 @@ def run(args: argparse.Namespace) -> int:
     if args.hops < 1:
         raise SystemExit("--hops must be >= 1")
     frames = record(args.policy, args.hops, args.target_speed, args.seed, args.width, args.height)
+    suffix = args.out.suffix.lower()
+    if suffix not in (".gif", ".mp4"):
+        raise SystemExit(f"--out must end in .gif or .mp4, got {args.out}")
     args.out.parent.mkdir(parents=True, exist_ok=True)
     fps = 30
-    if args.out.suffix.lower() == ".gif":
-        imageio.mimsave(args.out, frames, duration=1000.0 / fps, loop=0)
-    else:
-        imageio.mimsave(args.out, frames, fps=fps)
+    partial = args.out.with_name(f".{args.out.stem}.writing{suffix}")
+    try:
+        if suffix == ".gif":
+            imageio.mimsave(partial, frames, duration=1000.0 / fps, loop=0)
+        else:
+            imageio.mimsave(partial, frames, fps=fps)
+        partial.replace(args.out)
+    finally:
+        partial.unlink(missing_ok=True)
     print(f"wrote {len(frames)} frames ({args.hops} hops of policy {args.policy!r}) to {args.out}")
     return 0
