@@ -94,10 +94,10 @@ def run(args: argparse.Namespace) -> int:
 
     if args.hops < 1:
         raise SystemExit("--hops must be >= 1")
-    frames = record(args.policy, args.hops, args.target_speed, args.seed, args.width, args.height)
     suffix = args.out.suffix.lower()
     if suffix not in (".gif", ".mp4"):
         raise SystemExit(f"--out must end in .gif or .mp4, got {args.out}")
+    frames = record(args.policy, args.hops, args.target_speed, args.seed, args.width, args.height)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     fps = 30
     partial = args.out.with_name(f".{args.out.stem}.writing{suffix}")
