@@ -28,7 +28,7 @@ controller:
   swing_torque_max_n_m: 150.0
   retraction_speed_ratio: 1.0      # swing-leg retraction: 1 = foot ground speed zero at touchdown
   retraction_offset_max_rad: 0.3
-  pitch_kp_n_m_per_rad: 1000.0
+  pitch_kp_n_m_per_rad: 300.0       # on pitch - pitch_0 (see controller.py); Kd on H / I_body
   pitch_kd_n_m_s_per_rad: 100.0
   pitch_torque_max_n_m: 200.0
   leg_servo_kp_n_per_m: 20000.0

@@ -147,7 +147,7 @@ class ControllerConfig:
     swing_torque_max_n_m: float = 150.0
     retraction_speed_ratio: float = 1.0
     retraction_offset_max_rad: float = 0.3
-    pitch_kp_n_m_per_rad: float = 1000.0
+    pitch_kp_n_m_per_rad: float = 300.0
     pitch_kd_n_m_s_per_rad: float = 100.0
     pitch_torque_max_n_m: float = 200.0
     leg_servo_kp_n_per_m: float = 2e4

@@ -22,10 +22,25 @@ updates) and at the hop's events:
   foot lands. At
   touchdown the servo lets go (the actuator force is zero): only the MuJoCo joint spring
   (``jnt_stiffness``) and the joint damping act on the leg in stance.
-* **Stance, attitude.** A small hip torque holds body pitch at zero:
-  ``tau = Kp_pitch * pitch + Kd_pitch * pitch'`` (the body feels ``-tau``), clipped to
-  ``pitch_torque_max_n_m`` and to what the friction cone allows at the current leg force and angle
-  (:meth:`ThreePartController.friction_torque_limit_n_m`), so holding the body never slides the foot.
+* **Stance, attitude.** A small hip torque holds the body level *on average over the hop*:
+
+      tau = Kp_pitch * (pitch - pitch_0) + Kd_pitch * H / I_body,   pitch_0 = -(I_leg / I_body) phi
+
+  (the body feels ``-tau``). ``H`` is the whole hopper's angular momentum about its centre of mass
+  (MuJoCo's ``subtree_angmom`` of the torso), ``I_leg`` the leg's pitch inertia about the hip and
+  ``phi`` the absolute leg angle. The hip torque is internal: in flight ``H`` is conserved, and the
+  stance hip torque changes it only through the foot's tangential force (``dH/dt ~ -tau``). The
+  leg sweeps back by ~2 theta in stance and forward by as much in flight, so with ``H = 0`` the
+  body simply counter-rotates by ``(I_leg / I_body) phi`` (a few hundredths of a rad) and comes back
+  every hop: ``pitch_0`` is that counter-rotation and ``H`` the rate of the slow drift around it.
+  Servoing the *body* rate to zero instead (``Kd * pitch'``) ends each stance with the stance
+  leg's backward rotation (``~u cos(theta) / L0``, 7-15 rad/s at 4-8 m/s) as net angular momentum,
+  which the flight swing dumps into the body (~0.2-0.3 rad per flight), and the next stance's large
+  correction (friction-limited, and each N m also pushes the body forward by ``tau / l``) then
+  overshoots: a period-two pitch oscillation that grew until the hopper fell at 4-5 m/s.
+  The torque is clipped to ``pitch_torque_max_n_m`` and to what the friction cone allows at the
+  current leg force and angle (:meth:`ThreePartController.friction_torque_limit_n_m`), so holding
+  the body never slides the foot.
 * **Stance, hop height** (the thrust). From maximum compression to liftoff a force ``F`` pushes
   along the leg (extension), recomputed every control period so that the hopper leaves the ground
   with the energy of the apex it should reach:
@@ -149,6 +164,12 @@ class ThreePartController:
         self.leg_rest_length_m = hopper.leg_rest_length_m
         self.foot_radius_m = hopper.foot_radius_m
         self.pivot_length_m = hopper.leg_rest_length_m - hopper.foot_radius_m
+        self.body_pitch_inertia_kg_m2 = hopper.body_pitch_inertia_kg_m2
+        self.segment_mass_kg = hopper.segment_mass_kg
+        shank_length = hopper.leg_rest_length_m - hopper.thigh_length_m
+        self.shank_com_m = hopper.thigh_length_m + 0.5 * shank_length
+        self.shank_own_inertia_kg_m2 = hopper.segment_mass_kg * shank_length**2 / 12.0
+        self.thigh_inertia_about_hip_kg_m2 = hopper.segment_mass_kg * hopper.thigh_length_m**2 / 3.0
         self.leg_servo_kv = 2.0 * config.leg_servo_damping_ratio * math.sqrt(
             config.leg_servo_kp_n_per_m * hopper.segment_mass_kg
         )
@@ -199,7 +220,10 @@ class ThreePartController:
         if phase is Phase.REBOUND and self.thrust_on:
             self.update_thrust()
         if phase is Phase.COMPRESSION or phase is Phase.REBOUND:
-            torque = cfg.pitch_kp_n_m_per_rad * pitch + cfg.pitch_kd_n_m_s_per_rad * pitch_rate
+            leg_angle = pitch + qpos[ids.qpos_hip]
+            momentum_rate = self.angular_momentum_n_m_s() / self.body_pitch_inertia_kg_m2
+            neutral_pitch = -self.leg_inertia_kg_m2(float(qpos[ids.qpos_leg])) / self.body_pitch_inertia_kg_m2 * leg_angle
+            torque = cfg.pitch_kp_n_m_per_rad * (pitch - neutral_pitch) + cfg.pitch_kd_n_m_s_per_rad * momentum_rate
             limit = min(cfg.pitch_torque_max_n_m, self.friction_torque_limit_n_m(pitch + qpos[ids.qpos_hip]))
         else:
             target, target_rate = self.swing_target_rad, 0.0
@@ -216,6 +240,16 @@ class ThreePartController:
             )
             limit = cfg.swing_torque_max_n_m
         self.data.ctrl[ids.hip_actuator] = min(max(torque, -limit), limit)
+
+    def angular_momentum_n_m_s(self) -> float:
+        """The whole hopper's angular momentum about its centre of mass (pitch axis), N m s."""
+        mujoco.mj_subtreeVel(self.model, self.data)
+        return float(self.data.subtree_angmom[self.ids.torso_body, 1])
+
+    def leg_inertia_kg_m2(self, compression_m: float) -> float:
+        """Pitch inertia of thigh + shank about the hip at this compression, kg m^2."""
+        shank_com = self.shank_com_m - compression_m
+        return self.thigh_inertia_about_hip_kg_m2 + self.segment_mass_kg * shank_com**2 + self.shank_own_inertia_kg_m2
 
     def friction_torque_limit_n_m(self, leg_angle_rad: float) -> float:
         """Largest stance hip torque that keeps the ground force inside the friction cone, N m.
