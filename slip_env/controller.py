@@ -221,10 +221,12 @@ class ThreePartController:
             self.update_thrust()
         if phase is Phase.COMPRESSION or phase is Phase.REBOUND:
             leg_angle = pitch + qpos[ids.qpos_hip]
-            momentum_rate = self.angular_momentum_n_m_s() / self.body_pitch_inertia_kg_m2
-            neutral_pitch = -self.leg_inertia_kg_m2(float(qpos[ids.qpos_leg])) / self.body_pitch_inertia_kg_m2 * leg_angle
-            torque = cfg.pitch_kp_n_m_per_rad * (pitch - neutral_pitch) + cfg.pitch_kd_n_m_s_per_rad * momentum_rate
-            limit = min(cfg.pitch_torque_max_n_m, self.friction_torque_limit_n_m(pitch + qpos[ids.qpos_hip]))
+            body_inertia = self.body_pitch_inertia_kg_m2
+            neutral_pitch = -self.leg_inertia_kg_m2(float(qpos[ids.qpos_leg])) / body_inertia * leg_angle
+            torque = cfg.pitch_kp_n_m_per_rad * (pitch - neutral_pitch) + (
+                cfg.pitch_kd_n_m_s_per_rad * self.angular_momentum_n_m_s() / body_inertia
+            )
+            limit = min(cfg.pitch_torque_max_n_m, self.friction_torque_limit_n_m(leg_angle))
         else:
             target, target_rate = self.swing_target_rad, 0.0
             if phase is Phase.DESCENT:
