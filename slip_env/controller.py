@@ -168,8 +168,10 @@ class ThreePartController:
         self.segment_mass_kg = hopper.segment_mass_kg
         shank_length = hopper.leg_rest_length_m - hopper.thigh_length_m
         self.shank_com_m = hopper.thigh_length_m + 0.5 * shank_length
-        self.shank_own_inertia_kg_m2 = hopper.segment_mass_kg * shank_length**2 / 12.0
-        self.thigh_inertia_about_hip_kg_m2 = hopper.segment_mass_kg * hopper.thigh_length_m**2 / 3.0
+        # thigh about the hip (a rod from the hip) + the shank about its own centre
+        thigh_length = hopper.thigh_length_m
+        self.leg_inertia_fixed_kg_m2 = hopper.segment_mass_kg * (thigh_length**2 / 3.0 + shank_length**2 / 12.0)
+        self.inverse_body_inertia = 1.0 / hopper.body_pitch_inertia_kg_m2
         self.leg_servo_kv = 2.0 * config.leg_servo_damping_ratio * math.sqrt(
             config.leg_servo_kp_n_per_m * hopper.segment_mass_kg
         )
@@ -220,11 +222,14 @@ class ThreePartController:
         if phase is Phase.REBOUND and self.thrust_on:
             self.update_thrust()
         if phase is Phase.COMPRESSION or phase is Phase.REBOUND:
-            leg_angle = pitch + qpos[ids.qpos_hip]
-            body_inertia = self.body_pitch_inertia_kg_m2
-            neutral_pitch = -self.leg_inertia_kg_m2(float(qpos[ids.qpos_leg])) / body_inertia * leg_angle
-            torque = cfg.pitch_kp_n_m_per_rad * (pitch - neutral_pitch) + (
-                cfg.pitch_kd_n_m_s_per_rad * self.angular_momentum_n_m_s() / body_inertia
+            # Inlined (hot path) pitch - pitch_0 and H / I_body; see leg_inertia_kg_m2, angular_momentum_n_m_s.
+            leg_angle = float(pitch + qpos[ids.qpos_hip])
+            shank_com = self.shank_com_m - float(qpos[ids.qpos_leg])
+            leg_inertia = self.leg_inertia_fixed_kg_m2 + self.segment_mass_kg * shank_com * shank_com
+            mujoco.mj_subtreeVel(self.model, self.data)
+            momentum = float(self.data.subtree_angmom[ids.torso_body, 1])
+            torque = cfg.pitch_kp_n_m_per_rad * (float(pitch) + leg_inertia * self.inverse_body_inertia * leg_angle) + (
+                cfg.pitch_kd_n_m_s_per_rad * self.inverse_body_inertia * momentum
             )
             limit = min(cfg.pitch_torque_max_n_m, self.friction_torque_limit_n_m(leg_angle))
         else:
@@ -251,7 +256,7 @@ class ThreePartController:
     def leg_inertia_kg_m2(self, compression_m: float) -> float:
         """Pitch inertia of thigh + shank about the hip at this compression, kg m^2."""
         shank_com = self.shank_com_m - compression_m
-        return self.thigh_inertia_about_hip_kg_m2 + self.segment_mass_kg * shank_com**2 + self.shank_own_inertia_kg_m2
+        return self.leg_inertia_fixed_kg_m2 + self.segment_mass_kg * shank_com * shank_com
 
     def friction_torque_limit_n_m(self, leg_angle_rad: float) -> float:
         """Largest stance hip torque that keeps the ground force inside the friction cone, N m.
