@@ -1,9 +1,11 @@
 # Analytic policy gains and the default evaluation. SI units; keys ending in _deg are degrees.
 policy:
-  kp_m_per_m_per_s: 0.04          # foot placement per m/s of speed error
+  kp_m_per_m_per_s: 0.08          # foot placement per m/s of speed error
   ki_m_per_m_per_s: 0.004         # per m/s summed over hops
   kd_m_per_m_per_s: 0.0
+  kt_s_per_m_per_s: 0.01          # planned stance time shortened per m/s too fast (brakes at the angle cap)
   integral_limit_m: 0.05
+  speed_error_limit_m_per_s: 0.5  # the PID acts on the speed error saturated at this
   min_touchdown_angle_deg: 0.0
   raibert_stiffness_n_per_m: 7402.0   # HMM at Ts_specify = 0.2 s: m (pi / 0.2)^2
   numerical_criterion: time           # the paper's: stance time = 2 L0 sin(theta) / u

@@ -92,3 +92,10 @@ def test_registry_names() -> None:
     assert set(POLICIES) == {"tmm", "tmm-implicit", "hmm", "numerical", "raibert"}
     with pytest.raises(ValueError, match="unknown policy 'pid'"):
         make_policy("pid")
+
+
+def test_evaluation_yaml_policy_equals_dataclass_defaults(configs_dir) -> None:
+    """The gains every analytic policy shares are the same whether read from the YAML or defaulted."""
+    from baselines.policies import load_policy_config
+
+    assert load_policy_config(configs_dir / "evaluation.yaml") == PolicyConfig()
