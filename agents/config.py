@@ -50,6 +50,9 @@ class TrainingConfig:
     ``target_speed_range_m_per_s``, then a step of +-``speed_step_m_per_s`` (staying in range) every
     ``hops_per_step`` hops, for ``hops_per_episode`` hops. The ``randomize_*`` fractions draw the body
     mass and the foot friction per episode uniformly within +-fraction of nominal (0 = off).
+    The evaluation callback selects the best model on ``eval_profile`` (not the paper's profile,
+    which is the held-out test). Training stops at ``total_timesteps`` or after
+    ``max_wall_time_s`` of learning, whichever comes first.
     """
 
     target_speed_range_m_per_s: tuple[float, float] = (1.0, 8.0)
@@ -61,8 +64,9 @@ class TrainingConfig:
     checkpoint_every_steps: int = 5_000
     eval_every_steps: int = 5_000
     eval_episodes: int = 1
-    eval_profile: str = "paper"
+    eval_profile: str = "validation"
     eval_seed: int = 10_000
+    max_wall_time_s: float = 1140.0
 
     def __post_init__(self) -> None:
         low, high = self.target_speed_range_m_per_s
@@ -75,6 +79,7 @@ class TrainingConfig:
         require(self.checkpoint_every_steps >= 1, "checkpoint_every_steps must be >= 1")
         require(self.eval_every_steps >= 1, "eval_every_steps must be >= 1")
         require(self.eval_episodes >= 1, "eval_episodes must be >= 1")
+        require(self.max_wall_time_s > 0, "max_wall_time_s must be > 0")
 
 
 @dataclasses.dataclass(frozen=True)

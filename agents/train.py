@@ -19,6 +19,7 @@ from typing import Any
 
 import gymnasium as gym
 import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
 
 from agents.config import ResidualTrainingConfig, TrainingConfig, load_training_config
 from agents.residual import TMMResidualWrapper
@@ -106,6 +107,21 @@ def make_eval_env(config: ResidualTrainingConfig) -> gym.Env:
     return Monitor(TMMResidualWrapper(env, config.residual))
 
 
+class StopOnWallTime(BaseCallback):
+    """Ends ``learn`` once ``seconds`` of wall time have passed since training started."""
+
+    def __init__(self, seconds: float) -> None:
+        super().__init__()
+        self.seconds = seconds
+        self.started = 0.0
+
+    def _on_training_start(self) -> None:
+        self.started = time.perf_counter()
+
+    def _on_step(self) -> bool:
+        return time.perf_counter() - self.started < self.seconds
+
+
 class _EnvFactory:
     """A picklable env constructor for SubprocVecEnv."""
 
@@ -151,6 +167,7 @@ def train(
             deterministic=True,
             verbose=verbose,
         ),
+        StopOnWallTime(config.training.max_wall_time_s),
     ])
     try:
         if resume is not None:
@@ -195,7 +212,9 @@ def train(
     model.save(final)
     if config_path is not None:
         shutil.copyfile(config_path, final.with_suffix(".yaml"))
-    (out_dir / "training_time.txt").write_text(f"{elapsed:.1f} s for {remaining} timesteps\n")
+    (out_dir / "training_time.txt").write_text(
+        f"{elapsed:.1f} s of learning, {model.num_timesteps} timesteps in total\n"
+    )
     return final
 
 

@@ -30,5 +30,6 @@ training:
   checkpoint_every_steps: 5000
   eval_every_steps: 5000
   eval_episodes: 1
-  eval_profile: paper
+  eval_profile: validation       # 1.5..7.5 m/s: model selection never sees the paper profile
   eval_seed: 10000
+  max_wall_time_s: 1140.0        # stop learning after 19 min, whatever total_timesteps says

@@ -108,8 +108,21 @@ def low_multistep(
     return MultistepProfile(_steps(start, stop, step), hops_per_step)
 
 
+def validation_multistep(
+    start: float = 1.5, stop: float = 7.5, step: float = 1.0, hops_per_step: int = 15
+) -> MultistepProfile:
+    """1.5, 2.5, ..., 7.5 m/s, each held 15 hops: for model selection during training, so that the
+    paper's profile stays a held-out test."""
+    return MultistepProfile(_steps(start, stop, step), hops_per_step)
+
+
 #: Named profiles, for command lines and configs.
-PROFILES = {"paper": paper_multistep, "ultra": ultra_multistep, "low": low_multistep}
+PROFILES = {
+    "paper": paper_multistep,
+    "ultra": ultra_multistep,
+    "low": low_multistep,
+    "validation": validation_multistep,
+}
 
 
 def make_profile(name: str) -> MultistepProfile:
