@@ -49,7 +49,8 @@ class TrainingConfig:
     Each training episode follows a random multistep profile: a start speed drawn uniformly from
     ``target_speed_range_m_per_s``, then a step of +-``speed_step_m_per_s`` (staying in range) every
     ``hops_per_step`` hops, for ``hops_per_episode`` hops. The ``randomize_*`` fractions draw the body
-    mass and the foot friction per episode uniformly within +-fraction of nominal (0 = off).
+    mass, the foot friction and the leg rest length per episode uniformly within +-fraction of
+    nominal (0 = off).
     The evaluation callback selects the best model on ``eval_profile`` (not the paper's profile,
     which is the held-out test). Training stops at ``total_timesteps`` or after
     ``max_wall_time_s`` of learning, whichever comes first.
@@ -61,6 +62,7 @@ class TrainingConfig:
     hops_per_episode: int = 90
     randomize_mass_fraction: float = 0.0
     randomize_friction_fraction: float = 0.0
+    randomize_leg_length_fraction: float = 0.0
     checkpoint_every_steps: int = 5_000
     eval_every_steps: int = 5_000
     eval_episodes: int = 1
@@ -76,6 +78,7 @@ class TrainingConfig:
         require(self.hops_per_episode >= 1, "hops_per_episode must be >= 1")
         require(0 <= self.randomize_mass_fraction < 1, "randomize_mass_fraction must be in [0, 1)")
         require(0 <= self.randomize_friction_fraction < 1, "randomize_friction_fraction must be in [0, 1)")
+        require(0 <= self.randomize_leg_length_fraction < 0.5, "randomize_leg_length_fraction must be in [0, 0.5)")
         require(self.checkpoint_every_steps >= 1, "checkpoint_every_steps must be >= 1")
         require(self.eval_every_steps >= 1, "eval_every_steps must be >= 1")
         require(self.eval_episodes >= 1, "eval_episodes must be >= 1")
@@ -99,3 +102,17 @@ def load_training_config(path: str | Path | None = None) -> ResidualTrainingConf
     if not data:
         raise ConfigError(f"{path}: empty training config")
     return from_mapping(ResidualTrainingConfig, data, str(path))
+
+
+def dump_training_config(config: ResidualTrainingConfig) -> str:
+    """The config as YAML that :func:`load_training_config` reads back to an equal config."""
+    import yaml
+
+    def plain(value):
+        if isinstance(value, dict):
+            return {k: plain(v) for k, v in value.items()}
+        if isinstance(value, tuple | list):
+            return [plain(v) for v in value]
+        return value
+
+    return yaml.safe_dump(plain(dataclasses.asdict(config)), sort_keys=False)

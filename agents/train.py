@@ -12,8 +12,8 @@ what :func:`agents.residual_policy.load_residual_policy` reads), ``tensorboard/`
 from __future__ import annotations
 
 import argparse
-import shutil
 import time
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -21,8 +21,9 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 
-from agents.config import ResidualTrainingConfig, TrainingConfig, load_training_config
+from agents.config import ResidualTrainingConfig, TrainingConfig, dump_training_config, load_training_config
 from agents.residual import TMMResidualWrapper
+from baselines.atomic_io import atomic_write_text
 from baselines.config import CONFIG_DIR, ConfigError
 
 DEFAULT_CONFIG = CONFIG_DIR / "ppo_residual.yaml"
@@ -40,16 +41,24 @@ def random_multistep_speeds(rng: np.random.Generator, training: TrainingConfig) 
 
 
 class RandomTrainingEpisodes(gym.Wrapper):
-    """On each reset: a random multistep target profile and, if configured, a random mass and friction.
+    """On each reset: a random multistep target profile and, if configured, random physics.
 
     Mass and friction are written into the compiled MuJoCo model (``body_mass``, ``body_inertia``,
     ``geom_friction``) from their nominal values, so no randomisation accumulates across episodes.
+    A random leg length changes the geometry, so the base env is rebuilt with it (``make_env``
+    takes the env's keyword overrides). The policies keep planning for the nominal robot: the
+    agent has to cope with the mismatch, as on a real machine.
     """
 
-    def __init__(self, env: gym.Env, training: TrainingConfig) -> None:
-        super().__init__(env)
+    def __init__(self, make_env: Callable[..., gym.Env], training: TrainingConfig) -> None:
+        self._make_env = make_env
+        self._nominal_leg_length_m = float(make_env().unwrapped.config.hopper.leg_rest_length_m)
+        super().__init__(make_env())
         self.training = training
-        model = env.unwrapped.model
+        self._capture_nominal()
+
+    def _capture_nominal(self) -> None:
+        model = self.env.unwrapped.model
         self._nominal_mass = model.body_mass.copy()
         self._nominal_inertia = model.body_inertia.copy()
         self._nominal_friction = model.geom_friction.copy()
@@ -61,15 +70,27 @@ class RandomTrainingEpisodes(gym.Wrapper):
             self._rng = np.random.default_rng(seed)
         elif not hasattr(self, "_rng"):
             self._rng = np.random.default_rng()
-        training, model = self.training, self.env.unwrapped.model
-        mass_scale = 1.0 + training.randomize_mass_fraction * float(self._rng.uniform(-1, 1))
-        friction_scale = 1.0 + training.randomize_friction_fraction * float(self._rng.uniform(-1, 1))
+        training, rng = self.training, self._rng
+        if training.randomize_leg_length_fraction > 0:
+            scale = 1.0 + training.randomize_leg_length_fraction * float(rng.uniform(-1, 1))
+            self.env.close()
+            self.env = self._make_env(leg_rest_length_m=self._nominal_leg_length_m * scale)
+            self._capture_nominal()
+        model = self.env.unwrapped.model
+        mass_scale = 1.0 + training.randomize_mass_fraction * float(rng.uniform(-1, 1))
+        friction_scale = 1.0 + training.randomize_friction_fraction * float(rng.uniform(-1, 1))
         model.body_mass[:] = self._nominal_mass * mass_scale
         model.body_inertia[:] = self._nominal_inertia * mass_scale
         model.geom_friction[:] = self._nominal_friction * friction_scale
-        profile = MultistepProfile(tuple(random_multistep_speeds(self._rng, training)), training.hops_per_step)
+        profile = MultistepProfile(tuple(random_multistep_speeds(rng, training)), training.hops_per_step)
         merged = {"speed_profile": profile, **(options or {})}
         return self.env.reset(seed=seed, options=merged)
+
+
+def _make_hopper(**overrides: Any) -> gym.Env:
+    import slip_env  # noqa: F401  (registers SlipHopper-v0 in worker processes)
+
+    return gym.make("SlipHopper-v0", **overrides)
 
 
 class FixedProfile(gym.Wrapper):
@@ -90,8 +111,7 @@ def make_training_env(config: ResidualTrainingConfig, rank: int) -> gym.Env:
 
     import slip_env  # noqa: F401  (registers SlipHopper-v0 in worker processes)
 
-    env = gym.make("SlipHopper-v0")
-    env = RandomTrainingEpisodes(env, config.training)
+    env = RandomTrainingEpisodes(_make_hopper, config.training)
     env = TMMResidualWrapper(env, config.residual)
     env = Monitor(env)
     env.reset(seed=config.ppo.seed + rank)
@@ -136,7 +156,6 @@ def train(
     config: ResidualTrainingConfig,
     out_dir: Path,
     *,
-    config_path: Path | None = None,
     resume: Path | None = None,
     progress: bool = True,
     verbose: int = 0,
@@ -210,8 +229,7 @@ def train(
         eval_env.close()
     final = out_dir / "final_model.zip"
     model.save(final)
-    if config_path is not None:
-        shutil.copyfile(config_path, final.with_suffix(".yaml"))
+    atomic_write_text(final.with_suffix(".yaml"), dump_training_config(config))
     (out_dir / "training_time.txt").write_text(
         f"{elapsed:.1f} s of learning, {model.num_timesteps} timesteps in total\n"
     )
@@ -236,7 +254,7 @@ def run(args: argparse.Namespace) -> int:
     if args.total_timesteps is not None:
         config = dataclasses.replace(config, ppo=dataclasses.replace(config.ppo, total_timesteps=args.total_timesteps))
     started = time.perf_counter()
-    final = train(config, args.out, config_path=args.config, resume=args.resume,
+    final = train(config, args.out, resume=args.resume,
                   progress=not args.no_progress, verbose=args.verbose)
     print(f"saved {final} after {time.perf_counter() - started:.0f} s wall time")
     return 0

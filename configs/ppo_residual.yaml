@@ -27,6 +27,7 @@ training:
   hops_per_episode: 90
   randomize_mass_fraction: 0.0
   randomize_friction_fraction: 0.0
+  randomize_leg_length_fraction: 0.0
   checkpoint_every_steps: 5000
   eval_every_steps: 5000
   eval_episodes: 1

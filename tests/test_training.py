@@ -19,14 +19,15 @@ def tiny_config(configs_dir: Path, total_timesteps: int):
                               n_epochs=2)
     training = dataclasses.replace(config.training, checkpoint_every_steps=128, eval_every_steps=256,
                                    hops_per_episode=40, randomize_mass_fraction=0.1,
-                                   randomize_friction_fraction=0.1)
+                                   randomize_friction_fraction=0.1, randomize_leg_length_fraction=0.1)
     return dataclasses.replace(config, ppo=ppo, training=training)
 
 
 def test_train_save_reload_predict_and_resume(tmp_path: Path, configs_dir: Path) -> None:
     config = tiny_config(configs_dir, total_timesteps=256)
-    final = train(config, tmp_path / "run", config_path=configs_dir / "ppo_residual.yaml", progress=False)
-    assert final.is_file() and final.with_suffix(".yaml").is_file()
+    final = train(config, tmp_path / "run", progress=False)
+    assert final.is_file()
+    assert load_training_config(final.with_suffix(".yaml")) == config  # the exact config it ran with
     checkpoints = sorted((tmp_path / "run" / "checkpoints").glob("ppo_residual_*_steps.zip"))
     assert checkpoints, "no periodic checkpoint was written"
     assert any((tmp_path / "run" / "tensorboard").rglob("events.out.tfevents.*"))
@@ -82,3 +83,24 @@ def test_shipped_config_equals_defaults(configs_dir: Path) -> None:
     from agents.config import ResidualTrainingConfig
 
     assert load_training_config(configs_dir / "ppo_residual.yaml") == ResidualTrainingConfig()
+
+
+def test_randomised_episodes_change_physics_from_nominal() -> None:
+    from agents.config import TrainingConfig
+    from agents.train import RandomTrainingEpisodes, _make_hopper
+
+    training = TrainingConfig(randomize_mass_fraction=0.2, randomize_friction_fraction=0.2,
+                              randomize_leg_length_fraction=0.1)
+    env = RandomTrainingEpisodes(_make_hopper, training)
+    nominal = _make_hopper().unwrapped
+    masses, legs = set(), set()
+    for seed in range(4):
+        env.reset(seed=seed)
+        base = env.unwrapped
+        ratio = base.model.body_mass[1:] / nominal.model.body_mass[1:]
+        assert np.allclose(ratio, ratio[0]) and 0.8 <= ratio[0] <= 1.2  # one scale, within the band
+        masses.add(round(float(ratio[0]), 6))
+        legs.add(base.config.hopper.leg_rest_length_m)
+        assert 0.54 <= base.config.hopper.leg_rest_length_m <= 0.66
+        assert base.profile.num_hops is not None
+    assert len(masses) == 4 and len(legs) == 4
