@@ -226,3 +226,19 @@ def test_video_named_policy_and_bad_suffix(tmp_path) -> None:
     with pytest.raises(SystemExit, match=".gif or .mp4"):
         main(["video", "--hops", "1", "--out", str(tmp_path / "run.avi")])
     assert sorted(p.name for p in tmp_path.iterdir()) == ["tmm.gif"]
+
+
+def test_seeds_perturb_a_profile_start_and_exact_start_is_possible() -> None:
+    from slip_env.profiles import make_profile
+
+    env = SlipHopperEnv()
+    options = {"speed_profile": make_profile("paper")}
+    first = env.reset(seed=0, options=options)[0]
+    assert not np.array_equal(first, env.reset(seed=1, options=options)[0])
+    np.testing.assert_array_equal(first, env.reset(seed=0, options=options)[0])
+    cfg = env.config.env
+    assert abs(first[0] - 1.0) <= cfg.initial_speed_noise_m_per_s
+    assert abs(first[1] - cfg.apex_height_target_m) <= cfg.initial_height_noise_m
+    exact = SlipHopperEnv(initial_speed_noise_m_per_s=0.0, initial_height_noise_m=0.0)
+    obs = exact.reset(seed=5, options=options)[0]
+    assert obs[0] == 1.0 and obs[1] == pytest.approx(cfg.apex_height_target_m)
