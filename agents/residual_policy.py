@@ -14,7 +14,7 @@ import numpy as np
 
 from agents.residual import ResidualConfig, residual_observation, residual_to_action
 from baselines.config import ConfigError, load_section
-from baselines.policies import PolicyConfig, TMMPolicy
+from baselines.policies import PolicyConfig, TMMPolicy, unbatch_observation
 
 PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 
@@ -38,6 +38,11 @@ class ResidualPolicy:
     def reset(self) -> None:
         self.tmm.reset()
 
+    @property
+    def last_decision(self):
+        """TMM's plan for the last hop (its desired stance time is what the residual corrects around)."""
+        return self.tmm.last_decision
+
     def predict(
         self,
         observation: np.ndarray,
@@ -45,11 +50,7 @@ class ResidualPolicy:
         episode_start: np.ndarray | None = None,
         deterministic: bool = True,
     ) -> tuple[np.ndarray, None]:
-        observation = np.asarray(observation)
-        batched = observation.ndim == 2
-        if episode_start is not None and bool(np.asarray(episode_start).reshape(-1)[0]):
-            self.reset()
-        base = observation[0] if batched else observation
+        base, batched = unbatch_observation(observation, episode_start, self)
         tmm_action = self.tmm.predict(base)[0]
         features = residual_observation(base, tmm_action, self.normalize_observation)
         residual, _ = self.model.predict(features, deterministic=deterministic)

@@ -5,19 +5,25 @@ All of them follow the paper's strategy (Figure 2 and the co-simulation section)
 1. **Plan** from the target speed ``v`` (:func:`baselines.strategy.touchdown_plan`): the stance
    time to aim for, ``Ts_plan`` (``Ts_specify`` = 0.2 s at low speed; ``2 L0 sin(theta_max) / v``
    once the angle limit binds, floored at the minimum stance time).
-2. **Stiffness** from a stance model asked for a symmetric stance of duration ``Ts_plan`` at the
-   apex speed ``u``: touchdown angle ``theta_plan = arcsin(u Ts_plan / (2 L0))``, and the touchdown
-   vertical speed the coming fall will give (:func:`slip_env.observation.touchdown_vertical_speed`
-   from the apex height). The models: TMM (the paper's closed form), TMM-implicit, HMM
-   (``m (pi / Ts)^2``), the numerical Newton solve (accurate, slow) and Raibert's constant stiffness.
+2. **Stiffness** from a stance model asked for a symmetric stance at the apex speed ``u`` lasting
+
+       Ts_desired = max(min(Ts_plan, 2 L0 sin(theta_max(max(u, v))) / u) - Kt e, Ts_min)
+
+   (the plan, shortened to what the angle limit allows at this speed, minus a PID share on the
+   speed error ``e = u - v``: a shorter stance than the neutral one brakes), i.e. for the touchdown
+   angle ``arcsin(u Ts_desired / (2 L0))``, and for the touchdown vertical speed the coming fall
+   will give (:func:`slip_env.observation.touchdown_vertical_speed` from the apex height). The
+   models: TMM (the paper's closed form), TMM-implicit, HMM (``m (pi / Ts)^2``), the numerical
+   Newton solve (accurate, slow) and Raibert's constant stiffness.
 3. **Touchdown angle** from Raibert's neutral point with the *last measured* stance time, plus a
-   PID correction on the speed error ``e = u - v`` (too fast -> foot further forward):
+   PID correction on the speed error (too fast -> foot further forward):
 
        x_foot = u * Ts_last / 2 + Kp e + Ki sum(e) + Kd (e - e_prev)
        theta_td = arcsin(x_foot / L0), clipped to [theta_min, theta_max(max(u, v))]
 
-With an accurate stiffness model the measured stance time equals ``Ts_plan``, so the neutral point
-lands at ``theta_plan`` and the stance is symmetric with the sweep the plan intended; a model that
+The speed error is saturated at ``speed_error_limit_m_per_s`` before either PID share. With an
+accurate stiffness model the measured stance time equals ``Ts_desired``, so the neutral point lands
+at the planned angle and the stance is symmetric with the sweep the plan intended; a model that
 misjudges the stiffness gets a different stance time, the neutral point moves, and the speed,
 sweep and stance-time errors the paper reports follow. (Computing the stiffness from the measured
 stance time instead would let a model error feed back on itself: a too-stiff estimate shortens the
@@ -98,6 +104,24 @@ class Decision:
     desired_stance_time_s: float
     touchdown_vertical_speed_m_per_s: float
     speed_error_m_per_s: float
+
+
+def unbatch_observation(observation: np.ndarray, episode_start: Any, policy: Any) -> tuple[np.ndarray, bool]:
+    """SB3-style input -> (one 1-D observation, whether it came as a batch of one).
+
+    Stateful policies (PID, the residual's TMM) run one env at a time, so a larger batch is refused.
+    ``episode_start`` (if given and true) calls ``policy.reset()`` first.
+    """
+    observation = np.asarray(observation)
+    batched = observation.ndim == 2
+    if batched and observation.shape[0] != 1:
+        raise ValueError(
+            f"{type(policy).__name__} keeps per-episode state and runs one env at a time; "
+            f"got a batch of {observation.shape[0]} observations"
+        )
+    if episode_start is not None and bool(np.asarray(episode_start).reshape(-1)[0]):
+        policy.reset()
+    return (observation[0] if batched else observation), batched
 
 
 class AnalyticPolicy:
@@ -208,16 +232,8 @@ class AnalyticPolicy:
         batch. ``episode_start`` (if given and true) resets the PID state first. ``deterministic`` is
         accepted for interface compatibility: analytic policies are always deterministic.
         """
-        observation = np.asarray(observation)
-        batched = observation.ndim == 2
-        if batched and observation.shape[0] != 1:
-            raise ValueError(
-                f"{type(self).__name__} keeps per-episode PID state and runs one env at a time; "
-                f"got a batch of {observation.shape[0]} observations"
-            )
-        if episode_start is not None and bool(np.asarray(episode_start).reshape(-1)[0]):
-            self.reset()
-        decision = self.decide(observation[0] if batched else observation)
+        single, batched = unbatch_observation(observation, episode_start, self)
+        decision = self.decide(single)
         action = np.array([decision.stiffness_n_per_m, decision.touchdown_angle_rad], dtype=np.float32)
         return (action[None, :] if batched else action), None
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 import matplotlib
@@ -13,59 +14,53 @@ import numpy as np  # noqa: E402
 from evaluation.runner import RunLog  # noqa: E402
 
 
-def _grid(count: int) -> tuple[plt.Figure, np.ndarray]:
-    fig, axes = plt.subplots(count, 1, figsize=(9, 2.6 * count), sharex=True, squeeze=False)
-    return fig, axes[:, 0]
+def _per_hop_panels(
+    logs: list[RunLog], path: Path, ylabel: str, draw: Callable[[plt.Axes, dict[str, np.ndarray]], None],
+    legend_loc: str = "upper left",
+) -> None:
+    """One panel per run, hop on the x axis; ``draw`` plots a run's columns into its panel."""
+    fig, axes = plt.subplots(len(logs), 1, figsize=(9, 2.6 * len(logs)), sharex=True, squeeze=False)
+    for ax, log in zip(axes[:, 0], logs, strict=True):
+        draw(ax, log.columns)
+        ax.set_ylabel(ylabel)
+        end = f", fell ({log.termination})" if log.fell else ""
+        ax.set_title(f"{log.spec.policy}, seed {log.spec.seed}{end}", fontsize=9)
+        ax.legend(loc=legend_loc, fontsize=8)
+    axes[-1, 0].set_xlabel("hop")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
 
 
 def plot_speed_tracking(logs: list[RunLog], path: Path) -> None:
     """Forward speed at each apex against the target (the paper's Figure 7)."""
-    fig, axes = _grid(len(logs))
-    for ax, log in zip(axes, logs, strict=True):
-        c = log.columns
+
+    def draw(ax: plt.Axes, c: dict[str, np.ndarray]) -> None:
         ax.step(c["hop"], c["target_speed"], where="post", color="k", lw=1, label="target")
         ax.plot(c["hop"], c["forward_speed"], ".-", ms=3, lw=0.8, label="measured")
-        ax.set_ylabel("speed (m/s)")
-        end = f", fell ({log.termination})" if log.fell else ""
-        ax.set_title(f"{log.spec.policy}, seed {log.spec.seed}{end}", fontsize=9)
-        ax.legend(loc="upper left", fontsize=8)
-    axes[-1].set_xlabel("hop")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+
+    _per_hop_panels(logs, path, "speed (m/s)", draw)
 
 
 def plot_sweep_angle(logs: list[RunLog], path: Path) -> None:
     """Sweep angle per hop and the allowed maximum 2 theta_max (the paper's Figures 8a and 9b)."""
-    fig, axes = _grid(len(logs))
-    for ax, log in zip(axes, logs, strict=True):
-        c = log.columns
+
+    def draw(ax: plt.Axes, c: dict[str, np.ndarray]) -> None:
         ax.plot(c["hop"], np.degrees(c["sweep_angle"]), ".-", ms=3, lw=0.8, label="sweep")
         ax.plot(c["hop"], np.degrees(2 * c["theta_max"]), "k--", lw=1, label="2 theta_max")
         ax.plot(c["hop"], np.degrees(c["asymmetry"]), ".", ms=2, label="asymmetry")
-        ax.set_ylabel("angle (deg)")
-        ax.set_title(f"{log.spec.policy}, seed {log.spec.seed}", fontsize=9)
-        ax.legend(loc="upper left", fontsize=8)
-    axes[-1].set_xlabel("hop")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+
+    _per_hop_panels(logs, path, "angle (deg)", draw)
 
 
 def plot_stance_time(logs: list[RunLog], path: Path) -> None:
     """Measured stance time against the desired one (the paper's Figure 8c, d)."""
-    fig, axes = _grid(len(logs))
-    for ax, log in zip(axes, logs, strict=True):
-        c = log.columns
+
+    def draw(ax: plt.Axes, c: dict[str, np.ndarray]) -> None:
         ax.plot(c["hop"], 1e3 * c["desired_stance_time"], "k-", lw=1, label="desired")
         ax.plot(c["hop"], 1e3 * c["stance_time"], ".-", ms=3, lw=0.8, label="measured")
-        ax.set_ylabel("stance time (ms)")
-        ax.set_title(f"{log.spec.policy}, seed {log.spec.seed}", fontsize=9)
-        ax.legend(loc="upper right", fontsize=8)
-    axes[-1].set_xlabel("hop")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+
+    _per_hop_panels(logs, path, "stance time (ms)", draw, legend_loc="upper right")
 
 
 def plot_stiffness(logs: list[RunLog], path: Path) -> None:
