@@ -24,6 +24,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int, default=None, help="parallel runs (default: config)")
     parser.add_argument("--out", type=Path, default=None, help="report folder (default: reports/evaluation-PROFILE)")
     parser.add_argument("--resume", action="store_true", help="reuse the finished runs of an interrupted evaluation")
+    parser.add_argument("--model", type=Path, default=None, help="ppo-residual model zip (default: the shipped one)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -54,6 +55,7 @@ def evaluate(
     policy_config_path: Path | None = None,
     resume: bool = False,
     progress: bool = True,
+    model_path: Path | None = None,
 ) -> dict:
     """Run the evaluation of ``config`` and write its report into ``out_dir``; returns the metrics."""
     from slip_env.profiles import make_profile
@@ -66,6 +68,7 @@ def evaluate(
     specs = make_specs(
         config.policies, config.profile, seeds,
         policy_config_path=str(policy_config_path) if policy_config_path else None,
+        model_path=str(model_path) if model_path else None,
     )
     logs = run_all(specs, cache_dir, workers=config.workers, progress=progress)
     notes = (
@@ -84,7 +87,10 @@ def evaluate(
 def run(args: argparse.Namespace) -> int:
     config, path = resolve_config(args)
     out_dir = args.out if args.out is not None else Path("reports") / f"evaluation-{config.profile}"
-    evaluate(config, out_dir, policy_config_path=path, resume=args.resume, progress=not args.no_progress)
+    if args.model is not None and not args.model.is_file():
+        raise ConfigError(f"--model: no such model file: {args.model}")
+    evaluate(config, out_dir, policy_config_path=path, resume=args.resume, progress=not args.no_progress,
+             model_path=args.model)
     print(f"wrote {out_dir / 'report.md'}")
     print((out_dir / "report.md").read_text().split("## Runs")[0])
     return 0

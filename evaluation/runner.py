@@ -58,6 +58,7 @@ class RunSpec:
     seed: int
     env_kwargs: tuple[tuple[str, Any], ...] = ()
     policy_config_path: str | None = None
+    model_path: str | None = None
 
     @property
     def key(self) -> str:
@@ -160,7 +161,9 @@ def _execute(spec: RunSpec) -> RunLog:
 
     env = gym.make("SlipHopper-v0", **dict(spec.env_kwargs))
     try:
-        policy = make_policy(spec.policy, env, gains=load_policy_config(spec.policy_config_path))
+        policy = make_policy(
+            spec.policy, env, gains=load_policy_config(spec.policy_config_path), model_path=spec.model_path
+        )
         columns, termination = run_episode(env, policy, make_profile(spec.profile), spec.seed)
     finally:
         env.close()
@@ -220,7 +223,8 @@ def make_specs(
     seeds: Iterable[int],
     env_kwargs: dict[str, Any] | None = None,
     policy_config_path: str | None = None,
+    model_path: str | None = None,
 ) -> list[RunSpec]:
     """Every (policy, seed) pair on one profile, policy-major."""
     frozen = tuple(sorted((env_kwargs or {}).items()))
-    return [RunSpec(p, profile, s, frozen, policy_config_path) for p in policies for s in seeds]
+    return [RunSpec(p, profile, s, frozen, policy_config_path, model_path) for p in policies for s in seeds]
