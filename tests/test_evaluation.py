@@ -17,8 +17,9 @@ from slip_bench.cli import main
 from slip_env.profiles import make_profile
 
 
-@pytest.mark.parametrize("name", sorted(POLICIES))
+@pytest.mark.parametrize("name", [*sorted(POLICIES), "ppo-residual"])
 def test_each_policy_completes_a_low_speed_profile(name: str) -> None:
+    """Every analytic policy, and the shipped residual model, on 1 -> 1.5 -> 2 m/s."""
     env = gym.make("SlipHopper-v0")
     profile = make_profile("low")
     columns, termination = run_episode(env, make_policy(name, env), profile, seed=0)
@@ -69,3 +70,11 @@ def test_evaluate_rejects_unknown_policy_and_profile(tmp_path: Path) -> None:
     with pytest.raises(ValueError, match="unknown speed profile 'moon'"):
         main(["evaluate", "--profile", "moon", "--out", str(tmp_path / "x"), "--no-progress"])
     assert not (tmp_path / "x").exists()
+
+
+def test_shipped_model_joins_the_main_job() -> None:
+    from agents.residual_policy import shipped_model_path
+    from evaluation.run_all import available_policies
+
+    assert shipped_model_path().is_file()
+    assert available_policies(("tmm", "hmm")) == ("tmm", "hmm", "ppo-residual")
