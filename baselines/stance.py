@@ -29,7 +29,7 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from baselines.touchdown import validate_touchdown
+from baselines.touchdown import positive_scalar, validate_touchdown
 
 #: Relative and absolute tolerances of the stance integration (DOP853): tight enough that the
 #: Newton search's finite-difference derivative (relative step 1e-6) stays clean.
@@ -83,16 +83,6 @@ class StanceResult:
         return self.outcome is StanceOutcome.LIFTOFF
 
 
-def _validate_stiffness(stiffness: float) -> float:
-    try:
-        value = float(stiffness)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"stiffness must be a real number in N/m, got {stiffness!r}") from exc
-    if not math.isfinite(value) or value <= 0:
-        raise ValueError(f"stiffness must be finite and > 0 N/m, got {stiffness!r}")
-    return value
-
-
 def _scalar_touchdown(
     mass: float, leg_length: float, touchdown_angle: float, forward_speed: float, vertical_speed: float, gravity: float
 ) -> tuple[float, float, float, float, float, float]:
@@ -134,7 +124,7 @@ def simulate_stance(
     Raises:
         ValueError: naming a bad argument.
     """
-    stiffness = _validate_stiffness(stiffness)
+    stiffness = positive_scalar("stiffness", stiffness, "N/m")
     mass, L0, theta0, u, vy0, g = _scalar_touchdown(
         mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity
     )
@@ -376,7 +366,7 @@ def numerical_stiffness(
             initial = float(hmm_stiffness(mass, L0, theta0, u, vy0, gravity=g))
     else:
         try:
-            initial = _validate_stiffness(initial)
+            initial = positive_scalar("initial", initial, "N/m")
         except ValueError as exc:
             raise ValueError(str(exc).replace("stiffness", "initial", 1)) from exc
 

@@ -13,6 +13,7 @@ import math
 import numpy as np
 
 from baselines.config import RobotConfig, StrategyConfig
+from baselines.touchdown import positive_scalar
 
 
 @dataclasses.dataclass(frozen=True)
@@ -34,16 +35,6 @@ class TouchdownPlan:
     stance_time_floored: bool
 
 
-def _check_speed(desired_speed_m_per_s: float) -> float:
-    try:
-        speed = float(desired_speed_m_per_s)
-    except (TypeError, ValueError) as exc:
-        raise ValueError(f"desired_speed_m_per_s must be a real number, got {desired_speed_m_per_s!r}") from exc
-    if not math.isfinite(speed) or speed <= 0:
-        raise ValueError(f"desired_speed_m_per_s must be finite and > 0 m/s, got {desired_speed_m_per_s!r}")
-    return speed
-
-
 def theta_max(desired_speed_m_per_s: float, strategy: StrategyConfig) -> float:
     """The largest touchdown angle allowed at a desired speed, rad.
 
@@ -56,7 +47,7 @@ def theta_max(desired_speed_m_per_s: float, strategy: StrategyConfig) -> float:
     Raises:
         ValueError: the speed is non-finite or <= 0.
     """
-    speed = _check_speed(desired_speed_m_per_s)
+    speed = positive_scalar("desired_speed_m_per_s", desired_speed_m_per_s, "m/s")
     return float(np.interp(speed, strategy.theta_max_speeds_m_per_s, strategy.theta_max_rad))
 
 
@@ -77,7 +68,7 @@ def touchdown_plan(desired_speed_m_per_s: float, robot: RobotConfig, strategy: S
     Raises:
         ValueError: the speed is non-finite or <= 0.
     """
-    speed = _check_speed(desired_speed_m_per_s)
+    speed = positive_scalar("desired_speed_m_per_s", desired_speed_m_per_s, "m/s")
     leg_length = robot.leg_rest_length_m
     angle_limit = theta_max(speed, strategy)
     sine = speed * strategy.stance_time_specified_s / (2.0 * leg_length)

@@ -36,6 +36,17 @@ def _as_float_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
     return array
 
 
+def positive_scalar(name: str, value: float, unit: str) -> float:
+    """``value`` as a float, or a ``ValueError`` naming ``name`` unless it is a finite number > 0."""
+    try:
+        number = float(value)
+    except (TypeError, ValueError) as exc:
+        raise ValueError(f"{name} must be a real number in {unit}, got {value!r}") from exc
+    if not math.isfinite(number) or number <= 0:
+        raise ValueError(f"{name} must be finite and > 0 {unit}, got {value!r}")
+    return number
+
+
 def validate_touchdown(
     mass: ArrayLike,
     leg_length: ArrayLike,
