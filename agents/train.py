@@ -52,8 +52,8 @@ class RandomTrainingEpisodes(gym.Wrapper):
 
     def __init__(self, make_env: Callable[..., gym.Env], training: TrainingConfig) -> None:
         self._make_env = make_env
-        self._nominal_leg_length_m = float(make_env().unwrapped.config.hopper.leg_rest_length_m)
         super().__init__(make_env())
+        self._nominal_leg_length_m = float(self.env.unwrapped.config.hopper.leg_rest_length_m)
         self.training = training
         self._capture_nominal()
 
