@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import argparse
 import time
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -216,13 +217,17 @@ def train(
             )
             remaining = ppo.total_timesteps
         started = time.perf_counter()
-        model.learn(
-            total_timesteps=remaining,
-            callback=callbacks,
-            progress_bar=progress,
-            reset_num_timesteps=resume is None,
-            tb_log_name="ppo_residual",
-        )
+        with warnings.catch_warnings():
+            # One in-process env is enough for a deterministic evaluation episode beside the
+            # SubprocVecEnv training envs; SB3 warns about the differing VecEnv types only.
+            warnings.filterwarnings("ignore", message="Training and eval env are not of the same type")
+            model.learn(
+                total_timesteps=remaining,
+                callback=callbacks,
+                progress_bar=progress,
+                reset_num_timesteps=resume is None,
+                tb_log_name="ppo_residual",
+            )
         elapsed = time.perf_counter() - started
     finally:
         vec_env.close()

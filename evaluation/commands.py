@@ -12,6 +12,7 @@ from evaluation.config import EvaluationConfig, load_evaluation_config
 from evaluation.registry import known_policies
 from evaluation.report import write_report
 from evaluation.runner import make_specs, run_all
+from slip_env.profiles import PROFILES
 
 DEFAULT_CONFIG = CONFIG_DIR / "evaluation.yaml"
 
@@ -19,7 +20,7 @@ DEFAULT_CONFIG = CONFIG_DIR / "evaluation.yaml"
 def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--config", type=Path, default=None, help=f"evaluation YAML (default: {DEFAULT_CONFIG})")
     parser.add_argument("--policies", default=None, help=f"comma-separated, from: {', '.join(known_policies())}")
-    parser.add_argument("--profile", default=None, help="speed profile name (paper, ultra)")
+    parser.add_argument("--profile", default=None, help=f"speed profile name ({', '.join(PROFILES)})")
     parser.add_argument("--seeds", type=int, default=None, help="number of seeds")
     parser.add_argument("--workers", type=int, default=None, help="parallel runs (default: config)")
     parser.add_argument("--out", type=Path, default=None, help="report folder (default: reports/evaluation-PROFILE)")
@@ -41,11 +42,7 @@ def resolve_config(args: argparse.Namespace) -> tuple[EvaluationConfig, Path | N
         overrides["seeds"] = args.seeds
     if args.workers is not None:
         overrides["workers"] = args.workers
-    config = dataclasses.replace(config, **overrides)
-    unknown = [p for p in config.policies if p not in known_policies()]
-    if unknown:
-        raise ConfigError(f"unknown policy name(s) {unknown}; known: {', '.join(known_policies())}")
-    return config, path
+    return dataclasses.replace(config, **overrides), path
 
 
 def evaluate(
@@ -60,7 +57,11 @@ def evaluate(
     """Run the evaluation of ``config`` and write its report into ``out_dir``; returns the metrics."""
     from slip_env.profiles import make_profile
 
-    make_profile(config.profile)  # fail on a bad profile name before any run starts
+    # Fail on a bad name before any run starts.
+    make_profile(config.profile)
+    unknown = [p for p in config.policies if p not in known_policies()]
+    if unknown:
+        raise ConfigError(f"unknown policy name(s) {unknown}; known: {', '.join(known_policies())}")
     cache_dir = out_dir.with_name(f".{out_dir.name}.runs")
     if not resume:
         shutil.rmtree(cache_dir, ignore_errors=True)

@@ -3,6 +3,8 @@
 Each subcommand lives in the module that owns its work; that module exposes
 ``configure_parser(parser: argparse.ArgumentParser) -> None`` and ``run(args) -> int``. Modules are
 imported only when their subcommand runs, so ``slip-bench stiffness`` does not pay for torch.
+Bad input (a broken config, an unknown name, a missing file) ends with a one-line error naming the
+problem and exit code 2.
 """
 
 from __future__ import annotations
@@ -42,7 +44,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     )
     module.configure_parser(sub_parser)
     args = sub_parser.parse_args(argv[1:])
-    return int(module.run(args) or 0)
+    try:
+        return int(module.run(args) or 0)
+    except ValueError as exc:  # ConfigError and every bad-input error of the project are ValueErrors
+        print(f"slip-bench {known.command}: error: {exc}", file=sys.stderr)
+        return 2
 
 
 if __name__ == "__main__":

@@ -64,12 +64,23 @@ def test_evaluate_command_writes_the_report(tmp_path: Path, configs_dir: Path) -
     assert not list(tmp_path.glob(".*")), "no staging or cache folder may be left behind"
 
 
-def test_evaluate_rejects_unknown_policy_and_profile(tmp_path: Path) -> None:
-    with pytest.raises(ConfigError, match="'pid'"):
-        main(["evaluate", "--policies", "tmm,pid", "--out", str(tmp_path / "x")])
-    with pytest.raises(ValueError, match="unknown speed profile 'moon'"):
-        main(["evaluate", "--profile", "moon", "--out", str(tmp_path / "x"), "--no-progress"])
+def test_evaluate_rejects_bad_input_by_name(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    cases = [
+        (["--policies", "tmm,pid"], "'pid'"),
+        (["--profile", "moon"], "unknown speed profile 'moon'"),
+        (["--seeds", "0"], "seeds must be >= 1"),
+        (["--model", str(tmp_path / "missing.zip")], "missing.zip"),
+        (["--config", str(tmp_path / "none.yaml")], "config file not found"),
+    ]
+    for extra, message in cases:
+        assert main(["evaluate", "--out", str(tmp_path / "x"), "--no-progress", *extra]) == 2
+        assert message in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
+    with pytest.raises(ConfigError, match="'pid'"):  # the Python API raises instead of printing
+        from evaluation.commands import evaluate
+        from evaluation.config import EvaluationConfig
+
+        evaluate(EvaluationConfig(policies=("pid",)), tmp_path / "y")
 
 
 def test_shipped_model_joins_the_main_job() -> None:
