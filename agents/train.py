@@ -25,9 +25,9 @@ from stable_baselines3.common.callbacks import BaseCallback
 from agents.config import ResidualTrainingConfig, TrainingConfig, dump_training_config, load_training_config
 from agents.residual import TMMResidualWrapper
 from baselines.atomic_io import atomic_write_text
-from baselines.config import CONFIG_DIR, ConfigError
+from baselines.config import ConfigError, default_config_path
 
-DEFAULT_CONFIG = CONFIG_DIR / "ppo_residual.yaml"
+DEFAULT_CONFIG = default_config_path("ppo_residual.yaml")
 
 
 def random_multistep_speeds(rng: np.random.Generator, training: TrainingConfig) -> list[float]:

@@ -28,6 +28,15 @@ T = TypeVar("T")
 CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs"
 
 
+def default_config_path(name: str) -> Path | None:
+    """``configs/<name>`` of a source checkout, or None where it is absent (an installed wheel).
+
+    None means "the dataclass defaults", which equal the shipped YAML files (the tests check it).
+    """
+    path = CONFIG_DIR / name
+    return path if path.is_file() else None
+
+
 class ConfigError(ValueError):
     """A configuration file or mapping is missing, malformed, or holds a bad key or value."""
 

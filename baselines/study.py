@@ -21,7 +21,7 @@ from pathlib import Path
 from tqdm import tqdm
 
 from baselines.atomic_io import atomic_directory
-from baselines.config import CONFIG_DIR
+from baselines.config import default_config_path
 from baselines.strategy import touchdown_plan
 from baselines.study_config import StudyInputs, load_study_inputs
 from baselines.study_plots import plot_figure5, plot_figure6
@@ -111,7 +111,7 @@ def run_study(config: StudyInputs | str | Path | None, out_dir: str | Path, *, p
 def configure_parser(parser: argparse.ArgumentParser) -> None:
     """Add the ``stiffness`` subcommand's options."""
     parser.add_argument(
-        "--config", type=Path, default=CONFIG_DIR / "paper.yaml",
+        "--config", type=Path, default=default_config_path("paper.yaml"),
         help="YAML with robot, strategy and study sections (default: configs/paper.yaml)",
     )
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT_DIR, help="report folder (default: reports/stiffness)")

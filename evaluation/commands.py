@@ -7,14 +7,14 @@ import dataclasses
 import shutil
 from pathlib import Path
 
-from baselines.config import CONFIG_DIR, ConfigError
+from baselines.config import ConfigError, default_config_path
 from evaluation.config import EvaluationConfig, load_evaluation_config
 from evaluation.registry import known_policies
 from evaluation.report import write_report
 from evaluation.runner import make_specs, run_all
 from slip_env.profiles import PROFILES
 
-DEFAULT_CONFIG = CONFIG_DIR / "evaluation.yaml"
+DEFAULT_CONFIG = default_config_path("evaluation.yaml")
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
@@ -31,7 +31,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
 
 def resolve_config(args: argparse.Namespace) -> tuple[EvaluationConfig, Path | None]:
     """The evaluation config from ``--config`` (or the repo default) with command-line overrides."""
-    path = args.config if args.config is not None else (DEFAULT_CONFIG if DEFAULT_CONFIG.is_file() else None)
+    path = args.config if args.config is not None else DEFAULT_CONFIG
     config = load_evaluation_config(path)
     overrides: dict = {}
     if args.policies:

@@ -14,7 +14,7 @@ import time
 from pathlib import Path
 
 from baselines.atomic_io import atomic_write_text
-from baselines.config import CONFIG_DIR
+from baselines.config import default_config_path
 from evaluation.commands import DEFAULT_CONFIG, evaluate
 from evaluation.config import load_evaluation_config
 
@@ -46,9 +46,8 @@ def run(args: argparse.Namespace) -> int:
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
-    paper_path = CONFIG_DIR / "paper.yaml"
-    run_study(paper_path if paper_path.is_file() else None, out / "stiffness", progress=not args.no_progress)
-    config_path = DEFAULT_CONFIG if DEFAULT_CONFIG.is_file() else None
+    run_study(default_config_path("paper.yaml"), out / "stiffness", progress=not args.no_progress)
+    config_path = DEFAULT_CONFIG
     config = load_evaluation_config(config_path)
     config = dataclasses.replace(config, policies=available_policies(config.policies))
     if args.seeds is not None:
