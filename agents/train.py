@@ -26,6 +26,7 @@ from agents.config import ResidualTrainingConfig, TrainingConfig, dump_training_
 from agents.residual import TMMResidualWrapper
 from baselines.atomic_io import atomic_write_text
 from baselines.config import ConfigError, default_config_path
+from slip_env.profiles import MultistepProfile, make_profile
 
 DEFAULT_CONFIG = default_config_path("ppo_residual.yaml")
 
@@ -56,6 +57,7 @@ class RandomTrainingEpisodes(gym.Wrapper):
         super().__init__(make_env())
         self._nominal_leg_length_m = float(self.env.unwrapped.config.hopper.leg_rest_length_m)
         self.training = training
+        self._rng = np.random.default_rng()
         self._capture_nominal()
 
     def _capture_nominal(self) -> None:
@@ -65,12 +67,8 @@ class RandomTrainingEpisodes(gym.Wrapper):
         self._nominal_friction = model.geom_friction.copy()
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        from slip_env.profiles import MultistepProfile
-
         if seed is not None:
             self._rng = np.random.default_rng(seed)
-        elif not hasattr(self, "_rng"):
-            self._rng = np.random.default_rng()
         training, rng = self.training, self._rng
         if training.randomize_leg_length_fraction > 0:
             scale = 1.0 + training.randomize_leg_length_fraction * float(rng.uniform(-1, 1))
@@ -99,8 +97,6 @@ class FixedProfile(gym.Wrapper):
 
     def __init__(self, env: gym.Env, profile_name: str) -> None:
         super().__init__(env)
-        from slip_env.profiles import make_profile
-
         self.profile = make_profile(profile_name)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):

@@ -10,7 +10,7 @@ from pathlib import Path
 from baselines.config import ConfigError, default_config_path
 from evaluation.config import EvaluationConfig, load_evaluation_config
 from evaluation.registry import known_policies
-from evaluation.report import write_report
+from evaluation.report import metrics_table, write_report
 from evaluation.runner import make_specs, run_all
 from slip_env.profiles import PROFILES
 
@@ -90,8 +90,8 @@ def run(args: argparse.Namespace) -> int:
     out_dir = args.out if args.out is not None else Path("reports") / f"evaluation-{config.profile}"
     if args.model is not None and not args.model.is_file():
         raise ConfigError(f"--model: no such model file: {args.model}")
-    evaluate(config, out_dir, policy_config_path=path, resume=args.resume, progress=not args.no_progress,
-             model_path=args.model)
-    print(f"wrote {out_dir / 'report.md'}")
-    print((out_dir / "report.md").read_text().split("## Runs")[0])
+    metrics = evaluate(config, out_dir, policy_config_path=path, resume=args.resume, progress=not args.no_progress,
+                       model_path=args.model)
+    print(f"wrote {out_dir / 'report.md'}\n")
+    print(metrics_table(metrics))
     return 0

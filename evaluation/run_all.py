@@ -17,6 +17,7 @@ from baselines.atomic_io import atomic_write_text
 from baselines.config import default_config_path
 from evaluation.commands import DEFAULT_CONFIG, evaluate
 from evaluation.config import load_evaluation_config
+from evaluation.report import metrics_table
 
 PROFILES = ("paper", "ultra")
 
@@ -55,10 +56,12 @@ def run(args: argparse.Namespace) -> int:
     sections = []
     for profile in PROFILES:
         target = out / f"evaluation-{profile}"
-        evaluate(dataclasses.replace(config, profile=profile), target, policy_config_path=config_path,
-                 resume=args.resume, progress=not args.no_progress)
-        table = (target / "report.md").read_text().split("## Metrics (mean ± std over seeds)")[1].split("## Runs")[0]
-        sections.append(f"## Evaluation: profile `{profile}`\n\n[full report](evaluation-{profile}/report.md)\n{table}")
+        metrics = evaluate(dataclasses.replace(config, profile=profile), target, policy_config_path=config_path,
+                           resume=args.resume, progress=not args.no_progress)
+        sections.append(
+            f"## Evaluation: profile `{profile}`\n\n[full report](evaluation-{profile}/report.md)\n\n"
+            f"{metrics_table(metrics)}\n"
+        )
     elapsed = time.perf_counter() - started
     stiffness_table = (out / "stiffness" / "errors.md").read_text()
     index = (

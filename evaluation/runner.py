@@ -24,6 +24,7 @@ from tqdm import tqdm
 
 from baselines.atomic_io import atomic_write_text
 from baselines.strategy import theta_max
+from slip_env.observation import FORWARD_SPEED
 
 #: The per-hop columns of a log, in CSV order. Angles in rad, times in s, speeds in m/s.
 LOG_COLUMNS: tuple[str, ...] = (
@@ -101,8 +102,6 @@ def run_episode(env: gym.Env, policy: Any, profile: Any, seed: int) -> tuple[dic
         policy.reset()
     rows: list[dict[str, float]] = []
     termination = None
-    from slip_env.observation import FORWARD_SPEED
-
     while True:
         apex_speed = float(observation[FORWARD_SPEED])
         action, _ = policy.predict(observation, deterministic=True)
