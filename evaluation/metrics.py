@@ -26,6 +26,7 @@ METRIC_NAMES: tuple[str, ...] = (
     "speed_rmse_settled",
     "steady_state_error",
     "overshoot",
+    "speed_alternation",
     "top_speed",
     "sweep_utilisation",
     "asymmetry",
@@ -103,6 +104,27 @@ def overshoot(forward_speed: np.ndarray, target_speed: np.ndarray) -> float:
     return worst
 
 
+def speed_alternation(forward_speed: np.ndarray, target_speed: np.ndarray, settle_hops: int) -> float:
+    """Amplitude (m/s) of the hop-to-hop speed alternation over the settled hops.
+
+    RMS over every settled hop (at least ``settle_hops`` into its segment, with a settled hop on
+    each side) of ``(u[i+1] - 2 u[i] + u[i-1]) / 4``: a speed that alternates ``u_mean +- a`` gives
+    ``a``, while a steady speed or a steady acceleration gives 0. Why: a period-two oscillation is
+    invisible in the steady-state error and only partly in the RMSE. NaN when no hop qualifies.
+    """
+    forward_speed = np.asarray(forward_speed, float)
+    target_speed = np.asarray(target_speed, float)
+    halves: list[np.ndarray] = []
+    for start, end in segments(target_speed):
+        settled = forward_speed[start + settle_hops : end]
+        if settled.size >= 3:
+            halves.append((settled[2:] - 2.0 * settled[1:-1] + settled[:-2]) / 4.0)
+    if not halves:
+        return float("nan")
+    values = np.concatenate(halves)
+    return float(np.sqrt(np.mean(values**2)))
+
+
 def top_speed(
     forward_speed: np.ndarray,
     target_speed: np.ndarray,
@@ -167,6 +189,7 @@ def episode_metrics(
         "speed_rmse_settled": speed_rmse_settled(speed, target, settings.settle_hops),
         "steady_state_error": steady_state_error(speed, target, settings.steady_window_hops),
         "overshoot": overshoot(speed, target),
+        "speed_alternation": speed_alternation(speed, target, settings.settle_hops),
         "top_speed": top_speed(speed, target, fell, settings.steady_window_hops, settings.top_speed_tolerance),
         "sweep_utilisation": sweep_utilisation(log["sweep_angle"], log["theta_max"]),
         "asymmetry": mean_abs_asymmetry(log["asymmetry"]),

@@ -24,6 +24,7 @@ TABLE_FORMAT: dict[str, tuple[str, float, int]] = {
     "speed_rmse_settled": ("settled RMSE (m/s)", 1.0, 3),
     "steady_state_error": ("steady-state err (m/s)", 1.0, 3),
     "overshoot": ("overshoot (m/s)", 1.0, 3),
+    "speed_alternation": ("speed alternation (m/s)", 1.0, 3),
     "top_speed": ("top speed (m/s)", 1.0, 1),
     "sweep_utilisation": ("sweep use", 1.0, 3),
     "asymmetry": ("asymmetry (deg)", 180.0 / math.pi, 2),

@@ -12,6 +12,7 @@ from evaluation.metrics import (
     mean_abs_asymmetry,
     overshoot,
     segments,
+    speed_alternation,
     speed_rmse,
     speed_rmse_settled,
     stance_time_error,
@@ -43,6 +44,25 @@ def test_settled_rmse_skips_hops_after_each_change() -> None:
     expected = math.sqrt((0.0 + 0.01 + 0.01 + 0.01) / 4)
     assert speed_rmse_settled(SPEED, TARGET, 2) == pytest.approx(expected)
     assert speed_rmse_settled(SPEED, TARGET, 0) == pytest.approx(speed_rmse(SPEED, TARGET))
+
+
+def test_speed_alternation_by_hand() -> None:
+    # settle 1 hop: segment 1 keeps 0.9, 1.0, 1.1 -> one second difference (1.1 - 2.0 + 0.9) / 4 = 0;
+    # segment 2 keeps 2.3, 2.1, 1.9 -> (1.9 - 4.2 + 2.3) / 4 = 0: a steady deceleration is no alternation.
+    assert speed_alternation(SPEED, TARGET, 1) == pytest.approx(0.0, abs=1e-12)
+    # settle 0: segment 1 -> (1.0 - 1.8 + 1.2)/4 = 0.1 and 0; segment 2 -> (2.1 - 4.6 + 1.5)/4 = -0.25 and 0.
+    expected = math.sqrt((0.1**2 + 0.0 + 0.25**2 + 0.0) / 4)
+    assert speed_alternation(SPEED, TARGET, 0) == pytest.approx(expected)
+
+
+def test_speed_alternation_is_the_amplitude_of_a_period_two_oscillation() -> None:
+    hops = np.arange(40)
+    target = np.full(40, 10.0)
+    alternating = 10.0 + 0.3 * (-1.0) ** hops
+    assert speed_alternation(alternating, target, 8) == pytest.approx(0.3)
+    ramp = 9.0 + 0.05 * hops
+    assert speed_alternation(ramp, target, 8) == pytest.approx(0.0, abs=1e-12)
+    assert math.isnan(speed_alternation(alternating[:9], target[:9], 8))
 
 
 def test_steady_state_error_uses_last_window() -> None:
