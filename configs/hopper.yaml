@@ -17,24 +17,30 @@ hopper:
   leg_extension_max_m: 0.05
   timestep_s: 1.0e-4
   integrator: Euler
+  friction_cone: elliptic           # MuJoCo's elliptic friction cone: no pyramid-edge coupling of normal and friction
   contact_timeconst_s: 2.0e-4
-  contact_dampratio: 1.0
+  contact_dampratio: 3.0        # overdamped: the 0.75 kg shank does not bounce off at touchdown
   friction_impratio: 10.0          # friction constraints 10x harder than normal ones: no creep
 
 controller:
   control_period_s: 1.0e-3         # hip torques are held for this long (zero-order hold)
   swing_kp_n_m_per_rad: 300.0
   swing_kd_n_m_s_per_rad: 20.0
-  swing_torque_max_n_m: 150.0
+  swing_torque_max_n_m: 250.0
   retraction_speed_ratio: 1.0      # swing-leg retraction: 1 = foot ground speed zero at touchdown
-  retraction_offset_max_rad: 0.3
+  retraction_offset_max_rad: 0.45  # the leg waits at most this far ahead of the touchdown angle
+  retraction_time_s: 0.06          # nominal run-up of the retraction (offset = rate * time / 2)
   pitch_kp_n_m_per_rad: 300.0       # on pitch - pitch_0 (see controller.py); Kd on H / I_body
   pitch_kd_n_m_s_per_rad: 100.0
   pitch_torque_max_n_m: 200.0
-  leg_servo_kp_n_per_m: 20000.0
+  leg_servo_kp_n_per_m: 200000.0
   leg_servo_damping_ratio: 1.0
   leg_retraction_m: 0.1
   leg_extension_lead_s: 0.06       # the leg extends to rest length this long before touchdown
+  landing_window_s: 0.03           # soft landing: the foot is brought down to rest within this time ...
+  landing_speed_ratio: 1.0         # ... the leg shortening at this fraction of the hip's approach speed
+  landing_late_speed_ratio: 0.9    # ... and past the predicted instant at this fraction, so that it comes down;
+  landing_release_height_m: 3.0e-4 # the servo lets the shank go this close to the floor
   thrust_height_gain: 1.0
   thrust_max_n: 3000.0
 

@@ -35,6 +35,7 @@ from baselines.config import (
 DEFAULT_CONFIG_PATH = CONFIG_DIR / "hopper.yaml"
 
 INTEGRATORS = ("Euler", "implicitfast", "implicit", "RK4")
+FRICTION_CONES = ("elliptic", "pyramidal")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -74,8 +75,9 @@ class HopperConfig:
     timestep_s: float = 1e-4
     integrator: str = "Euler"
     contact_timeconst_s: float = 2e-4
-    contact_dampratio: float = 1.0
+    contact_dampratio: float = 3.0
     friction_impratio: float = 10.0
+    friction_cone: str = "elliptic"
 
     def __post_init__(self) -> None:
         for name in (
@@ -106,6 +108,10 @@ class HopperConfig:
             "leg_compression_max_m must be shorter than the shank (leg_rest_length_m - thigh_length_m)",
         )
         require(self.integrator in INTEGRATORS, f"integrator must be one of {INTEGRATORS}, got {self.integrator!r}")
+        require(
+            self.friction_cone in FRICTION_CONES,
+            f"friction_cone must be one of {FRICTION_CONES}, got {self.friction_cone!r}",
+        )
         require(
             self.contact_timeconst_s >= 2 * self.timestep_s,
             "contact_timeconst_s must be >= 2 * timestep_s (MuJoCo's stability rule for soft contacts)",
@@ -144,23 +150,35 @@ class ControllerConfig:
     control_period_s: float = 1e-3
     swing_kp_n_m_per_rad: float = 300.0
     swing_kd_n_m_s_per_rad: float = 20.0
-    swing_torque_max_n_m: float = 150.0
+    swing_torque_max_n_m: float = 250.0
     retraction_speed_ratio: float = 1.0
-    retraction_offset_max_rad: float = 0.3
+    retraction_offset_max_rad: float = 0.45
+    retraction_time_s: float = 0.06
     pitch_kp_n_m_per_rad: float = 300.0
     pitch_kd_n_m_s_per_rad: float = 100.0
     pitch_torque_max_n_m: float = 200.0
-    leg_servo_kp_n_per_m: float = 2e4
+    leg_servo_kp_n_per_m: float = 2e5
     leg_servo_damping_ratio: float = 1.0
     leg_retraction_m: float = 0.1
     leg_extension_lead_s: float = 0.06
+    landing_window_s: float = 0.03
+    landing_late_speed_ratio: float = 0.9
+    landing_release_height_m: float = 3e-4
+    landing_speed_ratio: float = 1.0
     thrust_height_gain: float = 1.0
     thrust_max_n: float = 3000.0
 
     def __post_init__(self) -> None:
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if f.name in ("thrust_height_gain", "retraction_speed_ratio", "retraction_offset_max_rad"):
+            if f.name in (
+                "thrust_height_gain",
+                "retraction_speed_ratio",
+                "retraction_offset_max_rad",
+                "landing_speed_ratio",
+                "landing_late_speed_ratio",
+                "landing_release_height_m",
+            ):
                 require(value >= 0, f"{f.name} must be >= 0, got {value}")
             else:
                 require(value > 0, f"{f.name} must be > 0, got {value}")

@@ -77,6 +77,8 @@ from slip_env.model import HopperIndices
 
 #: A stance counts as loaded (its contact losses are liftoffs, not impact chatter) past this compression, m.
 LOADED_COMPRESSION_M = 1e-3
+#: A liftoff needs the leg back within this fraction of its maximum compression (unloaded).
+LIFTOFF_COMPRESSION_FRACTION = 0.25
 #: The foot must stay off the floor this long for a contact loss to count as a liftoff, s.
 LIFTOFF_DEBOUNCE_S = 5e-4
 
@@ -93,12 +95,12 @@ class Phase(enum.IntEnum):
 class LiftoffDetector:
     """Liftoff from MuJoCo's contacts: the first instant of a contact absence that lasts.
 
-    A soft contact under a light foot can drop out for a step or two while the leg is still loaded
-    (the foot, shot down by the spring, is back at once): such chatter is part of the stance. A
-    liftoff is a contact loss (i) after the leg has rebounded (compressed past
+    A liftoff is a contact loss (i) after the leg has rebounded (compressed past
     :data:`LOADED_COMPRESSION_M` and the body moving away from the foot again, see
-    :func:`hip_extension_rate`) that (ii) lasts :data:`LIFTOFF_DEBOUNCE_S`; its time and state are
-    those of the first step without contact.
+    :func:`hip_extension_rate`), (ii) with the leg back within :data:`LIFTOFF_COMPRESSION_FRACTION`
+    of its maximum compression (a loaded leg cannot leave the ground, so a loss at maximum
+    compression is never a liftoff), that (iii) lasts :data:`LIFTOFF_DEBOUNCE_S`; its time and
+    state are those of the first step without contact.
     """
 
     def __init__(self, timestep_s: float) -> None:
@@ -111,11 +113,17 @@ class LiftoffDetector:
         self.liftoff_state: tuple[float, np.ndarray, np.ndarray] | None = None
 
     def update(
-        self, in_contact: bool, max_compression_m: float, extension_rate_m_per_s: float, data: mujoco.MjData
+        self,
+        in_contact: bool,
+        max_compression_m: float,
+        extension_rate_m_per_s: float,
+        data: mujoco.MjData,
+        compression_m: float = 0.0,
     ) -> bool:
         """Feed one physics step; True once the liftoff is confirmed (see :attr:`liftoff_state`)."""
         self.rebounding = self.rebounding or (max_compression_m > LOADED_COMPRESSION_M and extension_rate_m_per_s > 0)
-        if in_contact or not self.rebounding:
+        near_rest = compression_m <= LIFTOFF_COMPRESSION_FRACTION * max_compression_m
+        if in_contact or not self.rebounding or not near_rest:
             self.steps_without_contact = 0
             return False
         if self.steps_without_contact == 0:
@@ -164,6 +172,7 @@ class ThreePartController:
         self.leg_rest_length_m = hopper.leg_rest_length_m
         self.foot_radius_m = hopper.foot_radius_m
         self.pivot_length_m = hopper.leg_rest_length_m - hopper.foot_radius_m
+        self.leg_extension_max_m = hopper.leg_extension_max_m
         self.body_pitch_inertia_kg_m2 = hopper.body_pitch_inertia_kg_m2
         self.segment_mass_kg = hopper.segment_mass_kg
         shank_length = hopper.leg_rest_length_m - hopper.thigh_length_m
@@ -172,6 +181,7 @@ class ThreePartController:
         thigh_length = hopper.thigh_length_m
         self.leg_inertia_fixed_kg_m2 = hopper.segment_mass_kg * (thigh_length**2 / 3.0 + shank_length**2 / 12.0)
         self.inverse_body_inertia = 1.0 / hopper.body_pitch_inertia_kg_m2
+        self.period_s = config.control_period_s
         self.leg_servo_kv = 2.0 * config.leg_servo_damping_ratio * math.sqrt(
             config.leg_servo_kp_n_per_m * hopper.segment_mass_kg
         )
@@ -193,17 +203,77 @@ class ThreePartController:
         self.thrust_work_j = 0.0
         self.last_thrust_compression_m = 0.0
         self.leg_retracted = False
+        self.landing_window_s: float | None = None
         self.set_leg_servo(0.0)
         self.data.ctrl[self.ids.hip_actuator] = 0.0
 
     # --- leg actuator modes -------------------------------------------------------------------
-    def set_leg_servo(self, target_compression_m: float) -> None:
-        """Flight mode: position servo on the compression, holding the spring (``+ k q``)."""
+    def set_leg_servo(
+        self, target_compression_m: float, target_rate_m_per_s: float = 0.0, feedforward_n: float = 0.0
+    ) -> None:
+        """Flight mode: servo on the compression and its rate, holding the spring (``+ k q``).
+
+        ``F = Kp (q* - q) + Kv (q*' - q') + feedforward + k q``, positive = shortening the leg.
+        """
         a = self.ids.leg_actuator
         kp = self.config.leg_servo_kp_n_per_m
-        self.model.actuator_gainprm[a, 0] = kp
+        self.model.actuator_gainprm[a, 0] = 1.0
         self.model.actuator_biasprm[a, 0:3] = (0.0, -kp + self.stiffness_n_per_m, -self.leg_servo_kv)
-        self.data.ctrl[a] = target_compression_m
+        self.data.ctrl[a] = kp * target_compression_m + self.leg_servo_kv * target_rate_m_per_s + feedforward_n
+
+    def update_landing(self, touchdown_leg_angle_rad: float, time_to_touchdown_s: float, leg_rate: float) -> None:
+        """Flight before touchdown: the leg passes rest length at touchdown already shortening.
+
+        A massless SLIP leg lands without impact; this leg's 0.75 kg shank, swung back to zero ground
+        speed, would hit the floor at metres per second and bounce off it for milliseconds. The foot
+        is at rest at touchdown when, besides the swing's retraction rate, the leg shortens at the
+        speed ``c`` at which the hip closes on the landing point (:meth:`landing_rates`). So in the
+        last ``tau0`` before the predicted touchdown the leg's extension over rest length follows
+        ``c tau (tau0 - tau)^2 / tau0^2`` (``tau`` the time left): zero with zero rate at the window's
+        start, zero with rate ``c`` at touchdown, at most ``4/27 c tau0``, which ``tau0`` keeps
+        within 80 % of the joint's extension range. The feedforward holds the shank's acceleration
+        and the centrifugal pull of the swinging leg (``m omega^2 r``).
+        """
+        centrifugal_n = self.segment_mass_kg * leg_rate * leg_rate * self.shank_com_m
+        qpos = self.data.qpos
+        leg_angle = float(qpos[self.ids.qpos_pitch] + qpos[self.ids.qpos_hip])
+        centre_distance = self.pivot_length_m - float(qpos[self.ids.qpos_leg])
+        foot_height = float(qpos[self.ids.qpos_z]) - centre_distance * math.cos(leg_angle) - self.foot_radius_m
+        if self.landing_window_s is not None and foot_height < self.config.landing_release_height_m:
+            # Let go just above the floor: a servo still pulling the shank up in the contact step
+            # would throw the foot back off the floor.
+            self.set_leg_force(0.0)
+            return
+        shortening = self.landing_rates(touchdown_leg_angle_rad, time_to_touchdown_s)[1]
+        tau = time_to_touchdown_s
+        if self.landing_window_s is None:
+            if shortening <= 0.0:
+                self.set_leg_servo(0.0, 0.0, centrifugal_n)
+                return
+            window = min(
+                self.config.landing_window_s, 27.0 * 0.8 * self.leg_extension_max_m / (4.0 * shortening)
+            )
+            if tau > window:
+                self.set_leg_servo(0.0, 0.0, centrifugal_n)
+                return
+            self.landing_window_s = window
+        window = self.landing_window_s
+        if tau <= 0.0:
+            # Late (the foot is still above the floor at the predicted instant): keep shortening a
+            # little slower than the hip closes in, so the foot comes down gently instead of hovering.
+            compression = float(self.data.qpos[self.ids.qpos_leg])
+            self.set_leg_servo(compression, self.config.landing_late_speed_ratio * shortening, centrifugal_n)
+            return
+        tau = min(tau, window)
+        extension = shortening * tau * (window - tau) ** 2 / window**2
+        extension_slope = shortening * (window**2 - 4.0 * tau * window + 3.0 * tau * tau) / window**2
+        extension_curvature = shortening * (6.0 * tau - 4.0 * window) / window**2
+        # compression q = -extension; d/dt = -d/dtau.
+        self.set_leg_servo(
+            -extension,
+            extension_slope,
+            -self.segment_mass_kg * extension_curvature + centrifugal_n,
+        )
 
     def set_leg_force(self, extension_force_n: float) -> None:
         """Stance mode: a plain force along the leg, positive = extending (pushing the foot down)."""
@@ -233,18 +303,18 @@ class ThreePartController:
             )
             limit = min(cfg.pitch_torque_max_n_m, self.friction_torque_limit_n_m(leg_angle))
         else:
-            target, target_rate = self.swing_target_rad, 0.0
+            leg_angle = float(pitch + qpos[ids.qpos_hip])
+            leg_rate = float(pitch_rate + qvel[ids.dof_hip])
+            target = self.swing_target_rad
             if phase is Phase.DESCENT:
                 time_to_touchdown = self.time_to_touchdown_s(target)
-                target, target_rate = self.retraction_target(target, time_to_touchdown)
                 if self.leg_retracted and time_to_touchdown < self.config.leg_extension_lead_s:
                     self.leg_retracted = False
-                    self.set_leg_servo(0.0)
-            leg_angle = pitch + qpos[ids.qpos_hip]
-            leg_rate = pitch_rate + qvel[ids.dof_hip]
-            torque = cfg.swing_kp_n_m_per_rad * (target - leg_angle) + cfg.swing_kd_n_m_s_per_rad * (
-                target_rate - leg_rate
-            )
+                if not self.leg_retracted:
+                    self.update_landing(target, time_to_touchdown, leg_rate)
+            else:
+                time_to_touchdown = math.inf
+            torque = self.swing_torque_n_m(target, leg_angle, leg_rate, time_to_touchdown)
             limit = cfg.swing_torque_max_n_m
         self.data.ctrl[ids.hip_actuator] = min(max(torque, -limit), limit)
 
@@ -281,21 +351,64 @@ class ThreePartController:
         vz = float(qvel[ids.dof_z])
         return max((vz + math.sqrt(max(vz * vz + 2.0 * self.gravity * drop, 0.0))) / self.gravity, 0.0)
 
-    def retraction_target(self, touchdown_leg_angle_rad: float, time_to_touchdown_s: float) -> tuple[float, float]:
-        """Swing-leg retraction: the leg angle target and its rate (rad, rad/s) before touchdown.
+    def touchdown_velocity_m_per_s(self, time_to_touchdown_s: float) -> tuple[float, float]:
+        """The hip's ballistic velocity ``(vx, vz)`` at the predicted touchdown, m/s."""
+        qvel = self.data.qvel
+        return float(qvel[self.ids.dof_x]), float(qvel[self.ids.dof_z]) - self.gravity * time_to_touchdown_s
 
-        The leg reaches ``touchdown_leg_angle_rad`` at the predicted touchdown time while rotating
-        backwards at ``retraction_speed_ratio * u / (L0 cos theta)``, the rate at which the foot's
-        horizontal speed over the ground is zero: the foot lands without sliding. Earlier it waits
-        ahead of that angle by at most ``retraction_offset_max_rad``.
+    def landing_rates(self, touchdown_leg_angle_rad: float, time_to_touchdown_s: float) -> tuple[float, float]:
+        """Leg rotation rate (rad/s, + = backwards) and shortening rate (m/s) that land the foot at rest.
+
+        With the hip moving at ``(vx, vz)`` and the leg at ``theta`` ahead of the vertical, the foot
+        is still when the leg rotates back at ``(vx cos theta + vz sin theta) / l`` and shortens at
+        ``vx sin theta - vz cos theta`` (the speed at which the hip closes on the landing point):
+        a massless SLIP leg lands like that, and a 0.75 kg shank landing otherwise hits the floor at
+        metres per second and bounces off it. Scaled by ``retraction_speed_ratio`` and
+        ``landing_speed_ratio``; both >= 0.
         """
-        rate = (
-            self.config.retraction_speed_ratio
-            * max(float(self.data.qvel[self.ids.dof_x]), 0.0)
-            / (self.leg_rest_length_m * math.cos(touchdown_leg_angle_rad))
+        vx, vz = self.touchdown_velocity_m_per_s(time_to_touchdown_s)
+        theta = -touchdown_leg_angle_rad
+        rotation = (vx * math.cos(theta) + vz * math.sin(theta)) / self.pivot_length_m
+        shortening = vx * math.sin(theta) - vz * math.cos(theta)
+        return (
+            max(self.config.retraction_speed_ratio * rotation, 0.0),
+            max(self.config.landing_speed_ratio * shortening, 0.0),
         )
-        offset = min(rate * time_to_touchdown_s, self.config.retraction_offset_max_rad)
-        return touchdown_leg_angle_rad - offset, (rate if offset < self.config.retraction_offset_max_rad else 0.0)
+
+    def retraction_offset_rad(self, retraction_rate_rad_per_s: float) -> float:
+        """How far ahead of the touchdown angle the leg waits before it retracts, rad.
+
+        Half the angle swept at the retraction rate in ``retraction_time_s`` (a constant-acceleration
+        run-up from rest), capped at ``retraction_offset_max_rad``.
+        """
+        return min(0.5 * retraction_rate_rad_per_s * self.config.retraction_time_s, self.config.retraction_offset_max_rad)
+
+    def swing_torque_n_m(
+        self, touchdown_leg_angle_rad: float, leg_angle_rad: float, leg_rate_rad_per_s: float, time_to_touchdown_s: float
+    ) -> float:
+        """Flight hip torque (N m) that lands the leg at ``touchdown_leg_angle_rad`` rotating back.
+
+        The leg waits ahead of the touchdown angle by :meth:`retraction_offset_rad` (a PD hold);
+        once the predicted time to touchdown is shorter than the run-up ``2 offset / rate`` it follows
+        a cubic from its present angle and rate to the touchdown angle and the retraction rate at the
+        predicted touchdown time, re-planned every control period (so the arrival is at the
+        predicted touchdown whatever the servo lagged before), with the cubic's acceleration as a
+        feedforward torque through the leg's inertia about the hip.
+        """
+        cfg = self.config
+        rate = self.landing_rates(touchdown_leg_angle_rad, min(time_to_touchdown_s, 1.0))[0]
+        offset = self.retraction_offset_rad(rate)
+        run_up_s = 2.0 * offset / rate if rate > 0.0 else 0.0
+        last_plan_s = 0.25 * self.period_s
+        if time_to_touchdown_s > max(run_up_s, last_plan_s):
+            hold = touchdown_leg_angle_rad - offset
+            return cfg.swing_kp_n_m_per_rad * (hold - leg_angle_rad) - cfg.swing_kd_n_m_s_per_rad * leg_rate_rad_per_s
+        horizon = max(time_to_touchdown_s, last_plan_s)
+        gap = touchdown_leg_angle_rad - leg_angle_rad
+        # Cubic Hermite from (angle, rate) now to (touchdown angle, retraction rate) after `horizon`.
+        acceleration = 2.0 * (3.0 * gap - (2.0 * leg_rate_rad_per_s + rate) * horizon) / horizon**2
+        inertia = self.leg_inertia_kg_m2(float(self.data.qpos[self.ids.qpos_leg]))
+        return inertia * acceleration
 
     # --- events -------------------------------------------------------------------------------
     def on_apex(self, stiffness_n_per_m: float, touchdown_angle_rad: float) -> None:
@@ -310,6 +423,7 @@ class ThreePartController:
         # Stay retracted: the servo extends the leg leg_extension_lead_s before touchdown (see update).
         self.set_leg_servo(self.config.leg_retraction_m)
         self.leg_retracted = True
+        self.landing_window_s = None
 
     def on_touchdown(self) -> None:
         """Let the leg go: spring and damping only until maximum compression."""
@@ -340,8 +454,8 @@ class ThreePartController:
         target_j = self.energy_target_base_j + 0.5 * self.total_mass_kg * forward_speed**2
         remaining_loss_j = self.rebound_loss_j * max(compression, 0.0) / self.compression_at_max_m
         work_j = target_j - energy_now_j + remaining_loss_j
-        limit = self.config.thrust_max_n
-        return min(max(work_j / max(compression, 0.01), -limit), limit)
+        # The actuator pushes, never pulls: a pull would lift the foot and unload the stance leg.
+        return min(max(work_j / max(compression, 0.01), 0.0), self.config.thrust_max_n)
 
     def update_thrust(self) -> None:
         """Rebound, every control period: book the work done so far and re-aim the push."""

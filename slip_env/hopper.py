@@ -107,12 +107,13 @@ class SlipHopperEnv(gym.Env):
 
     ## Info (per hop; SI units, angles in rad from the vertical; NaN where a terminating hop did not get)
     ``hop`` (index of the hop just made), ``time`` (s, simulated), ``stance_time`` (s),
-    ``touchdown_angle`` (measured, magnitude behind the vertical), ``liftoff_angle`` (ahead of the
+    ``touchdown_angle`` (measured: the landed one, magnitude behind the vertical), ``liftoff_angle`` (ahead of the
     vertical), ``sweep_angle`` (= touchdown + liftoff), ``asymmetry`` (= liftoff - touchdown),
     ``apex_height`` (m), ``forward_speed`` (m/s, at the new apex), ``target_speed`` (m/s, of the hop
     just made), ``touchdown_vertical_speed`` (m/s, measured), ``max_compression`` (m),
-    ``peak_leg_force`` (N, spring + thrust), ``thrust_force`` (N), ``foot_slip`` (m),
-    ``stiffness`` (N/m, applied), ``commanded_touchdown_angle`` (rad, applied), ``action_clipped``,
+    ``peak_leg_force`` (N, spring + thrust), ``thrust_force`` (N, >= 0), ``foot_slip`` (m, sliding
+    at the contact, rolling excluded), ``contact_dropouts`` (stance physics steps without a foot-floor contact),
+    ``stiffness`` (N/m, applied), ``commanded_touchdown_angle`` (rad, the action after clipping), ``action_clipped``,
     ``termination``, ``reward_speed``, ``reward_sweep``, ``reward_height``, ``reward_alive``,
     ``reward_termination``, ``x_position`` (m), ``body_pitch`` (rad).
 
@@ -390,6 +391,7 @@ class SlipHopperEnv(gym.Env):
             "peak_leg_force": hop.peak_leg_force,
             "thrust_force": hop.thrust_force,
             "foot_slip": hop.foot_slip,
+            "contact_dropouts": hop.contact_dropouts,
             "stiffness": stiffness,
             "commanded_touchdown_angle": touchdown_angle,
             "action_clipped": action_clipped,

@@ -26,6 +26,7 @@ def model_xml(config: HopperConfig) -> str:
     values = {
         "timestep": repr(config.timestep_s),
         "integrator": config.integrator,
+        "cone": config.friction_cone,
         "gravity": repr(config.gravity_m_per_s2),
         "friction": repr(config.friction_coefficient),
         "contact_timeconst": repr(config.contact_timeconst_s),

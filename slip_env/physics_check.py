@@ -115,7 +115,7 @@ def mujoco_stance(
         max_compression = max(max_compression, compression)
         max_slip = max(max_slip, abs(float(data.geom_xpos[ids.foot_geom][0]) - foot_x0))
         max_pitch = max(max_pitch, abs(float(data.qpos[ids.qpos_pitch])))
-        if liftoff.update(data.ncon > 0, max_compression, hip_extension_rate(data, ids), data):
+        if liftoff.update(data.ncon > 0, max_compression, hip_extension_rate(data, ids), data, compression):
             outcome = "liftoff"
             break
         if data.qpos[ids.qpos_z] < 0.1 * leg_length:

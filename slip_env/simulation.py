@@ -46,7 +46,9 @@ class HopMeasurement:
     """What one hop measured. SI units; angles from the vertical (rad); NaN = not reached.
 
     ``touchdown_angle`` is the magnitude behind the vertical, ``liftoff_angle`` the signed angle
-    ahead of it (both of the leg axis: body pitch + hip angle).
+    ahead of it (both of the leg axis: body pitch + hip angle). ``foot_slip`` is the largest sliding
+    of the foot over the floor (the travel of the sphere's centre less its rolling); ``contact_dropouts``
+    the number of stance physics steps without a foot-floor contact.
     """
 
     stance_time: float = math.nan
@@ -57,6 +59,7 @@ class HopMeasurement:
     peak_leg_force: float = math.nan
     thrust_force: float = math.nan
     foot_slip: float = math.nan
+    contact_dropouts: int = 0
     apex_height: float = math.nan
     forward_speed: float = math.nan
     termination: str | None = None
@@ -126,25 +129,29 @@ class HopSimulator:
         phase = Phase.DESCENT
         start_time = float(d.time)
         next_frame = start_time if on_frame is not None and frame_period_s else math.inf
-        touchdown_time = touchdown_foot_x = 0.0
+        touchdown_time = touchdown_foot_x = touchdown_leg_angle = 0.0
+        stance_steps_without_contact = 0
         max_compression = peak_force = max_slip = 0.0
+        steps_since_update = n_period
         while True:
-            ctrl.update(phase)
+            if steps_since_update >= n_period or phase is not Phase.COMPRESSION and phase is not Phase.REBOUND:
+                ctrl.update(phase)
+                steps_since_update = 0
             # How many physics steps can run before an event might happen?
             if phase is Phase.DESCENT:
                 clearance = foot_xpos[2] - foot_radius
                 reach = (abs(qvel[ids.dof_z]) + abs(qvel[ids.dof_leg])) * period * 1.5 + 0.002
-                nstep = n_period if clearance > reach else 1
-            elif phase is Phase.REBOUND:
-                unloaded_at = -ctrl.thrust_force_n / ctrl.stiffness_n_per_m
-                reach = abs(qvel[ids.dof_leg]) * period * 1.5 + 0.002
-                nstep = n_period if qpos[ids.qpos_leg] - unloaded_at > reach else 1
+                landing = ctrl.landing_window_s is not None  # the soft landing is servoed every step
+                nstep = n_period if clearance > reach and not landing else 1
             elif phase is Phase.ASCENT:
                 nstep = n_period if qvel[ids.dof_z] > 1.5 * period * gravity else 1
             else:
-                nstep = n_period
+                # Stance: contact and liftoff are read at every physics step, so a contact lost for
+                # one step is seen (and counted) instead of being sampled at the end of a block.
+                nstep = 1
             mujoco.mj_step(m, d, nstep=nstep)
             self.physics_steps += nstep
+            steps_since_update += nstep
             if d.time >= next_frame:
                 on_frame()
                 next_frame += frame_period_s
@@ -157,13 +164,20 @@ class HopSimulator:
                     touchdown_foot_x = float(foot_xpos[0])
                     result.touchdown_angle = -float(qpos[ids.qpos_pitch] + qpos[ids.qpos_hip])
                     result.touchdown_vertical_speed = float(qvel[ids.dof_z])
+                    touchdown_leg_angle = float(qpos[ids.qpos_pitch] + qpos[ids.qpos_hip])
+                    stance_steps_without_contact = 0
                     ctrl.on_touchdown()
+                    steps_since_update = n_period  # the stance laws take over at once
             elif phase is Phase.COMPRESSION or phase is Phase.REBOUND:
                 compression = float(qpos[ids.qpos_leg])
                 max_compression = max(max_compression, compression)
                 peak_force = max(peak_force, ctrl.leg_force_n())
                 if in_contact:
-                    max_slip = max(max_slip, abs(float(foot_xpos[0]) - touchdown_foot_x))
+                    # Sliding only: a rolling sphere's centre travels foot_radius * (leg rotation).
+                    rolled = foot_radius * (float(qpos[ids.qpos_pitch] + qpos[ids.qpos_hip]) - touchdown_leg_angle)
+                    max_slip = max(max_slip, abs(float(foot_xpos[0]) - touchdown_foot_x - rolled))
+                else:
+                    stance_steps_without_contact += 1
                 if phase is Phase.COMPRESSION:
                     if max_compression > LOADED_COMPRESSION_M and hip_extension_rate(d, ids) > 0.0:
                         phase = Phase.REBOUND
@@ -171,8 +185,10 @@ class HopSimulator:
                 else:
                     if ctrl.thrust_on != in_contact:
                         ctrl.set_thrust(in_contact)
-                    if self.liftoff.update(in_contact, max_compression, hip_extension_rate(d, ids), d):
+                    if self.liftoff.update(in_contact, max_compression, hip_extension_rate(d, ids), d, compression):
                         liftoff_time, liftoff_qpos, _ = self.liftoff.liftoff_state
+                        # The confirming absence is the liftoff itself, not a dropout.
+                        result.contact_dropouts = stance_steps_without_contact - self.liftoff.steps_without_contact
                         result.stance_time = liftoff_time - touchdown_time
                         result.liftoff_angle = float(liftoff_qpos[ids.qpos_pitch] + liftoff_qpos[ids.qpos_hip])
                         result.max_compression = max_compression

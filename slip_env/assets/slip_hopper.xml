@@ -8,7 +8,7 @@
 -->
 <mujoco model="slip_hopper">
   <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>
-  <option timestep="${timestep}" integrator="${integrator}" gravity="0 0 -${gravity}" impratio="${impratio}"/>
+  <option timestep="${timestep}" integrator="${integrator}" cone="${cone}" gravity="0 0 -${gravity}" impratio="${impratio}"/>
   <visual>
     <global offwidth="1280" offheight="960"/>
     <headlight ambient="0.4 0.4 0.4" diffuse="0.6 0.6 0.6"/>
