@@ -4,17 +4,19 @@ All of them follow the paper's strategy (Figure 2 and the co-simulation section)
 
 1. **Plan** from the target speed ``v`` (:func:`baselines.strategy.touchdown_plan`): the stance
    time to aim for, ``Ts_plan`` (``Ts_specify`` = 0.2 s at low speed; ``2 L0 sin(theta_max) / v``
-   once the angle limit binds, floored at the minimum stance time).
-2. **Stiffness** from a stance model asked for a symmetric stance at the apex speed ``u`` lasting
+   once the angle limit binds, and never floored where the minimum stance time cannot be met).
+2. **Stiffness** from a stance model asked for a symmetric stance at the apex speed ``u`` and at
+   the *plan angle*
 
-       Ts_desired = max(min(Ts_plan, 2 L0 sin(theta_max(max(u, v))) / u) - Kt e, Ts_min)
+       theta_plan = min(arcsin(u Ts_plan / (2 L0)), theta_max(max(u, v)) - braking_margin)
 
-   (the plan, shortened to what the angle limit allows at this speed, minus a PID share on the
-   speed error ``e = u - v``: a shorter stance than the neutral one brakes), i.e. for the touchdown
-   angle ``arcsin(u Ts_desired / (2 L0))``, and for the touchdown vertical speed the coming fall
-   will give (:func:`slip_env.observation.touchdown_vertical_speed` from the apex height). The
-   models: TMM (the paper's closed form), TMM-implicit, HMM (``m (pi / Ts)^2``), the numerical
-   Newton solve (accurate, slow) and Raibert's constant stiffness.
+   (the angle at which a stance of ``Ts_plan`` is symmetric at this speed, kept a braking margin
+   below the cap so that the foot placement below can always land further forward to brake), and
+   for the touchdown vertical speed the coming fall will give
+   (:func:`slip_env.observation.touchdown_vertical_speed` from the apex height). The spring is thus
+   always sized for an angle the foot can actually land at. The models: TMM (the paper's closed
+   form), TMM-implicit, HMM (``m (pi / Ts)^2``), the numerical Newton solve (accurate, slow) and
+   Raibert's constant stiffness.
 3. **Touchdown angle** from Raibert's neutral point with the *last measured* stance time, plus a
    PID correction on the speed error (too fast -> foot further forward):
 
@@ -58,13 +60,14 @@ class PolicyConfig:
 
     The foot-placement gains are in metres of foot displacement per m/s of speed error (``kp``),
     per m/s summed over hops (``ki``) and per m/s change between hops (``kd``); the speed error is
-    saturated at ``speed_error_limit_m_per_s`` first.
+    saturated at ``speed_error_limit_m_per_s`` first. ``braking_margin_deg`` keeps the plan angle (the
+    one the stiffness is sized for) that far below the angle cap.
     """
 
     kp_m_per_m_per_s: float = 0.08
     ki_m_per_m_per_s: float = 0.004
     kd_m_per_m_per_s: float = 0.0
-    kt_s_per_m_per_s: float = 0.01
+    braking_margin_deg: float = 3.0
     integral_limit_m: float = 0.05
     speed_error_limit_m_per_s: float = 0.5
     min_touchdown_angle_deg: float = 0.0
@@ -75,7 +78,7 @@ class PolicyConfig:
         require(self.kp_m_per_m_per_s >= 0, "kp_m_per_m_per_s must be >= 0")
         require(self.ki_m_per_m_per_s >= 0, "ki_m_per_m_per_s must be >= 0")
         require(self.kd_m_per_m_per_s >= 0, "kd_m_per_m_per_s must be >= 0")
-        require(self.kt_s_per_m_per_s >= 0, "kt_s_per_m_per_s must be >= 0")
+        require(0 <= self.braking_margin_deg < 15, "braking_margin_deg must be in [0, 15)")
         require(self.integral_limit_m >= 0, "integral_limit_m must be >= 0")
         require(self.speed_error_limit_m_per_s > 0, "speed_error_limit_m_per_s must be > 0")
         require(0 <= self.min_touchdown_angle_deg < 45, "min_touchdown_angle_deg must be in [0, 45)")
@@ -201,12 +204,11 @@ class AnalyticPolicy:
             float(observation[obs_index.APEX_HEIGHT]), angle, robot.leg_rest_length_m, robot.gravity_m_per_s2
         )
         leg = robot.leg_rest_length_m
-        # The longest symmetric stance the angle limit allows at this speed, then the PID share.
+        # The plan angle: where a stance of the planned duration is symmetric at this speed, kept a
+        # braking margin below the cap (module docstring, step 2).
         angle_limit = theta_max(max(target_speed, forward_speed), self.strategy)
-        aim = min(plan.stance_time, 2.0 * leg * math.sin(angle_limit) / forward_speed)
-        aim -= self.gains.kt_s_per_m_per_s * error
-        desired_stance_time = max(aim, self.strategy.stance_time_min_s)
-        stiffness_angle = max(math.asin(min(forward_speed * desired_stance_time / (2.0 * leg), 0.99)), 1e-3)
+        plan_angle = math.asin(min(forward_speed * plan.stance_time / (2.0 * leg), 1.0))
+        stiffness_angle = max(min(plan_angle, angle_limit - math.radians(self.gains.braking_margin_deg)), 1e-3)
         desired_stance_time = 2.0 * leg * math.sin(stiffness_angle) / forward_speed
         stiffness = self.stiffness(stiffness_angle, forward_speed, vertical_speed)
         decision = Decision(

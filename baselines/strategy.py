@@ -1,8 +1,14 @@
-"""The paper's touchdown plan (its Figure 2, spec section 4): desired speed -> touchdown angle, stance time.
+"""The touchdown plan (the paper's Figure 2, spec section 4): desired speed -> touchdown angle, stance time.
 
 Below the angle limit the stance time is held at ``Ts_specify`` and the touchdown angle grows with
 speed (``arcsin(u Ts_specify / (2 L0))``); once that angle reaches ``theta_max`` the angle is held and the
-stance time shrinks (``2 L0 sin(theta_max) / u``), down to the minimum stance time.
+stance time shrinks with speed, ``2 L0 sin(theta_max) / u``. The plan is self-consistent: its stance
+time is always the symmetric stance time of its angle. The minimum stance time ``Ts_min`` applies
+only where it can be met: above :func:`floor_speed` ``u* = 2 L0 sin(theta_max) / Ts_min`` (8.57 m/s
+for 0.6 m, 30 deg, 70 ms) no angle inside the friction cap gives ``Ts_min``, the cap yields to
+nothing, and the stance time follows from the capped angle (``TouchdownPlan.below_minimum_stance_time``).
+Asking for ``Ts_min`` there would mean sizing the spring for a virtual angle the foot never lands
+at (35.7 deg at 10 m/s, 54 deg at 14 m/s): a leg too soft for where it lands, every stance accelerating.
 """
 
 from __future__ import annotations
@@ -25,14 +31,15 @@ class TouchdownPlan:
         stance_time: planned stance duration, s.
         theta_max: the largest touchdown angle allowed at this speed, rad.
         angle_limited: True when ``theta_max`` binds (the angle is held, the stance time shrinks).
-        stance_time_floored: True when the minimum stance time binds.
+        below_minimum_stance_time: True above :func:`floor_speed`, where the capped angle's stance
+            time is shorter than the minimum stance time (which then cannot be met).
     """
 
     touchdown_angle: float
     stance_time: float
     theta_max: float
     angle_limited: bool
-    stance_time_floored: bool
+    below_minimum_stance_time: bool
 
 
 def theta_max(desired_speed_m_per_s: float, strategy: StrategyConfig) -> float:
@@ -61,9 +68,8 @@ def touchdown_plan(desired_speed_m_per_s: float, robot: RobotConfig, strategy: S
 
     Returns:
         A :class:`TouchdownPlan`. The angle is ``arcsin(u Ts_specify / (2 L0))`` while that stays below
-        ``theta_max``; otherwise ``theta_max``, with stance time ``2 L0 sin(theta_max) / u`` floored at
-        ``stance_time_min_s`` (the floored stance time is then shorter than the geometric one would be;
-        the angle stays ``theta_max``).
+        ``theta_max``; otherwise ``theta_max``, with the stance time ``2 L0 sin(theta_max) / u`` of a
+        symmetric stance at that angle (shorter than ``stance_time_min_s`` above :func:`floor_speed`).
 
     Raises:
         ValueError: the speed is non-finite or <= 0.
@@ -79,14 +85,21 @@ def touchdown_plan(desired_speed_m_per_s: float, robot: RobotConfig, strategy: S
             stance_time=strategy.stance_time_specified_s,
             theta_max=angle_limit,
             angle_limited=False,
-            stance_time_floored=False,
+            below_minimum_stance_time=False,
         )
-    geometric_stance_time = 2.0 * leg_length * math.sin(angle_limit) / speed
-    floored = geometric_stance_time < strategy.stance_time_min_s
+    stance_time = 2.0 * leg_length * math.sin(angle_limit) / speed
     return TouchdownPlan(
         touchdown_angle=angle_limit,
-        stance_time=max(geometric_stance_time, strategy.stance_time_min_s),
+        stance_time=stance_time,
         theta_max=angle_limit,
         angle_limited=True,
-        stance_time_floored=floored,
+        below_minimum_stance_time=stance_time < strategy.stance_time_min_s,
     )
+
+
+def floor_speed(robot: RobotConfig, strategy: StrategyConfig) -> float:
+    """``u* = 2 L0 sin(theta_max) / Ts_min`` (m/s): above it the minimum stance time cannot be met.
+
+    ``theta_max`` is the schedule's largest angle (its value at high speed).
+    """
+    return 2.0 * robot.leg_rest_length_m * math.sin(max(strategy.theta_max_rad)) / strategy.stance_time_min_s

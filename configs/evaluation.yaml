@@ -3,7 +3,7 @@ policy:
   kp_m_per_m_per_s: 0.08          # foot placement per m/s of speed error
   ki_m_per_m_per_s: 0.004         # per m/s summed over hops
   kd_m_per_m_per_s: 0.0
-  kt_s_per_m_per_s: 0.01          # planned stance time shortened per m/s too fast (brakes at the angle cap)
+  braking_margin_deg: 3.0         # the spring is sized for an angle this far below the cap: room to brake
   integral_limit_m: 0.05
   speed_error_limit_m_per_s: 0.5  # the PID acts on the speed error saturated at this
   min_touchdown_angle_deg: 0.0
@@ -12,7 +12,7 @@ policy:
 
 evaluation:
   policies: [tmm, hmm, numerical, raibert]
-  profile: paper                  # paper: multistep 1..8 m/s; ultra: up to 12 m/s
+  profile: paper                  # paper: multistep 1..8 m/s; ultra: 1..15 m/s; braking: 15..1 m/s
   seeds: 3
   first_seed: 0
   workers: 2

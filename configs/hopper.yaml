@@ -8,18 +8,19 @@ hopper:
   body_to_leg_mass_ratio: 20.0     # leg 1.5 kg, split evenly over thigh and shank
   leg_rest_length_m: 0.6           # hip to foot contact point
   thigh_length_m: 0.3
-  foot_radius_m: 0.01
+  foot_radius_m: 0.003             # small: a rolling sphere moves the SLIP pivot by radius * sweep
   gravity_m_per_s2: 9.81
   friction_coefficient: 0.75       # paper: 0.8 static / 0.75 dynamic; MuJoCo has one: the dynamic one
   leg_damping_n_s_per_m: 10.0
   hip_damping_n_m_s_per_deg: 1.0e-6
   leg_compression_max_m: 0.25      # hard stop of the prismatic joint
   leg_extension_max_m: 0.05
-  timestep_s: 1.0e-4
+  timestep_s: 5.0e-5               # stance and near events: resolves the contact (see HopperConfig)
+  flight_timestep_s: 5.0e-4        # far from any event, in flight
   integrator: Euler
   friction_cone: elliptic           # MuJoCo's elliptic friction cone: no pyramid-edge coupling of normal and friction
-  contact_timeconst_s: 2.0e-4
-  contact_dampratio: 3.0        # overdamped: the 0.75 kg shank does not bounce off at touchdown
+  contact_timeconst_s: 1.0e-4      # MuJoCo's floor of 2 x timestep_s: the stiffest ground it allows
+  contact_dampratio: 1.5           # a little overdamped: fewer one-step contact losses under load
   friction_impratio: 10.0          # friction constraints 10x harder than normal ones: no creep
 
 controller:

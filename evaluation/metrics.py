@@ -7,8 +7,10 @@ A log holds one row per hop (apex to apex). The columns the metrics read:
 - ``sweep_angle`` (rad): touchdown + liftoff angle magnitudes of the hop's stance.
 - ``theta_max`` (rad): the largest touchdown angle the strategy allows at the hop's target.
 - ``asymmetry`` (rad): liftoff angle minus touchdown angle.
-- ``stance_time`` (s) and ``desired_stance_time`` (s): measured, and what the applied action asked
-  for (``2 L0 sin(theta_td) / u``, floored at the minimum stance time).
+- ``stance_time`` (s) and ``desired_stance_time`` (s): measured, and what the policy sized the spring
+  for (a symmetric stance, ``2 L0 sin(theta) / u``).
+- ``touchdown_angle`` and ``commanded_touchdown_angle`` (rad): landed, and asked for.
+- ``contact_dropouts``: stance physics steps without a foot-floor contact.
 
 Every metric is a plain function of numpy arrays, so it can be checked against hand-made logs.
 """
@@ -31,6 +33,9 @@ METRIC_NAMES: tuple[str, ...] = (
     "sweep_utilisation",
     "asymmetry",
     "stance_time_error",
+    "touchdown_angle_error",
+    "touchdown_angle_error_max",
+    "contact_dropouts",
     "falls",
 )
 
@@ -172,6 +177,12 @@ def stance_time_error(stance_time: np.ndarray, desired_stance_time: np.ndarray) 
     return float(np.mean(np.abs(stance_time - desired) / desired)) if desired.size else float("nan")
 
 
+def touchdown_angle_error(touchdown_angle: np.ndarray, commanded_touchdown_angle: np.ndarray) -> tuple[float, float]:
+    """Median and max of ``|landed - commanded|`` touchdown angle (rad); NaN for no hops."""
+    error = np.abs(np.asarray(touchdown_angle, float) - np.asarray(commanded_touchdown_angle, float))
+    return (float(np.median(error)), float(np.max(error))) if error.size else (float("nan"), float("nan"))
+
+
 def episode_metrics(
     log: Mapping[str, np.ndarray], fell: bool, settings: MetricSettings | None = None
 ) -> dict[str, float]:
@@ -184,6 +195,11 @@ def episode_metrics(
     measured = np.isfinite(np.asarray(log["forward_speed"], float)) & np.isfinite(np.asarray(log["stance_time"], float))
     log = {name: np.asarray(values, float)[measured] for name, values in log.items()}
     speed, target = log["forward_speed"], log["target_speed"]
+    landed_median, landed_max = (
+        touchdown_angle_error(log["touchdown_angle"], log["commanded_touchdown_angle"])
+        if "commanded_touchdown_angle" in log
+        else (float("nan"), float("nan"))
+    )
     return {
         "speed_rmse": speed_rmse(speed, target),
         "speed_rmse_settled": speed_rmse_settled(speed, target, settings.settle_hops),
@@ -194,6 +210,9 @@ def episode_metrics(
         "sweep_utilisation": sweep_utilisation(log["sweep_angle"], log["theta_max"]),
         "asymmetry": mean_abs_asymmetry(log["asymmetry"]),
         "stance_time_error": stance_time_error(log["stance_time"], log["desired_stance_time"]),
+        "touchdown_angle_error": landed_median,
+        "touchdown_angle_error_max": landed_max,
+        "contact_dropouts": float(np.sum(log["contact_dropouts"])) if "contact_dropouts" in log else float("nan"),
         "falls": 1.0 if fell else 0.0,
     }
 
@@ -208,4 +227,7 @@ def aggregate(per_seed: list[dict[str, float]]) -> dict[str, dict[str, float]]:
         std = float(np.std(finite)) if finite.size else float("nan")
         result[name] = {"mean": mean, "std": std}
     result["falls"]["total"] = float(sum(m["falls"] for m in per_seed))
+    maxima = [m["touchdown_angle_error_max"] for m in per_seed if np.isfinite(m["touchdown_angle_error_max"])]
+    result["touchdown_angle_error_max"]["max"] = float(max(maxima)) if maxima else float("nan")
+    result["contact_dropouts"]["total"] = float(np.nansum([m["contact_dropouts"] for m in per_seed]))
     return result

@@ -29,6 +29,9 @@ TABLE_FORMAT: dict[str, tuple[str, float, int]] = {
     "sweep_utilisation": ("sweep use", 1.0, 3),
     "asymmetry": ("asymmetry (deg)", 180.0 / math.pi, 2),
     "stance_time_error": ("stance-time err (%)", 100.0, 1),
+    "touchdown_angle_error": ("landed-angle err, median (deg)", 180.0 / math.pi, 2),
+    "touchdown_angle_error_max": ("landed-angle err, max (deg)", 180.0 / math.pi, 2),
+    "contact_dropouts": ("contact dropouts (steps)", 1.0, 1),
     "falls": ("falls", 1.0, 2),
 }
 

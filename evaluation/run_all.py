@@ -1,8 +1,9 @@
 """``slip-bench run``: the project's main job on its defaults, into one report folder.
 
 1. the paper's numerical stiffness study (``stiffness/``),
-2. the evaluation of every policy on the paper's multistep profile (``evaluation-paper/``) and on
-   the ultra-high-speed profile (``evaluation-ultra/``),
+2. the evaluation of every policy on the paper's multistep profile (``evaluation-paper/``), on
+   the ultra-high-speed profile 1 -> 15 m/s (``evaluation-ultra/``) and on the braking profile
+   15 -> 1 m/s (``evaluation-braking/``),
 3. ``index.md`` linking every table and plot.
 """
 
@@ -19,7 +20,7 @@ from evaluation.commands import DEFAULT_CONFIG, evaluate
 from evaluation.config import load_evaluation_config
 from evaluation.report import metrics_table
 
-PROFILES = ("paper", "ultra")
+PROFILES = ("paper", "ultra", "braking")
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:

@@ -45,6 +45,8 @@ LOG_COLUMNS: tuple[str, ...] = (
     "touchdown_vertical_speed",
     "max_compression",
     "peak_leg_force",
+    "contact_dropouts",
+    "foot_slip",
     "reward",
     "action_clipped",
 )
@@ -83,11 +85,9 @@ class RunLog:
         return int(self.columns["hop"].size)
 
 
-def desired_stance_time(
-    touchdown_angle_rad: float, forward_speed: float, leg_length_m: float, stance_time_min_s: float
-) -> float:
-    """Stance time (s) of a symmetric stance at this touchdown angle and speed, floored at the minimum."""
-    return max(2.0 * leg_length_m * math.sin(touchdown_angle_rad) / max(forward_speed, 1e-6), stance_time_min_s)
+def desired_stance_time(touchdown_angle_rad: float, forward_speed: float, leg_length_m: float) -> float:
+    """Stance time (s) of a symmetric stance at this touchdown angle and speed (the plan's, never floored)."""
+    return 2.0 * leg_length_m * math.sin(touchdown_angle_rad) / max(forward_speed, 1e-6)
 
 
 def run_episode(env: gym.Env, policy: Any, profile: Any, seed: int) -> tuple[dict[str, np.ndarray], str | None]:
@@ -115,7 +115,7 @@ def run_episode(env: gym.Env, policy: Any, profile: Any, seed: int) -> tuple[dic
         row["desired_stance_time"] = (
             decision.desired_stance_time_s
             if decision is not None
-            else desired_stance_time(applied_angle, apex_speed, robot.leg_rest_length_m, strategy.stance_time_min_s)
+            else desired_stance_time(applied_angle, apex_speed, robot.leg_rest_length_m)
         )
         rows.append(row)
         if terminated:

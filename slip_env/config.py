@@ -65,17 +65,18 @@ class HopperConfig:
     body_to_leg_mass_ratio: float = 20.0
     leg_rest_length_m: float = 0.6
     thigh_length_m: float = 0.3
-    foot_radius_m: float = 0.01
+    foot_radius_m: float = 0.003
     gravity_m_per_s2: float = 9.81
     friction_coefficient: float = 0.75
     leg_damping_n_s_per_m: float = 10.0
     hip_damping_n_m_s_per_deg: float = 1e-6
     leg_compression_max_m: float = 0.25
     leg_extension_max_m: float = 0.05
-    timestep_s: float = 1e-4
+    timestep_s: float = 5e-5
+    flight_timestep_s: float = 5e-4
     integrator: str = "Euler"
-    contact_timeconst_s: float = 2e-4
-    contact_dampratio: float = 3.0
+    contact_timeconst_s: float = 1e-4
+    contact_dampratio: float = 1.5
     friction_impratio: float = 10.0
     friction_cone: str = "elliptic"
 
@@ -93,6 +94,7 @@ class HopperConfig:
             "leg_compression_max_m",
             "leg_extension_max_m",
             "timestep_s",
+            "flight_timestep_s",
             "contact_timeconst_s",
             "contact_dampratio",
         ):
@@ -106,6 +108,10 @@ class HopperConfig:
         require(
             self.leg_compression_max_m < self.leg_rest_length_m - self.thigh_length_m,
             "leg_compression_max_m must be shorter than the shank (leg_rest_length_m - thigh_length_m)",
+        )
+        require(
+            self.flight_timestep_s >= self.timestep_s,
+            "flight_timestep_s must be >= timestep_s (the stance step)",
         )
         require(self.integrator in INTEGRATORS, f"integrator must be one of {INTEGRATORS}, got {self.integrator!r}")
         require(

@@ -202,6 +202,8 @@ class ThreePartController:
         self.energy_target_base_j = 0.0
         self.thrust_work_j = 0.0
         self.last_thrust_compression_m = 0.0
+        self.brake_work_j = 0.0
+        self.last_brake_compression_m = 0.0
         self.leg_retracted = False
         self.landing_window_s: float | None = None
         self.set_leg_servo(0.0)
@@ -291,6 +293,8 @@ class ThreePartController:
         pitch_rate = qvel[ids.dof_pitch]
         if phase is Phase.REBOUND and self.thrust_on:
             self.update_thrust()
+        elif phase is Phase.COMPRESSION and self.brake_work_j > 0.0:
+            self.update_brake()
         if phase is Phase.COMPRESSION or phase is Phase.REBOUND:
             # Inlined (hot path) pitch - pitch_0 and H / I_body; see leg_inertia_kg_m2, angular_momentum_n_m_s.
             leg_angle = float(pitch + qpos[ids.qpos_hip])
@@ -381,10 +385,15 @@ class ThreePartController:
         Half the angle swept at the retraction rate in ``retraction_time_s`` (a constant-acceleration
         run-up from rest), capped at ``retraction_offset_max_rad``.
         """
-        return min(0.5 * retraction_rate_rad_per_s * self.config.retraction_time_s, self.config.retraction_offset_max_rad)
+        run_up_angle = 0.5 * retraction_rate_rad_per_s * self.config.retraction_time_s
+        return min(run_up_angle, self.config.retraction_offset_max_rad)
 
     def swing_torque_n_m(
-        self, touchdown_leg_angle_rad: float, leg_angle_rad: float, leg_rate_rad_per_s: float, time_to_touchdown_s: float
+        self,
+        touchdown_leg_angle_rad: float,
+        leg_angle_rad: float,
+        leg_rate_rad_per_s: float,
+        time_to_touchdown_s: float,
     ) -> float:
         """Flight hip torque (N m) that lands the leg at ``touchdown_leg_angle_rad`` rotating back.
 
@@ -425,12 +434,33 @@ class ThreePartController:
         self.leg_retracted = True
         self.landing_window_s = None
 
-    def on_touchdown(self) -> None:
-        """Let the leg go: spring and damping only until maximum compression."""
+    def on_touchdown(self, apex_height_error_m: float) -> None:
+        """Let the leg go: spring and damping only until maximum compression, plus the brake.
+
+        ``apex_height_error_m`` = target - height of this hop's starting apex. A push can only add
+        energy in the rebound, so an apex that came out too high (a braking stance turns forward
+        energy into height) is corrected here: the same push, made while the leg compresses,
+        removes ``thrust_height_gain * M g * excess`` (:meth:`update_brake`).
+        """
         self.set_leg_force(0.0)
         self.thrust_force_n = 0.0
         self.thrust_on = False
         self.energy_touchdown_j = mechanical_energy(self.model, self.data)
+        self.brake_work_j = max(-self.config.thrust_height_gain * self.total_weight_n * apex_height_error_m, 0.0)
+        self.last_brake_compression_m = float(self.data.qpos[self.ids.qpos_leg])
+
+    def update_brake(self) -> None:
+        """Compression, every control period: push against the compression to take out ``brake_work_j``.
+
+        The remaining work is spread over the compression still expected (that of the previous
+        stance, at least 1 cm), so the push is done by maximum compression.
+        """
+        compression = float(self.data.qpos[self.ids.qpos_leg])
+        self.brake_work_j -= self.thrust_force_n * max(compression - self.last_brake_compression_m, 0.0)
+        self.last_brake_compression_m = compression
+        expected = max(self.compression_at_max_m - compression, 0.01)
+        self.thrust_force_n = min(max(self.brake_work_j, 0.0) / expected, self.config.thrust_max_n)
+        self.set_leg_force(self.thrust_force_n)
 
     def on_max_compression(self, apex_height_error_m: float) -> None:
         """Start the thrust; ``apex_height_error_m`` = target - height of this hop's starting apex."""

@@ -95,10 +95,17 @@ def paper_multistep(
 
 
 def ultra_multistep(
-    start: float = 1.0, stop: float = 12.0, step: float = 1.0, hops_per_step: int = 20
+    start: float = 1.0, stop: float = 15.0, step: float = 1.0, hops_per_step: int = 20
 ) -> MultistepProfile:
-    """The ultra-high-speed extension: 1 .. 12 m/s in 1 m/s steps, each held ``hops_per_step`` hops."""
+    """The ultra-high-speed extension: 1 .. 15 m/s in 1 m/s steps, each held ``hops_per_step`` hops."""
     return MultistepProfile(_steps(start, stop, step), hops_per_step)
+
+
+def braking_multistep(
+    start: float = 15.0, stop: float = 1.0, step: float = 1.0, hops_per_step: int = 20
+) -> MultistepProfile:
+    """Braking from top speed: 15, 14, .., 1 m/s, each held ``hops_per_step`` hops (the ultra profile reversed)."""
+    return MultistepProfile(tuple(reversed(_steps(stop, start, step))), hops_per_step)
 
 
 def low_multistep(
@@ -120,6 +127,7 @@ def validation_multistep(
 PROFILES = {
     "paper": paper_multistep,
     "ultra": ultra_multistep,
+    "braking": braking_multistep,
     "low": low_multistep,
     "validation": validation_multistep,
 }

@@ -75,8 +75,10 @@ class HopSimulator:
         self.data = mujoco.MjData(self.model)
         self.ids = HopperIndices.of(self.model)
         self.controller = ThreePartController(controller, hopper, self.model, self.data, self.ids)
-        self.steps_per_period = max(1, round(controller.control_period_s / hopper.timestep_s))
-        self.period_s = self.steps_per_period * self.model.opt.timestep
+        self.stance_timestep_s = hopper.timestep_s
+        self.flight_timestep_s = hopper.flight_timestep_s
+        self.steps_per_period = max(1, round(controller.control_period_s / hopper.flight_timestep_s))
+        self.period_s = self.steps_per_period * hopper.flight_timestep_s
         self.liftoff = LiftoffDetector(self.model.opt.timestep)
         self.physics_steps = 0
 
@@ -132,26 +134,34 @@ class HopSimulator:
         touchdown_time = touchdown_foot_x = touchdown_leg_angle = 0.0
         stance_steps_without_contact = 0
         max_compression = peak_force = max_slip = 0.0
-        steps_since_update = n_period
+        opt = m.opt
+        stance_dt, flight_dt = self.stance_timestep_s, self.flight_timestep_s
+        next_update = -math.inf
         while True:
-            if steps_since_update >= n_period or phase is not Phase.COMPRESSION and phase is not Phase.REBOUND:
+            stance = phase is Phase.COMPRESSION or phase is Phase.REBOUND
+            # The stance laws run every control period; flight updates also before each step that is
+            # taken singly near an event (the soft landing is servoed every step).
+            if not stance or d.time >= next_update:
                 ctrl.update(phase)
-                steps_since_update = 0
-            # How many physics steps can run before an event might happen?
+                next_update = float(d.time) + period - 0.5 * stance_dt
+            # Step size and count until an event might happen: the flight step and a whole control
+            # period far from events, the stance step one at a time near them and in stance.
             if phase is Phase.DESCENT:
                 clearance = foot_xpos[2] - foot_radius
                 reach = (abs(qvel[ids.dof_z]) + abs(qvel[ids.dof_leg])) * period * 1.5 + 0.002
-                landing = ctrl.landing_window_s is not None  # the soft landing is servoed every step
-                nstep = n_period if clearance > reach and not landing else 1
+                far = clearance > reach and ctrl.landing_window_s is None
             elif phase is Phase.ASCENT:
-                nstep = n_period if qvel[ids.dof_z] > 1.5 * period * gravity else 1
+                far = qvel[ids.dof_z] > 1.5 * period * gravity
             else:
                 # Stance: contact and liftoff are read at every physics step, so a contact lost for
                 # one step is seen (and counted) instead of being sampled at the end of a block.
-                nstep = 1
+                far = False
+            if far:
+                opt.timestep, nstep = flight_dt, n_period
+            else:
+                opt.timestep, nstep = stance_dt, 1
             mujoco.mj_step(m, d, nstep=nstep)
             self.physics_steps += nstep
-            steps_since_update += nstep
             if d.time >= next_frame:
                 on_frame()
                 next_frame += frame_period_s
@@ -166,8 +176,8 @@ class HopSimulator:
                     result.touchdown_vertical_speed = float(qvel[ids.dof_z])
                     touchdown_leg_angle = float(qpos[ids.qpos_pitch] + qpos[ids.qpos_hip])
                     stance_steps_without_contact = 0
-                    ctrl.on_touchdown()
-                    steps_since_update = n_period  # the stance laws take over at once
+                    ctrl.on_touchdown(apex_height_error_m)
+                    next_update = -math.inf  # the stance laws take over at once
             elif phase is Phase.COMPRESSION or phase is Phase.REBOUND:
                 compression = float(qpos[ids.qpos_leg])
                 max_compression = max(max_compression, compression)

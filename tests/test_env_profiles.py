@@ -2,7 +2,15 @@
 
 import pytest
 
-from slip_env.profiles import ConstantProfile, MultistepProfile, SpeedProfile, paper_multistep, ultra_multistep
+from slip_env.profiles import (
+    ConstantProfile,
+    MultistepProfile,
+    SpeedProfile,
+    braking_multistep,
+    make_profile,
+    paper_multistep,
+    ultra_multistep,
+)
 
 
 def test_constant() -> None:
@@ -23,7 +31,11 @@ def test_paper_and_ultra() -> None:
     paper = paper_multistep()
     assert paper.speeds == (1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0, 8.0)
     assert paper.hops_per_step >= 15
-    assert ultra_multistep().speeds[-1] == 12.0
+    assert ultra_multistep().speeds == tuple(float(v) for v in range(1, 16))
+    braking = make_profile("braking")
+    assert braking == braking_multistep()
+    assert braking.speeds == tuple(float(v) for v in range(15, 0, -1))
+    assert braking.num_hops == 15 * 20
 
 
 @pytest.mark.parametrize(

@@ -5,7 +5,7 @@ import math
 import pytest
 
 from baselines.config import RobotConfig, StrategyConfig
-from baselines.strategy import theta_max, touchdown_plan
+from baselines.strategy import floor_speed, theta_max, touchdown_plan
 
 ROBOT, STRATEGY = RobotConfig(), StrategyConfig()  # L0 = 0.6 m, Ts = 0.2 s, 15 -> 30 deg over 1 -> 3 m/s
 
@@ -22,7 +22,7 @@ def test_below_the_limit_the_stance_time_is_held() -> None:
     plan = touchdown_plan(2.0, ROBOT, STRATEGY)
     assert plan.touchdown_angle == pytest.approx(math.asin(2.0 * 0.2 / 1.2))
     assert plan.stance_time == 0.2
-    assert not plan.angle_limited and not plan.stance_time_floored
+    assert not plan.angle_limited and not plan.below_minimum_stance_time
     assert plan.theta_max == pytest.approx(math.radians(22.5))
 
 
@@ -35,16 +35,20 @@ def test_the_paper_switch_is_at_three_metres_per_second() -> None:
 
 def test_above_the_limit_the_angle_is_held_and_the_stance_time_falls() -> None:
     plan = touchdown_plan(6.0, ROBOT, STRATEGY)
-    assert plan.angle_limited and not plan.stance_time_floored
+    assert plan.angle_limited and not plan.below_minimum_stance_time
     assert plan.touchdown_angle == pytest.approx(math.radians(30))
     assert plan.stance_time == pytest.approx(2 * 0.6 * 0.5 / 6.0)
 
 
-def test_the_minimum_stance_time_floors() -> None:
+def test_above_the_floor_speed_the_stance_time_follows_the_capped_angle() -> None:
+    # u* = 2 * 0.6 * sin(30 deg) / 0.07 = 8.571 m/s by hand
+    assert floor_speed(ROBOT, STRATEGY) == pytest.approx(0.6 / 0.07)
     plan = touchdown_plan(12.0, ROBOT, STRATEGY)  # 2 L0 sin 30 / 12 = 0.05 s < 0.07 s
-    assert plan.angle_limited and plan.stance_time_floored
-    assert plan.stance_time == 0.07
+    assert plan.angle_limited and plan.below_minimum_stance_time
+    assert plan.stance_time == pytest.approx(0.05)
     assert plan.touchdown_angle == pytest.approx(math.radians(30))
+    below = touchdown_plan(8.5, ROBOT, STRATEGY)
+    assert not below.below_minimum_stance_time and below.stance_time == pytest.approx(0.6 / 8.5)
 
 
 def test_speed_too_high_for_any_angle_is_angle_limited() -> None:
