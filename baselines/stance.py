@@ -15,8 +15,9 @@ the first terminal event:
   touchdown line, or the leg lifts off while the mass moves backwards;
 * ``timeout``: none of these within the time cap (a safety net; not expected for k > 0).
 
-:func:`numerical_stiffness` finds the stiffness that meets a stance criterion by a safeguarded Newton search
-around this integrator (the paper's Figure 3).
+:func:`numerical_stiffness` finds the stiffness that meets a stance criterion: by default a bracketed secant
+search around the compiled RK4 stance of :mod:`baselines.stance_compiled` (microseconds per stance), or with
+``method="scipy"`` the paper's safeguarded Newton search around this module's DOP853 integrator (the reference).
 """
 
 from __future__ import annotations
@@ -29,7 +30,8 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from baselines.touchdown import positive_scalar, validate_touchdown
+from baselines import stance_compiled
+from baselines.touchdown import extreme_argument, positive_scalar, validate_touchdown
 
 #: Relative and absolute tolerances of the stance integration (DOP853): tight enough that the
 #: Newton search's finite-difference derivative (relative step 1e-6) stays clean.
@@ -296,6 +298,21 @@ _DERIVATIVE_STEP = 1e-6
 _MAX_STEP_FACTOR = 8.0
 #: The search gives up outside this range of ``k / (m g / L0)`` (dimensionless stiffness).
 _DIMENSIONLESS_STIFFNESS_RANGE = (1e-3, 1e9)
+#: Stiffness values the search may handle: normal floats with room for its steps, N/m.
+_NORMAL_RANGE = (1e-290, 1e290)
+
+
+class StiffnessMethod(enum.StrEnum):
+    """Which exact stance :func:`numerical_stiffness` searches around."""
+
+    #: Fixed-step RK4 + located events and a secant search, compiled with numba (the default).
+    COMPILED = "compiled"
+    #: scipy ``solve_ivp`` (DOP853) + events and the paper's Newton search: the reference.
+    SCIPY = "scipy"
+
+
+#: Upper bound of ``max_iterations``: keeps every search bounded in time.
+MAX_ITERATIONS_LIMIT = 1000
 
 
 def numerical_stiffness(
@@ -310,21 +327,25 @@ def numerical_stiffness(
     initial: float | None = None,
     rtol: float = 1e-6,
     max_iterations: int = 100,
+    method: str = "compiled",
 ) -> StiffnessSolution:
-    """The stiffness (N/m) whose exact stance meets ``criterion``: the paper's Newton search on k.
+    """The stiffness (N/m) whose exact stance meets ``criterion``.
 
     The residual is relative: for ``criterion="time"`` it is ``(Ts(k) - Ts0) / Ts0`` with
     ``Ts0 = 2 L0 sin(theta0) / u`` (s); for ``"symmetric"`` it is ``(theta_liftoff(k) - theta0) / theta0``
     (rad). Both fall as k grows. The search is **converged** when a forward liftoff stance has
     ``|relative residual| <= rtol``.
 
-    Each update is a Newton step with a forward-difference derivative (relative step 1e-6). Every
-    stance evaluated narrows a bracket ``[k_low, k_high]`` (a residual > 0, a fall or a timeout means
+    Every stance evaluated narrows a bracket ``[k_low, k_high]`` (a residual > 0, a fall or a timeout means
     k is too soft; a residual < 0 means too stiff; a bounce-back counts as too stiff when the spring
     throws the mass backwards, ``vx < 0``, and as too soft when the mass sinks back below the
-    touchdown line still moving forward). A Newton step that leaves the bracket, or that cannot be
-    taken (no liftoff to linearise at), is replaced by a geometric bisection of the bracket, or by a
-    factor-8 expansion while the bracket is open on that side; so the search can never wander.
+    touchdown line still moving forward). ``method="compiled"`` (default) takes secant steps on ``log k``
+    through the last two liftoff residuals (:mod:`baselines.stance_compiled`); ``method="scipy"`` takes
+    the paper's Newton steps with a forward-difference derivative (relative step 1e-6) around
+    :func:`simulate_stance`. A step that leaves the bracket, or that cannot be taken (no liftoff to
+    linearise at), is replaced by a geometric bisection of the bracket, or by a factor-8 expansion while
+    the bracket is open on that side; so the search can never wander, and at most ``max_iterations``
+    updates bound its time.
 
     Args:
         mass: kg. leg_length: L0 in m. touchdown_angle: theta0 in rad, in (0, pi/2).
@@ -333,13 +354,15 @@ def numerical_stiffness(
         initial: starting stiffness in N/m (default: :func:`baselines.stiffness.tmm_stiffness`, or
             HMM where TMM has no root).
         rtol: tolerance on the relative residual, in (0, 0.1).
-        max_iterations: largest number of updates of k, >= 1.
+        max_iterations: largest number of updates of k, in [1, 1000].
+        method: ``"compiled"`` (default) or ``"scipy"`` (the reference integrator).
 
     Returns:
-        A :class:`StiffnessSolution`.
+        A :class:`StiffnessSolution` (with ``method="compiled"``, ``stance.solution`` is None).
 
     Raises:
-        ValueError: naming a bad argument.
+        ValueError: naming a bad argument (also when an argument is so extreme that no stiffness
+            estimate is a finite normal float).
         NoStanceSolutionError: no stiffness gives a forward liftoff meeting the criterion (the
             bracket closed on a boundary between liftoff and another outcome without the residual
             changing sign, or k left the searched range); the message says which.
@@ -352,26 +375,46 @@ def numerical_stiffness(
     except ValueError as exc:
         choices = ", ".join(repr(c.value) for c in StiffnessCriterion)
         raise ValueError(f"criterion must be one of {choices}, got {criterion!r}") from exc
+    try:
+        method = StiffnessMethod(method)
+    except ValueError as exc:
+        choices = ", ".join(repr(c.value) for c in StiffnessMethod)
+        raise ValueError(f"method must be one of {choices}, got {method!r}") from exc
     mass, L0, theta0, u, vy0, g = _scalar_touchdown(
         mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity
     )
-    if not (isinstance(rtol, (int, float)) and 0 < rtol < 0.1):
+    if isinstance(rtol, bool) or not (isinstance(rtol, (int, float)) and 0 < rtol < 0.1):
         raise ValueError(f"rtol must be a number in (0, 0.1), got {rtol!r}")
-    if isinstance(max_iterations, bool) or not isinstance(max_iterations, int) or max_iterations < 1:
-        raise ValueError(f"max_iterations must be an integer >= 1, got {max_iterations!r}")
+    if (
+        isinstance(max_iterations, bool)
+        or not isinstance(max_iterations, int)
+        or not 1 <= max_iterations <= MAX_ITERATIONS_LIMIT
+    ):
+        raise ValueError(f"max_iterations must be an integer in [1, {MAX_ITERATIONS_LIMIT}], got {max_iterations!r}")
+    touchdown_args = {"mass": mass, "leg_length": L0, "touchdown_angle": theta0, "forward_speed": u,
+                      "vertical_speed": vy0, "gravity": g}
     if initial is None:
         try:
             initial = float(tmm_stiffness(mass, L0, theta0, u, vy0, gravity=g))
         except ValueError:
-            initial = float(hmm_stiffness(mass, L0, theta0, u, vy0, gravity=g))
+            try:
+                initial = float(hmm_stiffness(mass, L0, theta0, u, vy0, gravity=g))
+            except ValueError as exc:
+                raise ValueError(f"{exc} (no initial stiffness estimate for numerical_stiffness)") from exc
     else:
-        try:
-            initial = positive_scalar("initial", initial, "N/m")
-        except ValueError as exc:
-            raise ValueError(str(exc).replace("stiffness", "initial", 1)) from exc
+        initial = positive_scalar("initial", initial, "N/m")
+    stiffness_scale = mass * max(g, 1.0) / L0
+    if not (_NORMAL_RANGE[0] < stiffness_scale * _DIMENSIONLESS_STIFFNESS_RANGE[0]
+            and stiffness_scale * _DIMENSIONLESS_STIFFNESS_RANGE[1] < _NORMAL_RANGE[1]):
+        name = extreme_argument({k: touchdown_args[k] for k in ("mass", "leg_length", "gravity")})
+        raise ValueError(
+            f"{name}={touchdown_args[name]!r} is too extreme: the searched stiffness range "
+            f"{stiffness_scale:.3g} * {_DIMENSIONLESS_STIFFNESS_RANGE} N/m leaves the normal float range"
+        )
+    if method is StiffnessMethod.COMPILED:
+        return _compiled_search(criterion, mass, L0, theta0, u, vy0, g, initial, rtol, max_iterations)
 
     nominal_time = 2.0 * L0 * math.sin(theta0) / u
-    stiffness_scale = mass * max(g, 1.0) / L0
     k_min, k_max = (f * stiffness_scale for f in _DIMENSIONLESS_STIFFNESS_RANGE)
     evaluations = 0
 
@@ -467,4 +510,50 @@ def _no_solution_message(
         f"no stiffness gives a liftoff stance meeting the {criterion.value!r} criterion: the residual does not change "
         f"sign across k = {k_low:.6g} .. {k_high:.6g} N/m, where the stance changes from "
         f"({describe(low_stance)}) to ({describe(high_stance)})"
+    )
+
+
+def _compiled_stance(mass: float, L0: float, k: float, theta0: float, u: float, vy0: float, g: float) -> StanceResult:
+    outcome, t, x, y, vx, vy, min_leg, min_y = stance_compiled.stance_kernel(k / mass, L0, theta0, u, vy0, g)
+    compression = max(0.0, L0 - min_leg)
+    return StanceResult(
+        outcome=list(StanceOutcome)[outcome],
+        stance_time=t,
+        liftoff_angle=math.atan2(x, y),
+        liftoff_velocity=(vx, vy),
+        liftoff_position=(x, y),
+        max_compression=compression,
+        peak_leg_force=k * compression,
+        min_height=min_y,
+        stiffness=k,
+    )
+
+
+def _compiled_search(
+    criterion: StiffnessCriterion, mass: float, L0: float, theta0: float, u: float, vy0: float, g: float,
+    initial: float, rtol: float, max_iterations: int,
+) -> StiffnessSolution:
+    code = stance_compiled.TIME if criterion is StiffnessCriterion.TIME else stance_compiled.SYMMETRIC
+    status, w, iterations, evaluations, bisections, residual, w_low, w_high = stance_compiled.solve_kernel(
+        code, initial / mass, L0, theta0, u, vy0, g, rtol, max_iterations
+    )
+    k = w * mass
+    if status == stance_compiled.CONVERGED:
+        stance = _compiled_stance(mass, L0, k, theta0, u, vy0, g)
+        return StiffnessSolution(k, iterations, stance, criterion, initial, residual, evaluations, bisections)
+    k_low, k_high = w_low * mass, w_high * mass
+    if status == stance_compiled.NO_SOLUTION:
+        low = _compiled_stance(mass, L0, k_low, theta0, u, vy0, g) if k_low > 0 else None
+        high = _compiled_stance(mass, L0, k_high, theta0, u, vy0, g) if math.isfinite(k_high) else None
+        raise NoStanceSolutionError(_no_solution_message(criterion, k_low, k_high, low, high))
+    if status == stance_compiled.OUT_OF_RANGE:
+        k_min, k_max = (f * mass * max(g, 1.0) / L0 for f in _DIMENSIONLESS_STIFFNESS_RANGE)
+        raise NoStanceSolutionError(
+            f"no stiffness in [{k_min:.4g}, {k_max:.4g}] N/m gives a liftoff stance meeting the "
+            f"{criterion.value!r} criterion (u={u} m/s, theta0={theta0} rad, vy0={vy0} m/s): "
+            f"the search left that range at k={k:.4g} N/m"
+        )
+    raise StiffnessConvergenceError(
+        f"numerical_stiffness ({criterion.value!r}) did not reach rtol={rtol} in {max_iterations} updates "
+        f"(bracket [{k_low:.6g}, {k_high:.6g}] N/m)"
     )

@@ -26,7 +26,16 @@ class Touchdown(NamedTuple):
     gravity: NDArray[np.float64]
 
 
+def _reject_non_numbers(name: str, value: object) -> None:
+    # numpy would read True as 1.0 and "0.6" as 0.6: a caller's type error must not become a number.
+    if isinstance(value, (bool, np.bool_, str, bytes)):
+        raise ValueError(f"{name} must be a real number or array of them, got {value!r}")
+    if isinstance(value, (np.ndarray, list, tuple)) and np.asarray(value).dtype.kind in "bUSO":
+        raise ValueError(f"{name} must be a real number or array of them, got {value!r}")
+
+
 def _as_float_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
+    _reject_non_numbers(name, value)
     try:
         array = np.asarray(value, dtype=float)
     except (TypeError, ValueError) as exc:
@@ -38,6 +47,7 @@ def _as_float_array(name: str, value: ArrayLike) -> NDArray[np.float64]:
 
 def positive_scalar(name: str, value: float, unit: str) -> float:
     """``value`` as a float, or a ``ValueError`` naming ``name`` unless it is a finite number > 0."""
+    _reject_non_numbers(name, value)
     try:
         number = float(value)
     except (TypeError, ValueError) as exc:
@@ -108,6 +118,15 @@ def nominal_stance_time(leg_length: ArrayLike, touchdown_angle: ArrayLike, forwa
         forward_speed: u in m/s.
     """
     return 2.0 * np.asarray(leg_length) * np.sin(touchdown_angle) / np.asarray(forward_speed)
+
+
+def extreme_argument(values: dict[str, float]) -> str:
+    """The name of the value farthest from 1 in orders of magnitude (zeros ignored).
+
+    Why: when a result overflows or underflows, the error names the argument most likely responsible.
+    """
+    magnitudes = {name: abs(math.log10(abs(v))) for name, v in values.items() if v != 0 and math.isfinite(v)}
+    return max(magnitudes, key=magnitudes.__getitem__) if magnitudes else next(iter(values))
 
 
 def scalar_or_array(array: NDArray[np.float64]) -> float | NDArray[np.float64]:

@@ -82,8 +82,9 @@ def test_time_solution_meets_the_nominal_stance_time() -> None:
 
 
 def test_newton_from_tmm_needs_at_most_three_updates_mostly() -> None:
+    # The paper's Newton search (the scipy reference path); the compiled secant search counts differently.
     counts = [
-        numerical_stiffness(30.0, 0.6, math.radians(angle), speed, VY).iterations
+        numerical_stiffness(30.0, 0.6, math.radians(angle), speed, VY, method="scipy").iterations
         for speed in (2.0, 4.0, 6.0, 8.0, 10.0, 12.0, 15.0)
         for angle in (15.0, 20.0, 25.0, 30.0)
     ]
