@@ -21,6 +21,7 @@ _SERIES = (
     ("k_tmm_implicit", "TMM-implicit", "tab:orange", "--"),
     ("k_hmm", "HMM", "tab:green", "-."),
     ("k_vert", "K_vert (from K_time stance)", "tab:pink", ":"),
+    ("k_table_time", "table K_time", "k", "none"),
 )
 
 
@@ -35,7 +36,10 @@ def _select(points: Sequence[StudyPoint], sweep: str, curve: str | None = None) 
 def _stiffness_vs(ax, points: Sequence[StudyPoint], x_name: str, x_label: str, title: str) -> None:
     x = _column(points, x_name)
     for name, label, color, style in _SERIES:
-        ax.plot(x, _column(points, name) / 1e3, style, color=color, marker=".", label=label)
+        # The table is drawn as open circles over the numerical curve it approximates.
+        marker = "o" if style == "none" else "."
+        ax.plot(x, _column(points, name) / 1e3, linestyle=style, color=color, marker=marker,
+                fillstyle="none" if style == "none" else "full", label=label)
     ax.set_xlabel(x_label)
     ax.set_ylabel("leg stiffness (kN/m)")
     ax.set_title(title)

@@ -20,10 +20,14 @@ from baselines.stance import (
     vertical_stiffness_of_stance,
 )
 from baselines.stiffness import hmm_stiffness, tmm_implicit_stiffness, tmm_stiffness
+from baselines.table import table_stiffness
 
 NAN = math.nan
 #: The closed-form estimates compared, by name.
 ESTIMATES = ("tmm", "tmm_implicit", "hmm")
+#: Every estimate in the error table: the closed forms, then the tabulated exact stiffness (its
+#: ``K_time`` table compared with K_time, its ``K_sym`` table with K_sym).
+TABLE_ESTIMATES = (*ESTIMATES, "table")
 #: The numerical references, by criterion.
 REFERENCES = ("time", "symmetric")
 
@@ -49,6 +53,8 @@ class StudyPoint:
     k_tmm_implicit: float
     k_hmm: float
     k_vert: float
+    k_table_time: float
+    k_table_sym: float
     iterations_time_from_tmm: int
     iterations_time_from_hmm: int
     iterations_sym_from_tmm: int
@@ -58,8 +64,13 @@ class StudyPoint:
     stance_time_error_hmm: float
     note: str
 
-    def estimate(self, name: str) -> float:
-        """Stiffness of a closed-form estimate (``"tmm"``, ``"tmm_implicit"``, ``"hmm"``), N/m."""
+    def estimate(self, name: str, criterion: str = "time") -> float:
+        """Stiffness of an estimate (``"tmm"``, ``"tmm_implicit"``, ``"hmm"``, ``"table"``), N/m.
+
+        ``criterion`` picks the table's ``K_time`` or ``K_sym``; the closed forms have one value.
+        """
+        if name == "table":
+            return self.k_table_time if criterion == "time" else self.k_table_sym
         return getattr(self, f"k_{name}")
 
     def reference(self, criterion: str) -> float:
@@ -83,6 +94,7 @@ def _solve(
             criterion=criterion,
             initial=initial,
             rtol=rtol,
+            method="scipy",  # Figure 6a counts the paper's Newton updates, which only the scipy path takes
         )
     except (NoStanceSolutionError, StiffnessConvergenceError) as exc:
         return f"{criterion}: {type(exc).__name__}"
@@ -112,6 +124,14 @@ def evaluate_point(
     for name, value in estimates.items():
         if math.isnan(value):
             notes.append(f"{name}: out of range")
+
+    tables = {}
+    for criterion in REFERENCES:
+        value, reason = table_stiffness(mass, leg, angle, speed, vy, gravity=gravity, criterion=criterion,
+                                        return_reason=True)
+        tables[criterion] = value
+        if reason != "ok":
+            notes.append(f"table {criterion}: {reason}")
 
     references: dict[str, float] = {}
     iterations: dict[str, int] = {}
@@ -157,6 +177,8 @@ def evaluate_point(
         k_tmm_implicit=estimates["tmm_implicit"],
         k_hmm=estimates["hmm"],
         k_vert=k_vert,
+        k_table_time=tables["time"],
+        k_table_sym=tables["symmetric"],
         iterations_time_from_tmm=iterations["time_from_tmm"],
         iterations_time_from_hmm=iterations["time_from_hmm"],
         iterations_sym_from_tmm=iterations["sym_from_tmm"],

@@ -11,9 +11,9 @@ from pathlib import Path
 import numpy as np
 
 from baselines.study_config import StudyInputs
-from baselines.study_points import ESTIMATES, REFERENCES, StudyPoint
+from baselines.study_points import REFERENCES, TABLE_ESTIMATES, StudyPoint
 
-ESTIMATE_LABELS = {"tmm": "TMM", "tmm_implicit": "TMM-implicit", "hmm": "HMM"}
+ESTIMATE_LABELS = {"tmm": "TMM", "tmm_implicit": "TMM-implicit", "hmm": "HMM", "table": "table"}
 REFERENCE_LABELS = {"time": "K_time", "symmetric": "K_sym"}
 
 
@@ -35,7 +35,9 @@ def _format_cell(value: object) -> object:
 
 def relative_errors(points: Sequence[StudyPoint], estimate: str, criterion: str) -> np.ndarray:
     """``(K_estimate - K_reference) / K_reference`` per point (NaN where either is missing)."""
-    return np.array([(p.estimate(estimate) - p.reference(criterion)) / p.reference(criterion) for p in points])
+    return np.array(
+        [(p.estimate(estimate, criterion) - p.reference(criterion)) / p.reference(criterion) for p in points]
+    )
 
 
 def _percent(value: float) -> str:
@@ -72,7 +74,9 @@ def errors_markdown(points: Sequence[StudyPoint], inputs: StudyInputs) -> str:
         f"touchdown vertical speed vy0 = {study.vertical_speed_m_per_s:g} m/s; Newton tolerance "
         f"{study.newton_rtol:g} (relative residual).",
         "Error = (K_estimate - K_numerical) / K_numerical. K_time: exact stance lasts Ts0 = 2 L0 sin(theta0) / u; "
-        "K_sym: exact stance lifts off at +theta0. Speed bands are inclusive, in m/s; n = points with both values.",
+        "K_sym: exact stance lifts off at +theta0. Speed bands are inclusive, in m/s; n = points with both values. "
+        "table: the tabulated exact stiffness (baselines/data/stiffness_table.npz), its K_time table against "
+        "K_time and its K_sym table against K_sym.",
         "",
     ]
     curves = {
@@ -91,7 +95,7 @@ def errors_markdown(points: Sequence[StudyPoint], inputs: StudyInputs) -> str:
             "| estimate | vs | speed band (m/s) | n | max abs | median abs | median signed | signed range |",
             "|---|---|---|---|---|---|---|---|",
         ]
-        for estimate in ESTIMATES:
+        for estimate in TABLE_ESTIMATES:
             for criterion in REFERENCES:
                 for band in study.error_bands_m_per_s:
                     lines.append(_band_row(curve_points, estimate, criterion, band))

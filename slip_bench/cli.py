@@ -17,6 +17,7 @@ from collections.abc import Sequence
 #: subcommand -> (module, one-line help)
 SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "stiffness": ("baselines.study", "the paper's numerical stiffness study (Figures 5 and 6)"),
+    "build-table": ("baselines.table", "rebuild the tabulated exact stiffness (baselines/data/stiffness_table.npz)"),
     "evaluate": ("evaluation.commands", "run policies on speed profiles and write a report"),
     "run": ("evaluation.run_all", "the main job: stiffness study + evaluation into one report"),
     "train": ("agents.train", "train the PPO residual policy on top of TMM"),
