@@ -88,7 +88,12 @@ class StanceResult:
 def _scalar_touchdown(
     mass: float, leg_length: float, touchdown_angle: float, forward_speed: float, vertical_speed: float, gravity: float
 ) -> tuple[float, float, float, float, float, float]:
+    from baselines.stiffness import fast_scalar_touchdown  # local: stiffness does not import stance
+
     raw = (mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
+    fast = fast_scalar_touchdown(*raw)
+    if fast is not None:
+        return fast  # plain in-domain floats: numpy's validation would cost more than a compiled stance
     td = validate_touchdown(*raw)
     for name, value in zip(td._fields, raw, strict=True):
         if np.ndim(value) != 0:

@@ -25,8 +25,8 @@ import math
 import numba
 import numpy as np
 
-#: RK4 steps per fastest time scale of the stance: sets the stance-time accuracy (~1e-11 relative).
-STEPS_PER_TIME_SCALE = 160.0
+#: RK4 steps per fastest time scale of the stance: sets the stance-time accuracy (~1e-10 relative).
+STEPS_PER_TIME_SCALE = 100.0
 #: A stance falls when the mass drops below this fraction of the leg rest length (as the scipy path).
 FALL_HEIGHT_FRACTION = 0.01
 #: Regula-falsi iterations that locate an event inside one step.

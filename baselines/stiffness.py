@@ -35,7 +35,7 @@ _TINY = float(np.finfo(float).tiny)
 _NO_TMM_ROOT = "the TMM quadratic has no positive real root for this touchdown (outside the model's range)"
 
 
-def _fast_touchdown(
+def fast_scalar_touchdown(
     m: object, L0: object, theta0: object, u: object, vy0: object, g: object
 ) -> tuple[float, float, float, float, float, float] | None:
     """The six touchdown scalars as floats when all are plain in-domain numbers, else None.
@@ -141,7 +141,7 @@ def tmm_stiffness(
         ValueError: an argument is out of its domain (named), or the quadratic has no positive
             real root at some input (the TMM does not apply there).
     """
-    fast = _fast_touchdown(mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
+    fast = fast_scalar_touchdown(mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
     if fast is not None:
         return _tmm_scalar(*fast)
     td = validate_touchdown(mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
@@ -196,7 +196,7 @@ def hmm_stiffness(
 
     Args: as :func:`tmm_stiffness`.
     """
-    fast = _fast_touchdown(mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
+    fast = fast_scalar_touchdown(mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
     if fast is not None:
         m, L0, theta0, u = fast[:4]
         rate = math.pi * u / (2.0 * L0 * math.sin(theta0))  # pi / Ts0, 1/s
@@ -301,7 +301,7 @@ def tmm_implicit_stiffness(
         ValueError: a bad argument (named; also one so extreme that the terms overflow), or no root in
             ``0 < omega Ts0/2 < 2 pi``. Never a bare scipy or arithmetic error, never a RuntimeWarning.
     """
-    fast = _fast_touchdown(mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
+    fast = fast_scalar_touchdown(mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
     if fast is not None:
         return _tmm_implicit_scalar(*fast)
     td = validate_touchdown(mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)

@@ -36,6 +36,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from baselines.stance import StiffnessCriterion
+from baselines.stiffness import fast_scalar_touchdown
 from baselines.touchdown import validate_touchdown
 
 DEFAULT_TABLE_PATH = Path(__file__).resolve().parent / "data" / "stiffness_table.npz"
@@ -269,8 +270,7 @@ def cell_codes(feasible: NDArray[np.bool_], trusted: NDArray[np.bool_]) -> NDArr
     return codes
 
 
-@numba.njit(cache=True, parallel=True)
-def _interpolate(m, L0, theta, u, vy0, g, q, codes, ranges, out, reason):
+def _interpolate_elements(m, L0, theta, u, vy0, g, q, codes, ranges, out, reason):
     # Stiffness in N/m per element: the groups, the cell lookup and K_HMM exp(q), fused in one pass.
     n0, n1, n2 = q.shape
     for e in numba.prange(theta.shape[0]):
@@ -311,6 +311,13 @@ def _interpolate(m, L0, theta, u, vy0, g, q, codes, ranges, out, reason):
         rate = math.pi * u[e] / (2.0 * L0[e] * math.sin(a))
         out[e] = m[e] * rate * rate * math.exp(total)
         reason[e] = OK
+
+
+_interpolate_parallel = numba.njit(cache=True, parallel=True)(_interpolate_elements)
+# Small inputs skip the thread pool: waking it costs more than interpolating a few elements.
+_interpolate_serial = numba.njit(cache=True)(_interpolate_elements)
+#: Below this many elements the lookup runs on one thread.
+_PARALLEL_THRESHOLD = 4096
 
 
 def table_stiffness(
@@ -356,19 +363,25 @@ def table_stiffness(
         raise ValueError(f"criterion must be one of {choices}, got {criterion!r}") from exc
     if not isinstance(return_reason, bool):
         raise ValueError(f"return_reason must be a bool, got {return_reason!r}")
-    td = validate_touchdown(mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
-    if np.any(td.gravity <= 0):
+    fast = fast_scalar_touchdown(mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
+    if fast is not None:
+        # Plain scalars: skip numpy's validation and broadcasting (tens of microseconds on one element).
+        td = tuple(np.array(v) for v in fast)
+    else:
+        td = validate_touchdown(mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
+    if np.any(td[5] <= 0):
         raise ValueError(f"gravity must be > 0 m/s^2 for the table (its groups divide by sqrt(g L0)), "
-                         f"got {td.gravity.tolist()!r}")
+                         f"got {td[5].tolist()!r}")
     table = load_table(DEFAULT_TABLE_PATH if table_path is None else table_path)
-    shape = td.mass.shape
+    shape = td[0].shape
     flat = [np.ravel(a) for a in td]
     grid = table.grid
     ranges = np.array([*grid.theta_range, *grid.log_s_range, *grid.log_c_range])
     out = np.empty(flat[0].shape[0])
     reason = np.empty(flat[0].shape[0], dtype=np.int8)
     name = criterion.value
-    _interpolate(*flat, table.q[name], table.codes[name], ranges, out, reason)
+    interpolate = _interpolate_parallel if out.shape[0] >= _PARALLEL_THRESHOLD else _interpolate_serial
+    interpolate(*flat, table.q[name], table.codes[name], ranges, out, reason)
     stiffness = out.reshape(shape)
     if stiffness.ndim == 0:
         value = float(stiffness)
