@@ -20,6 +20,7 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, TypeVar
 
+import numpy as np
 import yaml
 
 T = TypeVar("T")
@@ -57,18 +58,23 @@ def load_yaml(path: str | Path) -> dict[str, Any]:
     return dict(data)
 
 
+def _is_real(value: Any) -> bool:
+    """A real number: Python or NumPy int/float, not a bool (NumPy's either), complex or string."""
+    return isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, (bool, np.bool_))
+
+
 def _check_value(value: Any, annotation: Any, where: str) -> Any:
     origin = typing.get_origin(annotation)
     if annotation is float:
-        if isinstance(value, bool) or not isinstance(value, (int, float)):
+        if not _is_real(value):
             raise ConfigError(f"{where}: expected a number, got {value!r}")
         if not math.isfinite(float(value)):
             raise ConfigError(f"{where}: must be finite, got {value!r}")
         return float(value)
     if annotation is int:
-        if isinstance(value, bool) or not isinstance(value, int):
+        if not isinstance(value, (int, np.integer)) or isinstance(value, (bool, np.bool_)):
             raise ConfigError(f"{where}: expected an integer, got {value!r}")
-        return value
+        return int(value)
     if annotation is bool:
         if not isinstance(value, bool):
             raise ConfigError(f"{where}: expected true or false, got {value!r}")
@@ -134,6 +140,19 @@ def require(condition: bool, message: str) -> None:
     """Raise :class:`ConfigError` with ``message`` unless ``condition`` holds (for ``__post_init__``)."""
     if not condition:
         raise ConfigError(message)
+
+
+def check_sections(path: str | Path, known: typing.Iterable[str]) -> None:
+    """Raise :class:`ConfigError` if the YAML file at ``path`` has a top-level section not in ``known``.
+
+    Why: a typo such as ``evaluaton:`` would otherwise be ignored and the defaults run silently.
+    """
+    known = sorted(known)
+    unknown = sorted(str(k) for k in set(load_yaml(path)) - set(known))
+    if unknown:
+        raise ConfigError(
+            f"{path}: unknown section(s) {', '.join(repr(k) for k in unknown)}; known sections: {', '.join(known)}"
+        )
 
 
 def load_section(cls: type[T], path: str | Path, section: str, *, required: bool = False) -> T:

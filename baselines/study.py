@@ -20,7 +20,7 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from baselines.atomic_io import atomic_directory
+from baselines.atomic_io import atomic_directory, check_output_dir
 from baselines.config import default_config_path
 from baselines.strategy import touchdown_plan
 from baselines.study_config import StudyInputs, load_study_inputs
@@ -78,22 +78,26 @@ def compute_points(inputs: StudyInputs, *, progress: bool = True) -> list[StudyP
     ]
 
 
-def run_study(config: StudyInputs | str | Path | None, out_dir: str | Path, *, progress: bool = True) -> StudyResult:
+def run_study(
+    config: StudyInputs | str | Path | None, out_dir: str | Path, *, progress: bool = True, force: bool = False
+) -> StudyResult:
     """Run the whole study and write its report atomically into ``out_dir``.
 
     Args:
         config: the inputs, or a YAML path holding ``robot``/``strategy``/``study`` (None: defaults).
-        out_dir: report folder; replaced as a whole when the report is complete.
+        out_dir: report folder; must be new or empty, or (with ``force``) a previous slip-bench report,
+            which is replaced as a whole when the new report is complete.
         progress: show a tqdm progress bar.
+        force: allow replacing a previous slip-bench report (never anything else).
 
     Returns:
         A :class:`StudyResult` with the final paths.
     """
     inputs = config if isinstance(config, StudyInputs) else load_study_inputs(config)
-    out_dir = Path(out_dir)
+    out_dir = check_output_dir(out_dir, force=force)  # refuse before the computation, not after
     started = time.perf_counter()
     points = compute_points(inputs, progress=progress)
-    with atomic_directory(out_dir) as staging:
+    with atomic_directory(out_dir, force=force) as staging:
         write_points_csv(points, staging / "points.csv")
         (staging / "errors.md").write_text(errors_markdown(points, inputs))
         plots = plot_figure5(points, staging, fixed_angle_deg=inputs.study.fixed_touchdown_angle_deg)
@@ -116,10 +120,11 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT_DIR, help="report folder (default: reports/stiffness)")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
+    parser.add_argument("--force", action="store_true", help="replace a previous slip-bench report at --out")
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the study from parsed arguments; returns the exit status."""
-    result = run_study(args.config, args.out, progress=not args.no_progress)
+    result = run_study(args.config, args.out, progress=not args.no_progress, force=args.force)
     print(f"stiffness study: {len(result.points)} points in {result.wall_time_s:.1f} s -> {result.out_dir}")
     return 0

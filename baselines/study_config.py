@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 
-from baselines.config import RobotConfig, StrategyConfig, load_paper_config, load_section, require
+from baselines.config import RobotConfig, StrategyConfig, check_sections, load_paper_config, load_section, require
 
 
 @dataclasses.dataclass(frozen=True)
@@ -82,5 +82,6 @@ def load_study_inputs(path: str | Path | None = None) -> StudyInputs:
     """Load ``robot``, ``strategy`` and ``study`` from ``path`` (default: the dataclass defaults)."""
     if path is None:
         return StudyInputs()
+    check_sections(path, ("robot", "strategy", "study"))  # a misspelt section must not fall back to defaults
     paper = load_paper_config(path)
     return StudyInputs(robot=paper.robot, strategy=paper.strategy, study=load_section(StudyConfig, path, "study"))

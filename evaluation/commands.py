@@ -1,17 +1,25 @@
-"""``slip-bench evaluate``: policies x one speed profile x seeds -> a report folder."""
+"""``slip-bench evaluate``: policies x one speed profile x seeds -> a report folder.
+
+The report folder is the tool's: ``--out`` must be new (or an empty folder); a previous slip-bench
+report there is replaced only with ``--force``, and a user's file or folder is never touched. Runs are
+cached in the hidden sibling ``.NAME.runs`` until the report is written, so ``--resume`` continues an
+interrupted evaluation (each cached run is reused only if everything that determines it is unchanged).
+"""
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
 import shutil
+import zipfile
 from pathlib import Path
 
+from baselines.atomic_io import REPORT_MARKER, OutputError, check_output_dir
 from baselines.config import ConfigError, default_config_path
 from evaluation.config import EvaluationConfig, load_evaluation_config
 from evaluation.registry import known_policies
 from evaluation.report import metrics_table, write_report
-from evaluation.runner import make_specs, run_all
+from evaluation.runner import make_specs, prepare_cache_dir, run_all
 from slip_env.profiles import PROFILES
 
 DEFAULT_CONFIG = default_config_path("evaluation.yaml")
@@ -26,6 +34,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", type=Path, default=None, help="report folder (default: reports/evaluation-PROFILE)")
     parser.add_argument("--resume", action="store_true", help="reuse the finished runs of an interrupted evaluation")
     parser.add_argument("--model", type=Path, default=None, help="ppo-residual model zip (default: the shipped one)")
+    parser.add_argument("--force", action="store_true", help="replace a previous slip-bench report at --out")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
 
 
@@ -53,25 +62,40 @@ def evaluate(
     resume: bool = False,
     progress: bool = True,
     model_path: Path | None = None,
+    force: bool = False,
 ) -> dict:
-    """Run the evaluation of ``config`` and write its report into ``out_dir``; returns the metrics."""
+    """Run the evaluation of ``config`` and write its report into ``out_dir``; returns the metrics.
+
+    Raises :class:`baselines.atomic_io.OutputError` before any run if ``out_dir`` may not be written
+    (see the module doc). On an error the run cache is kept only if it holds finished runs; on Ctrl-C
+    it is kept for ``resume``.
+    """
     from slip_env.profiles import make_profile
 
-    # Fail on a bad name before any run starts.
+    # Fail on a bad name or a refused output folder before any run starts.
     make_profile(config.profile)
     unknown = [p for p in config.policies if p not in known_policies()]
     if unknown:
         raise ConfigError(f"unknown policy name(s) {unknown}; known: {', '.join(known_policies())}")
+    if model_path is not None:
+        check_model_file(model_path)
+    out_dir = check_output_dir(out_dir, force=force)
     cache_dir = out_dir.with_name(f".{out_dir.name}.runs")
     if not resume:
-        shutil.rmtree(cache_dir, ignore_errors=True)
+        remove_cache(cache_dir)
     seeds = range(config.first_seed, config.first_seed + config.seeds)
     specs = make_specs(
         config.policies, config.profile, seeds,
         policy_config_path=str(policy_config_path) if policy_config_path else None,
         model_path=str(model_path) if model_path else None,
     )
-    logs = run_all(specs, cache_dir, workers=config.workers, progress=progress)
+    prepare_cache_dir(cache_dir)
+    try:
+        logs = run_all(specs, cache_dir, workers=config.workers, progress=progress)
+    except Exception:
+        if not any(cache_dir.glob("*.csv")):
+            remove_cache(cache_dir)  # nothing to resume: leave no empty folder behind
+        raise
     notes = (
         f"Profile `{config.profile}`, seeds {list(seeds)}, policies {', '.join(config.policies)}. "
         f"Settled RMSE skips {config.settle_hops} hops after each target change; steady state is the last "
@@ -79,19 +103,37 @@ def evaluate(
     )
     metrics = write_report(
         logs, out_dir, title=f"Evaluation on profile `{config.profile}`",
-        settings=config.metric_settings, notes=notes,
+        settings=config.metric_settings, notes=notes, force=force,
     )
-    shutil.rmtree(cache_dir, ignore_errors=True)
+    remove_cache(cache_dir)
     return metrics
+
+
+def check_model_file(path: Path) -> None:
+    """A ``--model`` must be an existing zip file (what SB3 saves); the error names the file."""
+    if not Path(path).is_file():
+        raise ConfigError(f"--model: no such model file: {path}")
+    if not zipfile.is_zipfile(path):
+        raise ConfigError(f"--model: {path} is not a model zip (stable-baselines3 saves models as .zip)")
+
+
+def remove_cache(cache_dir: Path) -> None:
+    """Delete a run cache, but only one the tool made (it holds the marker, or nothing at all)."""
+    if not (cache_dir.exists() or cache_dir.is_symlink()):
+        return
+    if cache_dir.is_dir() and not cache_dir.is_symlink() and (cache_dir / REPORT_MARKER).is_file():
+        shutil.rmtree(cache_dir)
+    elif cache_dir.is_dir() and not cache_dir.is_symlink() and not any(cache_dir.iterdir()):
+        cache_dir.rmdir()
+    else:
+        raise OutputError(f"{cache_dir} is not a slip-bench run cache; refusing to remove it")
 
 
 def run(args: argparse.Namespace) -> int:
     config, path = resolve_config(args)
     out_dir = args.out if args.out is not None else Path("reports") / f"evaluation-{config.profile}"
-    if args.model is not None and not args.model.is_file():
-        raise ConfigError(f"--model: no such model file: {args.model}")
     metrics = evaluate(config, out_dir, policy_config_path=path, resume=args.resume, progress=not args.no_progress,
-                       model_path=args.model)
+                       model_path=args.model, force=args.force)
     print(f"wrote {out_dir / 'report.md'}\n")
     print(metrics_table(metrics))
     return 0

@@ -5,8 +5,11 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-from baselines.config import load_section, require
+from baselines.config import check_sections, load_section, require
 from evaluation.metrics import MetricSettings
+
+#: The top-level sections an evaluation YAML may hold (the policy gains and the evaluation itself).
+SECTIONS = ("policy", "evaluation")
 
 
 @dataclasses.dataclass(frozen=True)
@@ -40,5 +43,11 @@ class EvaluationConfig:
 
 
 def load_evaluation_config(path: str | Path | None = None) -> EvaluationConfig:
-    """The ``evaluation`` section of ``path`` (default: the dataclass defaults = configs/evaluation.yaml)."""
-    return EvaluationConfig() if path is None else load_section(EvaluationConfig, path, "evaluation")
+    """The ``evaluation`` section of ``path`` (default: the dataclass defaults = configs/evaluation.yaml).
+
+    Any top-level section other than :data:`SECTIONS` raises :class:`baselines.config.ConfigError`.
+    """
+    if path is None:
+        return EvaluationConfig()
+    check_sections(path, SECTIONS)
+    return load_section(EvaluationConfig, path, "evaluation")

@@ -65,10 +65,15 @@ def write_report(
     settings: MetricSettings | None = None,
     notes: str = "",
     plot: Callable[[list[RunLog], Path], list[Path]] = write_plots,
+    force: bool = False,
 ) -> dict[str, dict[str, dict[str, float]]]:
-    """Write ``report.md``, ``metrics.json``, ``logs/*.csv`` and the plots into ``out_dir``, whole or not at all."""
+    """Write ``report.md``, ``metrics.json``, ``logs/*.csv`` and the plots into ``out_dir``, whole or not at all.
+
+    ``out_dir`` must be new or empty, or (with ``force``) a previous slip-bench report; anything else
+    raises :class:`baselines.atomic_io.OutputError` untouched (see :func:`baselines.atomic_io.atomic_directory`).
+    """
     metrics = compute_metrics(logs, settings)
-    with atomic_directory(out_dir) as staging:
+    with atomic_directory(out_dir, force=force) as staging:
         (staging / "logs").mkdir()
         for log in logs:
             write_run_csv(log, staging / "logs" / f"{log.spec.key}.csv")

@@ -4,6 +4,9 @@
 2. the evaluation of every policy on the paper's multistep profile (``evaluation-paper/``) and on
    the ultra-high-speed profile (``evaluation-ultra/``),
 3. ``index.md`` linking every table and plot.
+
+``--out`` must be new or empty; a folder a previous ``slip-bench run`` made is written again only with
+``--force`` or ``--resume`` (both replace only the reports it made), and anything else is refused.
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ import dataclasses
 import time
 from pathlib import Path
 
-from baselines.atomic_io import atomic_write_text
+from baselines.atomic_io import atomic_write_text, claim_output_dir
 from baselines.config import default_config_path
 from evaluation.commands import DEFAULT_CONFIG, evaluate
 from evaluation.config import load_evaluation_config
@@ -27,6 +30,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seeds", type=int, default=None, help="seeds per evaluation (default: config)")
     parser.add_argument("--resume", action="store_true", help="reuse finished runs of an interrupted evaluation")
     parser.add_argument("--no-progress", action="store_true")
+    parser.add_argument("--force", action="store_true", help="write again into a previous `slip-bench run` folder")
 
 
 def available_policies(requested: tuple[str, ...]) -> tuple[str, ...]:
@@ -44,10 +48,10 @@ def available_policies(requested: tuple[str, ...]) -> tuple[str, ...]:
 def run(args: argparse.Namespace) -> int:
     from baselines.study import run_study
 
-    out: Path = args.out
-    out.mkdir(parents=True, exist_ok=True)
+    force = bool(args.force or args.resume)
+    out = claim_output_dir(args.out, force=force, kind="run")
     started = time.perf_counter()
-    run_study(default_config_path("paper.yaml"), out / "stiffness", progress=not args.no_progress)
+    run_study(default_config_path("paper.yaml"), out / "stiffness", progress=not args.no_progress, force=force)
     config_path = DEFAULT_CONFIG
     config = load_evaluation_config(config_path)
     config = dataclasses.replace(config, policies=available_policies(config.policies))
@@ -57,7 +61,7 @@ def run(args: argparse.Namespace) -> int:
     for profile in PROFILES:
         target = out / f"evaluation-{profile}"
         metrics = evaluate(dataclasses.replace(config, profile=profile), target, policy_config_path=config_path,
-                           resume=args.resume, progress=not args.no_progress)
+                           resume=args.resume, progress=not args.no_progress, force=force)
         sections.append(
             f"## Evaluation: profile `{profile}`\n\n[full report](evaluation-{profile}/report.md)\n\n"
             f"{metrics_table(metrics)}\n"

@@ -3,18 +3,24 @@
 One *run* is one policy on one profile with one seed, from reset to the end of the profile (or a
 fall). Runs are independent and go to a process pool (one worker per core by default); each finished
 run is saved at once as a CSV in the cache folder, so an interrupted evaluation resumes where it
-stopped.
+stopped. A cached run is reused only when its fingerprint (:func:`run_fingerprint`: everything that
+determines the run) matches; Ctrl-C stops the workers at once and keeps every run that finished.
 """
 
 from __future__ import annotations
 
 import csv
 import dataclasses
+import functools
+import hashlib
 import io
+import json
 import math
+import multiprocessing
 import os
+import signal
+import threading
 from collections.abc import Callable, Iterable, Sequence
-from concurrent.futures import ProcessPoolExecutor, as_completed
 from pathlib import Path
 from typing import Any
 
@@ -22,7 +28,7 @@ import gymnasium as gym
 import numpy as np
 from tqdm import tqdm
 
-from baselines.atomic_io import atomic_write_text
+from baselines.atomic_io import REPORT_MARKER, OutputError, atomic_write_text, write_marker
 from baselines.strategy import theta_max
 from slip_env.observation import FORWARD_SPEED
 
@@ -60,10 +66,78 @@ class RunSpec:
     env_kwargs: tuple[tuple[str, Any], ...] = ()
     policy_config_path: str | None = None
     model_path: str | None = None
+    #: :func:`run_fingerprint` of this spec ("" = not computed yet; :func:`run_all` fills it in).
+    fingerprint: str = ""
 
     @property
     def key(self) -> str:
+        """The run's file name stem; unique within one evaluation (not a cache key: see ``fingerprint``)."""
         return f"{self.profile}__{self.policy}__seed{self.seed}"
+
+
+class StaleRunError(ValueError):
+    """A cached run log was made by another configuration (its fingerprint differs)."""
+
+
+def _file_digest(path: Path) -> str:
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+@functools.lru_cache(maxsize=1)
+def _code_digest() -> str:
+    """Digest of the project's source and assets: a code change must never reuse an old run."""
+    root = Path(__file__).resolve().parent.parent
+    digest = hashlib.sha256()
+    for package in ("slip_env", "baselines", "evaluation", "agents"):
+        for path in sorted((root / package).rglob("*")):
+            if path.is_file() and path.suffix in (".py", ".xml", ".yaml") and "__pycache__" not in path.parts:
+                digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
+    return digest.hexdigest()
+
+
+def _package_version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("slip-hopper")
+    except PackageNotFoundError:
+        return "unknown"
+
+
+def run_fingerprint(spec: RunSpec) -> str:
+    """SHA-256 of everything that determines a run, so a changed input never reuses a cached run.
+
+    Covers the policy name and its resolved gains, the model file (and the residual config beside it)
+    for a learned policy, the resolved env config (YAML plus overrides), the profile's values, the
+    seed, the log columns, the package version and a digest of the project's source code.
+    """
+    from baselines.policies import load_policy_config
+    from evaluation.registry import LEARNED_POLICIES
+    from slip_env.config import load_hopper_config
+    from slip_env.profiles import make_profile
+
+    model: dict[str, str] | None = None
+    if spec.policy in LEARNED_POLICIES:
+        from agents.residual_policy import shipped_model_path
+
+        path = Path(spec.model_path) if spec.model_path else shipped_model_path()
+        sidecar = path.with_suffix(".yaml")
+        model = {
+            "zip": _file_digest(path) if path.is_file() else "missing",
+            "yaml": _file_digest(sidecar) if sidecar.is_file() else "none",
+        }
+    parts = {
+        "policy": spec.policy,
+        "policy_config": dataclasses.asdict(load_policy_config(spec.policy_config_path)),
+        "model": model,
+        "env_config": dataclasses.asdict(load_hopper_config(None, dict(spec.env_kwargs))),
+        "profile": [spec.profile, dataclasses.asdict(make_profile(spec.profile))],
+        "seed": spec.seed,
+        "columns": LOG_COLUMNS,
+        "version": _package_version(),
+        "code": _code_digest(),
+    }
+    return hashlib.sha256(json.dumps(parts, sort_keys=True, default=repr).encode()).hexdigest()
 
 
 @dataclasses.dataclass
@@ -127,8 +201,12 @@ def run_episode(env: gym.Env, policy: Any, profile: Any, seed: int) -> tuple[dic
 
 
 def write_run_csv(log: RunLog, path: Path) -> None:
-    """Write a run's log atomically; the termination is the closing comment line (its absence marks a cut file)."""
+    """Write a run's log atomically; the termination is the closing comment line (its absence marks a cut file).
+
+    The first line is ``# fingerprint=...`` (the spec's :func:`run_fingerprint`, empty if unknown).
+    """
     buffer = io.StringIO()
+    buffer.write(f"# fingerprint={log.spec.fingerprint}\n")
     writer = csv.writer(buffer, lineterminator="\n")
     writer.writerow(LOG_COLUMNS)
     for index in range(log.hops):
@@ -138,10 +216,16 @@ def write_run_csv(log: RunLog, path: Path) -> None:
 
 
 def read_run_csv(spec: RunSpec, path: Path) -> RunLog:
-    """Read a log written by :func:`write_run_csv`; a file without its closing line is rejected."""
+    """Read a log written by :func:`write_run_csv`; a file without its closing line is rejected.
+
+    Raises :class:`StaleRunError` if ``spec`` has a fingerprint and the file's differs.
+    """
     lines = path.read_text().splitlines()
     if not lines or not lines[-1].startswith("# termination="):
         raise ValueError(f"run log {path} is incomplete (no closing termination line)")
+    stored = lines.pop(0).split("=", 1)[1] if lines[0].startswith("# fingerprint=") else ""
+    if spec.fingerprint and stored != spec.fingerprint:
+        raise StaleRunError(f"run log {path} was made by another configuration")
     termination = lines[-1].split("=", 1)[1] or None
     rows = list(csv.reader(lines[:-1]))
     header, body = rows[0], rows[1:]
@@ -169,6 +253,23 @@ def _execute(spec: RunSpec) -> RunLog:
     return RunLog(spec, columns, termination)
 
 
+def _ignore_sigint() -> None:
+    # Workers leave Ctrl-C to the parent, which saves what finished and then terminates them.
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+
+def prepare_cache_dir(cache_dir: Path) -> None:
+    """Create the run cache (marked as the tool's); an existing folder must be one the tool made."""
+    foreign = cache_dir.exists() and not (cache_dir / REPORT_MARKER).is_file()
+    if foreign and (not cache_dir.is_dir() or any(cache_dir.iterdir())):
+        raise OutputError(f"run cache {cache_dir} exists and is not a slip-bench run cache; refusing to use it")
+    try:
+        cache_dir.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise OutputError(f"cannot create the run cache {cache_dir} ({exc.strerror})") from exc
+    write_marker(cache_dir, "runs")
+
+
 def run_all(
     specs: Sequence[RunSpec],
     cache_dir: Path,
@@ -177,11 +278,15 @@ def run_all(
     progress: bool = True,
     execute: Callable[[RunSpec], RunLog] = _execute,
 ) -> list[RunLog]:
-    """Run every spec (reusing complete cached logs in ``cache_dir``), in spec order.
+    """Run every spec (reusing cached logs in ``cache_dir`` whose fingerprint matches), in spec order.
 
-    ``workers`` defaults to the number of cores; 1 runs in this process (easier to debug).
+    ``workers`` defaults to the number of cores; 1 runs in this process (easier to debug). On Ctrl-C
+    the worker processes are terminated at once, every run that finished is in the cache, and
+    KeyboardInterrupt propagates (resume with the same specs to continue).
     """
-    cache_dir.mkdir(parents=True, exist_ok=True)
+    prepare_cache_dir(cache_dir)
+    specs = [spec if spec.fingerprint else dataclasses.replace(spec, fingerprint=run_fingerprint(spec))
+             for spec in specs]
     results: dict[str, RunLog] = {}
     pending: list[RunSpec] = []
     for spec in specs:
@@ -190,30 +295,66 @@ def run_all(
             try:
                 results[spec.key] = read_run_csv(spec, path)
                 continue
-            except ValueError:
+            except ValueError:  # cut, or made by another configuration: recompute
                 path.unlink()
         pending.append(spec)
     workers = workers or os.cpu_count() or 1
     bar = tqdm(total=len(specs), initial=len(specs) - len(pending), desc="runs", unit="run", disable=not progress)
+    lock = threading.Lock()
 
     def finish(log: RunLog) -> None:
-        write_run_csv(log, cache_dir / f"{log.spec.key}.csv")
-        results[log.spec.key] = log
-        bar.set_postfix_str(log.spec.key)
-        bar.update()
+        with lock:
+            write_run_csv(log, cache_dir / f"{log.spec.key}.csv")
+            results[log.spec.key] = log
+            bar.set_postfix_str(log.spec.key)
+            bar.update()
 
     try:
         if workers == 1 or len(pending) <= 1:
             for spec in pending:
                 finish(execute(spec))
         else:
-            with ProcessPoolExecutor(max_workers=min(workers, len(pending))) as pool:
-                futures = [pool.submit(execute, spec) for spec in pending]
-                for future in as_completed(futures):
-                    finish(future.result())
+            _run_in_pool(pending, execute, finish, min(workers, len(pending)))
     finally:
         bar.close()
     return [results[spec.key] for spec in specs]
+
+
+def _run_in_pool(
+    pending: Sequence[RunSpec], execute: Callable[[RunSpec], RunLog], finish: Callable[[RunLog], None], workers: int
+) -> None:
+    """Run ``pending`` on ``workers`` processes; ``finish`` saves each log the moment it arrives."""
+    done = threading.Event()
+    errors: list[BaseException] = []
+    remaining = [len(pending)]
+
+    def on_result(log: RunLog) -> None:  # runs in the pool's result thread, as each run arrives
+        try:
+            finish(log)
+        except BaseException as exc:  # a failed save must stop the evaluation, not vanish in a thread
+            errors.append(exc)
+        remaining[0] -= 1
+        if remaining[0] == 0 or errors:
+            done.set()
+
+    def on_error(exc: BaseException) -> None:
+        errors.append(exc)
+        done.set()
+
+    pool = multiprocessing.get_context().Pool(workers, initializer=_ignore_sigint)
+    try:
+        for spec in pending:
+            pool.apply_async(execute, (spec,), callback=on_result, error_callback=on_error)
+        while not done.wait(0.2):  # a timed wait so that Ctrl-C reaches this thread at once
+            pass
+        if errors:
+            raise errors[0]
+        pool.close()
+    except BaseException:
+        pool.terminate()  # SIGTERM to every worker now: no waiting for runs in progress
+        raise
+    finally:
+        pool.join()
 
 
 def make_specs(

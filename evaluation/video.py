@@ -17,6 +17,8 @@ from typing import Any
 
 import numpy as np
 
+from baselines.config import ConfigError
+
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 
@@ -89,25 +91,37 @@ def record(policy_name: str, hops: int, target_speed: float, seed: int, width: i
         env.close()
 
 
+def check_args(args: argparse.Namespace) -> None:
+    """Every option in range, before any frame is rendered; a ConfigError names the option and the range."""
+    from slip_env.profiles import MAX_SPEED_M_PER_S
+
+    if not 1 <= args.hops <= 100_000:
+        raise ConfigError(f"--hops must be an integer in [1, 100000], got {args.hops}")
+    if not (math.isfinite(args.target_speed) and 0 <= args.target_speed <= MAX_SPEED_M_PER_S):
+        raise ConfigError(f"--target-speed must be in [0, {MAX_SPEED_M_PER_S:g}] m/s, got {args.target_speed}")
+    if args.seed < 0:
+        raise ConfigError(f"--seed must be >= 0, got {args.seed}")
+    if not 16 <= args.width <= 1280 or not 16 <= args.height <= 960:
+        raise ConfigError(f"--width must be in [16, 1280] and --height in [16, 960], got {args.width} x {args.height}")
+    if args.out.suffix.lower() not in (".gif", ".mp4"):
+        raise ConfigError(f"--out must end in .gif or .mp4, got {args.out}")
+    if args.out.is_dir():
+        raise ConfigError(f"--out {args.out} is a folder; give a .gif or .mp4 file name")
+
+
 def run(args: argparse.Namespace) -> int:
     import imageio.v2 as imageio
 
-    if args.hops < 1:
-        raise SystemExit("--hops must be >= 1")
+    from baselines.atomic_io import atomic_file
+
+    check_args(args)
     suffix = args.out.suffix.lower()
-    if suffix not in (".gif", ".mp4"):
-        raise SystemExit(f"--out must end in .gif or .mp4, got {args.out}")
     frames = record(args.policy, args.hops, args.target_speed, args.seed, args.width, args.height)
-    args.out.parent.mkdir(parents=True, exist_ok=True)
     fps = 30
-    partial = args.out.with_name(f".{args.out.stem}.writing{suffix}")
-    try:
+    with atomic_file(args.out) as partial:
         if suffix == ".gif":
             imageio.mimsave(partial, frames, duration=1000.0 / fps, loop=0)
         else:
             imageio.mimsave(partial, frames, fps=fps)
-        partial.replace(args.out)
-    finally:
-        partial.unlink(missing_ok=True)
     print(f"wrote {len(frames)} frames ({args.hops} hops of policy {args.policy!r}) to {args.out}")
     return 0

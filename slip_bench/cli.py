@@ -3,8 +3,10 @@
 Each subcommand lives in the module that owns its work; that module exposes
 ``configure_parser(parser: argparse.ArgumentParser) -> None`` and ``run(args) -> int``. Modules are
 imported only when their subcommand runs, so ``slip-bench stiffness`` does not pay for torch.
-Bad input (a broken config, an unknown name, a missing file) ends with a one-line error naming the
-problem and exit code 2.
+Bad input (a broken config, an unknown name, a missing file, an output path the tool may not write)
+ends with a one-line error naming the problem and exit code 2; a failure of the system (a full disk,
+an I/O error) with a one-line error and exit code 1; Ctrl-C with exit code 130, after the command kept
+what it finished (``evaluate --resume`` continues).
 """
 
 from __future__ import annotations
@@ -49,6 +51,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except ValueError as exc:  # ConfigError and every bad-input error of the project are ValueErrors
         print(f"slip-bench {known.command}: error: {exc}", file=sys.stderr)
         return 2
+    except OSError as exc:
+        print(f"slip-bench {known.command}: error: {exc}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"slip-bench {known.command}: interrupted; finished work is kept (rerun with --resume)",
+              file=sys.stderr)
+        return 130
 
 
 if __name__ == "__main__":

@@ -55,7 +55,7 @@ def test_report_is_whole_or_absent(tmp_path: Path) -> None:
         raise RuntimeError("plotting failed")
 
     with pytest.raises(RuntimeError, match="plotting failed"):
-        write_report(LOGS, out, title="second", plot=broken_plot)
+        write_report(LOGS, out, title="second", plot=broken_plot, force=True)
     after = {p.name: p.read_bytes() for p in out.iterdir() if p.is_file()}
     assert after == before
     assert not any(p.name.startswith(".") for p in tmp_path.iterdir())

@@ -6,6 +6,7 @@ from pathlib import Path
 import pytest
 
 from baselines import study as study_module
+from baselines.atomic_io import REPORT_MARKER
 from baselines.config import ConfigError, from_mapping, load_section
 from baselines.study import run_study, study_touchdowns
 from baselines.study_config import StudyConfig, StudyInputs, load_study_inputs
@@ -58,13 +59,14 @@ def test_a_crash_keeps_the_previous_report(tmp_path: Path, monkeypatch: pytest.M
     out = tmp_path / "report"
     out.mkdir()
     (out / "errors.md").write_text("old report")
+    (out / REPORT_MARKER).write_text("{}")  # a previous slip-bench report, which --force may replace
 
     def broken_plot(*_args, **_kwargs):
         raise RuntimeError("plotting failed")
 
     monkeypatch.setattr(study_module, "plot_figure6", broken_plot)
     with pytest.raises(RuntimeError, match="plotting failed"):
-        run_study(small_inputs(), out, progress=False)
+        run_study(small_inputs(), out, progress=False, force=True)
     assert (out / "errors.md").read_text() == "old report"
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
 
