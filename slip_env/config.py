@@ -36,6 +36,85 @@ DEFAULT_CONFIG_PATH = CONFIG_DIR / "hopper.yaml"
 
 INTEGRATORS = ("Euler", "implicitfast", "implicit", "RK4")
 
+#: ``(low, high, low_is_open)`` per numeric key: the physical range a value may take. Why: every env
+#: keyword must fail by name on a nonsense value (a 1 ns timestep never finishes a hop, a 1 ug body
+#: only gives a MuJoCo compiler message), not inside MuJoCo. Units are those of the key's name.
+Bounds = dict[str, tuple[float, float, bool]]
+
+HOPPER_BOUNDS: Bounds = {
+    "mass_kg": (1.0, 500.0, False),
+    "body_pitch_inertia_kg_m2": (1e-3, 1e3, False),
+    "body_to_leg_mass_ratio": (1.0, 1e3, False),
+    "leg_rest_length_m": (0.1, 3.0, False),
+    "thigh_length_m": (0.01, 3.0, False),
+    "foot_radius_m": (1e-3, 0.1, False),
+    "gravity_m_per_s2": (0.1, 100.0, False),
+    "friction_coefficient": (0.01, 10.0, False),
+    "leg_damping_n_s_per_m": (0.0, 1e4, False),
+    "hip_damping_n_m_s_per_deg": (0.0, 10.0, False),
+    "leg_compression_max_m": (1e-3, 3.0, False),
+    "leg_extension_max_m": (1e-3, 1.0, False),
+    "timestep_s": (2e-5, 1e-3, False),  # <= 2.5e5 MuJoCo steps per hop at the longest apex_time_cap_s
+    "contact_timeconst_s": (4e-5, 0.1, False),
+    "contact_dampratio": (0.01, 10.0, False),
+    "friction_impratio": (0.1, 100.0, False),
+}
+
+CONTROLLER_BOUNDS: Bounds = {
+    "control_period_s": (1e-5, 0.05, False),
+    "swing_kp_n_m_per_rad": (0.0, 1e6, True),
+    "swing_kd_n_m_s_per_rad": (0.0, 1e5, True),
+    "swing_torque_max_n_m": (0.0, 1e5, True),
+    "retraction_speed_ratio": (0.0, 10.0, False),
+    "retraction_offset_max_rad": (0.0, math.pi / 2, False),
+    "pitch_kp_n_m_per_rad": (0.0, 1e6, True),
+    "pitch_kd_n_m_s_per_rad": (0.0, 1e5, True),
+    "pitch_torque_max_n_m": (0.0, 1e5, True),
+    "leg_servo_kp_n_per_m": (0.0, 1e7, True),
+    "leg_servo_damping_ratio": (0.0, 100.0, True),
+    "leg_retraction_m": (0.0, 1.0, True),
+    "leg_extension_lead_s": (0.0, 1.0, True),
+    "thrust_height_gain": (0.0, 100.0, False),
+    "thrust_max_n": (0.0, 1e5, True),
+}
+
+ENV_BOUNDS: Bounds = {
+    "stiffness_min_n_per_m": (1.0, 1e7, False),
+    "stiffness_max_n_per_m": (1.0, 1e7, False),
+    "touchdown_angle_min_rad": (0.0, math.pi / 2, False),
+    "touchdown_angle_max_rad": (0.0, math.pi / 2, False),
+    "apex_height_target_m": (0.0, 10.0, True),
+    "target_speed_min_m_per_s": (0.0, 30.0, False),  # = slip_env.profiles.MAX_SPEED_M_PER_S
+    "target_speed_max_m_per_s": (0.0, 30.0, False),
+    "initial_speed_noise_m_per_s": (0.0, 30.0, False),
+    "initial_height_noise_m": (0.0, 1.0, False),
+    "max_hops": (1, 10_000_000, False),
+    "reward_speed_weight": (0.0, 1e6, False),
+    "reward_speed_scale_m_per_s": (0.0, 1e6, True),
+    "reward_sweep_weight": (0.0, 1e6, False),
+    "reward_height_weight": (0.0, 1e6, False),
+    "reward_height_scale_m": (0.0, 1e6, True),
+    "reward_alive_weight": (0.0, 1e6, False),
+    "termination_penalty": (0.0, 1e6, False),
+    "fall_height_m": (0.0, 10.0, True),
+    "fall_pitch_rad": (0.0, math.pi, True),
+    "foot_slip_max_m": (0.0, 100.0, True),
+    "apex_time_cap_s": (0.1, 5.0, False),  # bounds the simulated time, hence the wall time, of one hop
+    "render_fps": (1, 1000, False),
+    "render_width": (16, 1280, False),  # the model's offscreen buffer is 1280 x 960
+    "render_height": (16, 960, False),
+}
+
+
+def check_bounds(config: Any, bounds: Bounds) -> None:
+    """Raise :class:`ConfigError` naming the first key of ``config`` outside its range in ``bounds``."""
+    for name, (low, high, low_is_open) in bounds.items():
+        value = getattr(config, name)
+        inside = (low < value if low_is_open else low <= value) and value <= high
+        if not inside:
+            opening = "(" if low_is_open else "["
+            raise ConfigError(f"{name} must be in {opening}{low:g}, {high:g}], got {value!r}")
+
 
 @dataclasses.dataclass(frozen=True)
 class HopperConfig:
@@ -78,6 +157,7 @@ class HopperConfig:
     friction_impratio: float = 10.0
 
     def __post_init__(self) -> None:
+        check_bounds(self, HOPPER_BOUNDS)
         for name in (
             "friction_impratio",
             "mass_kg",
@@ -158,6 +238,7 @@ class ControllerConfig:
     thrust_max_n: float = 3000.0
 
     def __post_init__(self) -> None:
+        check_bounds(self, CONTROLLER_BOUNDS)
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
             if f.name in ("thrust_height_gain", "retraction_speed_ratio", "retraction_offset_max_rad"):
@@ -202,6 +283,7 @@ class EnvConfig:
     strategy: StrategyConfig = dataclasses.field(default_factory=StrategyConfig)
 
     def __post_init__(self) -> None:
+        check_bounds(self, ENV_BOUNDS)
         require(
             0 < self.stiffness_min_n_per_m < self.stiffness_max_n_per_m,
             "need 0 < stiffness_min_n_per_m < stiffness_max_n_per_m",

@@ -4,6 +4,7 @@ stiffness and the touchdown angle."""
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -15,8 +16,9 @@ from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
 
 from baselines.config import RobotConfig, StrategyConfig
 from slip_env import observation as obs_layout
+from slip_env import validation
 from slip_env.config import load_hopper_config
-from slip_env.profiles import ConstantProfile, SpeedProfile
+from slip_env.profiles import ConstantProfile, SpeedProfile, checked_profile
 from slip_env.simulation import HopMeasurement, HopSimulator
 
 ACTION_NAMES = ("stiffness", "touchdown_angle")
@@ -161,31 +163,37 @@ class SlipHopperEnv(gym.Env):
 
     # --- gymnasium API ----------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
-        super().reset(seed=seed)
+        # Every option is checked here, before anything changes, and fails by name (slip_env.validation).
+        if seed is not None:
+            seed = validation.integer(seed, "seed", 0)
+        if options is not None and not isinstance(options, Mapping):
+            raise validation.InvalidInputError("options", f"must be a dict or None, got {type(options).__name__}")
         options = dict(options or {})
-        unknown = sorted(set(options) - set(RESET_OPTIONS))
+        unknown = sorted(str(k) for k in set(options) - set(RESET_OPTIONS))
         if unknown:
-            raise ValueError(f"unknown reset option(s) {unknown}; known: {list(RESET_OPTIONS)}")
-        cfg = self.config.env
+            raise validation.InvalidInputError("options", f"has unknown key(s) {unknown}; known: {list(RESET_OPTIONS)}")
+        if "speed_profile" in options and "target_speed" in options:
+            raise validation.InvalidInputError("options", "may give target_speed or speed_profile, not both")
         if "speed_profile" in options:
-            if "target_speed" in options:
-                raise ValueError("give either target_speed or speed_profile, not both")
-            profile = options["speed_profile"]
-            if not isinstance(profile, SpeedProfile):
-                raise ValueError(f"speed_profile must have target_speed(hop) and num_hops, got {profile!r}")
+            profile = checked_profile(options["speed_profile"])
         elif "target_speed" in options:
-            profile = ConstantProfile(options["target_speed"])
+            profile = ConstantProfile(validation.speed(options["target_speed"], "reset option target_speed"))
         else:
+            profile = None
+        initial_speed = None
+        if "initial_speed" in options:
+            initial_speed = validation.speed(options["initial_speed"], "reset option initial_speed")
+        if profile is not None:
+            profile.target_speed(0)
+        super().reset(seed=seed)
+        cfg = self.config.env
+        if profile is None:
             profile = ConstantProfile(
                 float(self.np_random.uniform(cfg.target_speed_min_m_per_s, cfg.target_speed_max_m_per_s))
             )
         self._profile = profile
         target = profile.target_speed(0)
-        if "initial_speed" in options:
-            initial_speed = float(options["initial_speed"])
-            if not math.isfinite(initial_speed) or initial_speed < 0:
-                raise ValueError(f"initial_speed must be a finite speed >= 0 m/s, got {options['initial_speed']!r}")
-        else:
+        if initial_speed is None:
             noise = cfg.initial_speed_noise_m_per_s
             initial_speed = max(target + float(self.np_random.uniform(-noise, noise)), 0.0)
         # As in Gymnasium's MuJoCo envs the start is perturbed from the seed whatever the options, so
@@ -217,12 +225,10 @@ class SlipHopperEnv(gym.Env):
         return self._observation.copy(), {"target_speed": target, "initial_speed": initial_speed}
 
     def step(self, action):
-        raw = np.asarray(action, dtype=np.float64)
-        if raw.shape != self.action_space.shape:
-            raise ValueError(f"action must have shape {self.action_space.shape}, got {raw.shape}")
-        for index, name in enumerate(ACTION_NAMES):
-            if not math.isfinite(raw[index]):
-                raise ValueError(f"action[{index}] ({name}) must be finite, got {raw[index]}")
+        raw = validation.action_vector(action, ACTION_NAMES)
+        # A custom profile's values for this hop and the next are checked before the hop is simulated.
+        self._profile.target_speed(self._hop)
+        self._profile.target_speed(self._hop + 1)
         low = self.action_space.low.astype(np.float64)
         high = self.action_space.high.astype(np.float64)
         applied = np.clip(raw, low, high)

@@ -3,6 +3,10 @@
 A profile is a small frozen object with ``target_speed(hop) -> float`` (``hop`` = 0-based index of
 the hop about to be made) and ``num_hops`` (``None`` = endless; otherwise the episode is truncated
 after that many hops). Pass one to ``env.reset(options={"speed_profile": profile})``.
+
+Every target is a finite real number of m/s in [0, :data:`MAX_SPEED_M_PER_S`]; Python and NumPy
+reals are accepted alike, bools, strings and complex numbers never. The env wraps a profile of its
+own making in :class:`CheckedProfile`, which checks each value as it is asked for.
 """
 
 from __future__ import annotations
@@ -10,7 +14,12 @@ from __future__ import annotations
 import dataclasses
 import math
 from collections.abc import Sequence
-from typing import Protocol, runtime_checkable
+from typing import Any, Protocol, runtime_checkable
+
+from slip_env.validation import MAX_SPEED_M_PER_S, InvalidInputError, integer, is_real
+from slip_env.validation import speed as _speed
+
+__all__ = ["MAX_SPEED_M_PER_S", "CheckedProfile", "ConstantProfile", "MultistepProfile", "SpeedProfile"]
 
 
 @runtime_checkable
@@ -22,16 +31,16 @@ class SpeedProfile(Protocol):
     def target_speed(self, hop: int) -> float: ...
 
 
-def _check_speed(speed: float, what: str) -> float:
-    if isinstance(speed, bool) or not isinstance(speed, (int, float)) or not math.isfinite(speed) or speed < 0:
-        raise ValueError(f"{what} must be a finite speed >= 0 m/s, got {speed!r}")
-    return float(speed)
+def _check_speed(speed: Any, what: str) -> float:
+    return _speed(speed, what)
 
 
 def _check_hop(hop: int) -> int:
-    if isinstance(hop, bool) or not isinstance(hop, int) or hop < 0:
-        raise ValueError(f"hop must be an integer >= 0, got {hop!r}")
-    return hop
+    return integer(hop, "hop", 0)
+
+
+def _check_num_hops(num_hops: Any, what: str) -> int | None:
+    return None if num_hops is None else integer(num_hops, what, 1)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -43,9 +52,7 @@ class ConstantProfile:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "speed", _check_speed(self.speed, "ConstantProfile speed"))
-        if self.num_hops is not None and (isinstance(self.num_hops, bool) or not isinstance(self.num_hops, int)
-                                          or self.num_hops < 1):
-            raise ValueError(f"ConstantProfile num_hops must be None or an integer >= 1, got {self.num_hops!r}")
+        object.__setattr__(self, "num_hops", _check_num_hops(self.num_hops, "ConstantProfile num_hops"))
 
     def target_speed(self, hop: int) -> float:
         _check_hop(hop)
@@ -67,8 +74,7 @@ class MultistepProfile:
             raise ValueError(f"MultistepProfile speeds must be a non-empty sequence of speeds, got {self.speeds!r}")
         speeds = tuple(_check_speed(s, f"MultistepProfile speeds[{i}]") for i, s in enumerate(self.speeds))
         object.__setattr__(self, "speeds", speeds)
-        if isinstance(self.hops_per_step, bool) or not isinstance(self.hops_per_step, int) or self.hops_per_step < 1:
-            raise ValueError(f"MultistepProfile hops_per_step must be an integer >= 1, got {self.hops_per_step!r}")
+        object.__setattr__(self, "hops_per_step", integer(self.hops_per_step, "MultistepProfile hops_per_step", 1))
 
     @property
     def num_hops(self) -> int:
@@ -78,8 +84,38 @@ class MultistepProfile:
         return self.speeds[min(_check_hop(hop) // self.hops_per_step, len(self.speeds) - 1)]
 
 
+class CheckedProfile:
+    """A user's profile with every value checked as the env asks for it.
+
+    ``num_hops`` is checked once (None or an integer >= 1), each ``target_speed(hop)`` on every call;
+    a bad value raises :class:`slip_env.validation.InvalidInputError` naming the hop. Why: a custom
+    profile returning NaN, a string or 1e300 must fail by name, not become a non-finite observation.
+    """
+
+    def __init__(self, profile: SpeedProfile) -> None:
+        self.profile = profile
+        self.num_hops = _check_num_hops(getattr(profile, "num_hops", None), "speed_profile.num_hops")
+
+    def target_speed(self, hop: int) -> float:
+        return _check_speed(self.profile.target_speed(hop), f"speed_profile.target_speed({hop})")
+
+    def __repr__(self) -> str:
+        return f"CheckedProfile({self.profile!r})"
+
+
+def checked_profile(profile: Any) -> SpeedProfile:
+    """``profile`` ready for the env: the built-in profiles as they are (checked when built), others wrapped."""
+    if isinstance(profile, (ConstantProfile, MultistepProfile, CheckedProfile)):
+        return profile
+    if not (callable(getattr(profile, "target_speed", None)) and hasattr(profile, "num_hops")):
+        raise InvalidInputError(
+            "speed_profile", f"must have target_speed(hop) and num_hops (a SpeedProfile), got {profile!r}"
+        )
+    return CheckedProfile(profile)
+
+
 def _steps(start: float, stop: float, step: float) -> tuple[float, ...]:
-    if not step > 0:
+    if not (is_real(step) and step > 0):
         raise ValueError(f"step must be > 0 m/s, got {step!r}")
     if stop < start:
         raise ValueError(f"stop ({stop}) must be >= start ({start})")

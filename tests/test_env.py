@@ -217,14 +217,14 @@ def test_video_unknown_policy_is_a_clear_error() -> None:
         make_video_policy("pid", SlipHopperEnv(), 2.0, 0)
 
 
-def test_video_named_policy_and_bad_suffix(tmp_path) -> None:
+def test_video_named_policy_and_bad_suffix(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
     from slip_bench.cli import main
 
     out = tmp_path / "tmm.gif"
     assert main(["video", "--policy", "tmm", "--hops", "1", "--out", str(out), "--width", "64", "--height", "48"]) == 0
     assert out.stat().st_size > 0
-    with pytest.raises(SystemExit, match=".gif or .mp4"):
-        main(["video", "--hops", "1", "--out", str(tmp_path / "run.avi")])
+    assert main(["video", "--hops", "1", "--out", str(tmp_path / "run.avi")]) == 2
+    assert ".gif or .mp4" in capsys.readouterr().err
     assert sorted(p.name for p in tmp_path.iterdir()) == ["tmm.gif"]
 
 
