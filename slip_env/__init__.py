@@ -8,7 +8,9 @@ from slip_env.profiles import ConstantProfile, MultistepProfile, paper_multistep
 ENV_ID = "SlipHopper-v0"
 
 if ENV_ID not in registry:
-    register(id=ENV_ID, entry_point="slip_env.hopper:SlipHopperEnv", max_episode_steps=None)
+    # Gymnasium's passive checker (a gym.make default) breaks every later step with a TypeError once the
+    # first reset raised, e.g. on a bad option (Gymnasium 1.4); the test suite runs the full checker instead.
+    register(id=ENV_ID, entry_point="slip_env.hopper:SlipHopperEnv", max_episode_steps=None, disable_env_checker=True)
 
 __all__ = [
     "ENV_ID",
