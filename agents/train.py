@@ -4,28 +4,42 @@ Reads top to bottom: config -> vectorised training envs (one process per core) -
 (checkpoints with resume, evaluation keeping the best model, progress bar) -> ``learn`` -> save.
 
 Output folder (default ``runs/ppo_residual``):
-``checkpoints/ppo_residual_<steps>_steps.zip``, ``best/best_model.zip`` (by the evaluation callback),
-``final_model.zip`` and ``final_model.yaml`` (the config it was trained with; the residual section is
-what :func:`agents.residual_policy.load_residual_policy` reads), ``tensorboard/``, ``eval/``.
+``checkpoints/ppo_residual_<steps>_steps.zip`` each with its ``.json`` run state, ``best/best_model.zip``
+and ``best/best_score.json`` (by the evaluation callback), ``final_model.zip`` and ``final_model.yaml``
+(the config it was trained with; the residual section is what
+:func:`agents.residual_policy.load_residual_policy` reads), ``tensorboard/``, ``eval/history.json``.
+Every model, checkpoint and state file is written to a temporary file and renamed into place.
+
+``--resume CKPT`` continues the same run: the config recorded with the checkpoint (only
+``ppo.total_timesteps`` and ``training.max_wall_time_s`` may change), the optimizer state (in the zip),
+the evaluation history, the best score and best model, and the random state of every training env,
+of torch and of NumPy. What is not restored: the episode and rollout in progress at the checkpoint
+(the envs start fresh episodes from their saved random state, so no episode of the first run is
+replayed) and the callbacks' step counters (the next evaluation is ``eval_every_steps`` after resuming).
 """
 
 from __future__ import annotations
 
 import argparse
+import base64
+import dataclasses
+import json
+import shutil
 import time
 import warnings
+import zipfile
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
-from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 
 from agents.config import ResidualTrainingConfig, TrainingConfig, dump_training_config, load_training_config
 from agents.residual import TMMResidualWrapper
-from baselines.atomic_io import atomic_write_text
-from baselines.config import ConfigError, default_config_path
+from baselines.atomic_io import OutputError, atomic_file, atomic_write_text, claim_output_dir
+from baselines.config import ConfigError, default_config_path, from_mapping
 from slip_env.profiles import MultistepProfile, make_profile
 
 DEFAULT_CONFIG = default_config_path("ppo_residual.yaml")
@@ -58,7 +72,24 @@ class RandomTrainingEpisodes(gym.Wrapper):
         self._nominal_leg_length_m = float(self.env.unwrapped.config.hopper.leg_rest_length_m)
         self.training = training
         self._rng = np.random.default_rng()
+        self._skip_next_seed = False
         self._capture_nominal()
+
+    def rng_state(self) -> dict[str, Any]:
+        """The random state of the episode draws and of the base env (JSON-serialisable), for checkpoints."""
+        return {"episodes": self._rng.bit_generator.state, "env": self.env.unwrapped.np_random.bit_generator.state}
+
+    def set_rng_state(self, state: dict[str, Any]) -> None:
+        """Restore :meth:`rng_state`; the next ``reset``'s seed is then ignored.
+
+        Why: SB3 re-seeds the envs when it loads a model, which would replay the first run's episodes.
+        """
+        self._rng = np.random.default_rng()
+        self._rng.bit_generator.state = state["episodes"]
+        np_random = np.random.default_rng()
+        np_random.bit_generator.state = state["env"]
+        self.env.unwrapped.np_random = np_random
+        self._skip_next_seed = True
 
     def _capture_nominal(self) -> None:
         model = self.env.unwrapped.model
@@ -67,13 +98,17 @@ class RandomTrainingEpisodes(gym.Wrapper):
         self._nominal_friction = model.geom_friction.copy()
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        if self._skip_next_seed:
+            seed, self._skip_next_seed = None, False
         if seed is not None:
             self._rng = np.random.default_rng(seed)
         training, rng = self.training, self._rng
         if training.randomize_leg_length_fraction > 0:
             scale = 1.0 + training.randomize_leg_length_fraction * float(rng.uniform(-1, 1))
+            np_random = self.env.unwrapped.np_random  # the rebuilt env continues this stream, not a fresh one
             self.env.close()
             self.env = self._make_env(leg_rest_length_m=self._nominal_leg_length_m * scale)
+            self.env.unwrapped.np_random = np_random
             self._capture_nominal()
         model = self.env.unwrapped.model
         mass_scale = 1.0 + training.randomize_mass_fraction * float(rng.uniform(-1, 1))
@@ -149,6 +184,174 @@ class _EnvFactory:
         return make_training_env(self.config, self.rank)
 
 
+def _save_model_atomically(model: Any, path: Path) -> None:
+    with atomic_file(path) as partial:
+        model.save(partial)
+
+
+def _numpy_state() -> list[Any]:
+    name, keys, position, has_gauss, gauss = np.random.get_state()
+    return [name, keys.tolist(), int(position), int(has_gauss), float(gauss)]
+
+
+def _rng_blob(state: Any) -> str:
+    return base64.b64encode(np.asarray(state).tobytes()).decode()
+
+
+class ResumableEvalCallback(EvalCallback):
+    """SB3's EvalCallback that keeps the best model atomically and carries its history across resumes.
+
+    The best model goes to ``best/best_model.zip`` (temp file + rename) with its score in
+    ``best/best_score.json``; after every evaluation the whole history goes to ``eval/history.json``.
+    ``history`` (from a checkpoint) pre-fills the evaluations and the best score, so a resumed run only
+    replaces the best model with a better one.
+    """
+
+    def __init__(self, eval_env: Any, run_dir: Path, history: dict[str, Any] | None = None, **kwargs: Any) -> None:
+        super().__init__(eval_env, best_model_save_path=None, log_path=str(run_dir / "eval"),
+                         callback_on_new_best=_SaveBest(run_dir / "best"),
+                         callback_after_eval=_SaveHistory(run_dir / "eval" / "history.json"), **kwargs)
+        if history:
+            self.evaluations_timesteps = list(history["timesteps"])
+            self.evaluations_results = [list(r) for r in history["results"]]
+            self.evaluations_length = [list(r) for r in history["ep_lengths"]]
+            self.best_mean_reward = float(history["best_mean_reward"])
+
+    def history(self) -> dict[str, Any]:
+        """What a checkpoint records of the evaluations so far (JSON-serialisable)."""
+        return {
+            "timesteps": [int(t) for t in self.evaluations_timesteps],
+            "results": [[float(r) for r in rs] for rs in self.evaluations_results],
+            "ep_lengths": [[int(n) for n in ns] for ns in self.evaluations_length],
+            "best_mean_reward": float(self.best_mean_reward),
+        }
+
+
+class _SaveBest(BaseCallback):
+    def __init__(self, folder: Path) -> None:
+        super().__init__()
+        self.folder = folder
+
+    def _on_step(self) -> bool:
+        _save_model_atomically(self.model, self.folder / "best_model.zip")
+        score = {"best_mean_reward": float(self.parent.best_mean_reward), "num_timesteps": self.num_timesteps}
+        atomic_write_text(self.folder / "best_score.json", json.dumps(score) + "\n")
+        return True
+
+
+class _SaveHistory(BaseCallback):
+    def __init__(self, path: Path) -> None:
+        super().__init__()
+        self.path = path
+
+    def _on_step(self) -> bool:
+        atomic_write_text(self.path, json.dumps(self.parent.history()) + "\n")
+        return True
+
+
+class ResumableCheckpointCallback(CheckpointCallback):
+    """SB3's CheckpointCallback, written atomically, with the run state beside each zip.
+
+    ``ppo_residual_<steps>_steps.json`` holds the config, the evaluation history and best score, and
+    the random state of the training envs, torch and NumPy; it is written before the zip, so a zip
+    always has its state.
+    """
+
+    def __init__(self, config: ResidualTrainingConfig, evaluation: ResumableEvalCallback, **kwargs: Any) -> None:
+        super().__init__(**kwargs)
+        self.config, self.evaluation = config, evaluation
+
+    def _on_step(self) -> bool:
+        if self.n_calls % self.save_freq == 0:
+            path = Path(self._checkpoint_path(extension="zip"))
+            atomic_write_text(path.with_suffix(".json"), json.dumps(self.run_state()) + "\n")
+            _save_model_atomically(self.model, path)
+        return True
+
+    def run_state(self) -> dict[str, Any]:
+        import torch
+
+        return {
+            "config": dump_training_config(self.config),
+            "num_timesteps": int(self.num_timesteps),
+            "evaluation": self.evaluation.history(),
+            "env_rng": self.training_env.env_method("rng_state"),
+            "torch_rng": _rng_blob(torch.get_rng_state().numpy()),
+            "numpy_rng": _numpy_state(),
+        }
+
+
+#: What may differ between the config a checkpoint recorded and the one a resume passes.
+RESUMABLE_CHANGES = ("ppo.total_timesteps", "training.max_wall_time_s")
+
+
+def checkpoint_state(checkpoint: Path) -> dict[str, Any] | None:
+    """The run state saved beside ``checkpoint`` (None for a checkpoint without one)."""
+    path = Path(checkpoint).with_suffix(".json")
+    if not path.is_file():
+        return None
+    try:
+        return json.loads(path.read_text())
+    except json.JSONDecodeError as exc:
+        raise ConfigError(f"checkpoint state {path} is not valid JSON: {exc}") from exc
+
+
+def checkpoint_config(checkpoint: Path) -> ResidualTrainingConfig | None:
+    """The config a checkpoint was trained with (None if it recorded none)."""
+    import yaml
+
+    state = checkpoint_state(checkpoint)
+    if state is None:
+        return None
+    return from_mapping(ResidualTrainingConfig, yaml.safe_load(state["config"]), f"{checkpoint} (recorded config)")
+
+
+def _flat(config: Any, prefix: str = "") -> dict[str, Any]:
+    values = {}
+    for field in dataclasses.fields(config):
+        value = getattr(config, field.name)
+        if dataclasses.is_dataclass(value):
+            values.update(_flat(value, f"{prefix}{field.name}."))
+        else:
+            values[f"{prefix}{field.name}"] = value
+    return values
+
+
+def resumed_config(given: ResidualTrainingConfig, recorded: ResidualTrainingConfig) -> ResidualTrainingConfig:
+    """The recorded config with the :data:`RESUMABLE_CHANGES` of ``given``; any other change is a ConfigError."""
+    old, new = _flat(recorded), _flat(given)
+    changed = sorted(k for k in old if old[k] != new[k] and k not in RESUMABLE_CHANGES)
+    if changed:
+        raise ConfigError(
+            f"--resume continues the checkpoint's run, but the config changes {', '.join(changed)}; "
+            f"only {', '.join(RESUMABLE_CHANGES)} may change (start a new run for the rest)"
+        )
+    return dataclasses.replace(
+        recorded,
+        ppo=dataclasses.replace(recorded.ppo, total_timesteps=given.ppo.total_timesteps),
+        training=dataclasses.replace(recorded.training, max_wall_time_s=given.training.max_wall_time_s),
+    )
+
+
+def _prepare_out_dir(out_dir: Path, resume: Path | None, force: bool) -> Path:
+    """A training folder is the tool's: new, empty, the resumed run's own, or (``force``) another run's."""
+    if resume is not None and Path(resume).resolve().parent.parent == Path(out_dir).resolve():
+        force = True  # resuming in place continues that run's own folder
+    try:
+        return claim_output_dir(out_dir, force=force, kind="training")
+    except OutputError as exc:
+        raise OutputError(f"{exc} (training output folder)") from exc
+
+
+def _copy_best(source_run: Path, out_dir: Path) -> None:
+    """Resuming into another folder: carry the run's best model over, so a worse one cannot replace it."""
+    for name in ("best_model.zip", "best_score.json"):
+        source, target = source_run / "best" / name, out_dir / "best" / name
+        if source.is_file() and source.resolve() != target.resolve():
+            with atomic_file(target) as partial:
+                shutil.copyfile(source, partial)
+
+
 def train(
     config: ResidualTrainingConfig,
     out_dir: Path,
@@ -156,41 +359,79 @@ def train(
     resume: Path | None = None,
     progress: bool = True,
     verbose: int = 0,
+    force: bool = False,
 ) -> Path:
-    """Train (or resume) and return the path of the final model zip."""
+    """Train (or resume) and return the path of the final model zip.
+
+    Args:
+        config: the training config; on ``resume``, it must equal the checkpoint's recorded one except
+            for :data:`RESUMABLE_CHANGES` (else ConfigError), and the recorded one is what runs.
+        out_dir: the run folder: new, empty, the resumed checkpoint's own run folder, or with ``force``
+            a previous training run's folder (anything else: OutputError, nothing touched).
+        resume: a checkpoint zip of a previous run to continue (see the module doc).
+        progress: show SB3's progress bar. verbose: SB3 verbosity.
+        force: allow writing into another previous training run's folder.
+    """
+    import torch
     from stable_baselines3 import PPO
-    from stable_baselines3.common.callbacks import CallbackList, CheckpointCallback, EvalCallback
+    from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
+    state = None
+    if resume is not None:
+        resume = Path(resume)
+        if not resume.is_file():
+            raise ConfigError(f"checkpoint to resume from not found: {resume}")
+        if not zipfile.is_zipfile(resume):
+            raise ConfigError(f"--resume {resume} is not a checkpoint zip")
+        state = checkpoint_state(resume)
+        recorded = checkpoint_config(resume)
+        if recorded is None:
+            warnings.warn(f"{resume} has no recorded run state; resuming with the given config and fresh envs",
+                          stacklevel=2)
+        else:
+            config = resumed_config(config, recorded)
+    out_dir = _prepare_out_dir(out_dir, resume, force)
+    if resume is not None:
+        _copy_best(resume.resolve().parent.parent, out_dir)
     ppo = config.ppo
-    out_dir.mkdir(parents=True, exist_ok=True)
     factories = [_EnvFactory(config, rank) for rank in range(ppo.n_envs)]
     vec_env = SubprocVecEnv(factories) if ppo.n_envs > 1 else DummyVecEnv(factories)
     eval_env = DummyVecEnv([lambda: make_eval_env(config)])
     eval_env.seed(config.training.eval_seed)
+    evaluation = ResumableEvalCallback(
+        eval_env,
+        out_dir,
+        history=state["evaluation"] if state else None,
+        eval_freq=max(config.training.eval_every_steps // ppo.n_envs, 1),
+        n_eval_episodes=config.training.eval_episodes,
+        deterministic=True,
+        verbose=verbose,
+    )
+    # Evaluation first, so that a checkpoint taken at the same step records that evaluation.
     callbacks = CallbackList([
-        CheckpointCallback(
+        evaluation,
+        ResumableCheckpointCallback(
+            config,
+            evaluation,
             save_freq=max(config.training.checkpoint_every_steps // ppo.n_envs, 1),
             save_path=str(out_dir / "checkpoints"),
             name_prefix="ppo_residual",
-        ),
-        EvalCallback(
-            eval_env,
-            best_model_save_path=str(out_dir / "best"),
-            log_path=str(out_dir / "eval"),
-            eval_freq=max(config.training.eval_every_steps // ppo.n_envs, 1),
-            n_eval_episodes=config.training.eval_episodes,
-            deterministic=True,
-            verbose=verbose,
         ),
         StopOnWallTime(config.training.max_wall_time_s),
     ])
     try:
         if resume is not None:
-            if not Path(resume).is_file():
-                raise ConfigError(f"checkpoint to resume from not found: {resume}")
             model = PPO.load(resume, env=vec_env, device="cpu", tensorboard_log=str(out_dir / "tensorboard"))
             remaining = max(ppo.total_timesteps - model.num_timesteps, 0)
+            if state is not None:
+                # After PPO.load, which re-seeds torch, NumPy and the envs from ppo.seed.
+                for rank, env_state in enumerate(state["env_rng"]):
+                    vec_env.env_method("set_rng_state", env_state, indices=[rank])
+                torch.set_rng_state(torch.from_numpy(
+                    np.frombuffer(base64.b64decode(state["torch_rng"]), dtype=np.uint8).copy()))
+                name, keys, position, has_gauss, gauss = state["numpy_rng"]
+                np.random.set_state((name, np.array(keys, dtype=np.uint32), position, has_gauss, gauss))
         else:
             model = PPO(
                 "MlpPolicy",
@@ -229,33 +470,37 @@ def train(
         vec_env.close()
         eval_env.close()
     final = out_dir / "final_model.zip"
-    model.save(final)
     atomic_write_text(final.with_suffix(".yaml"), dump_training_config(config))
-    (out_dir / "training_time.txt").write_text(
-        f"{elapsed:.1f} s of learning, {model.num_timesteps} timesteps in total\n"
-    )
+    _save_model_atomically(model, final)
+    atomic_write_text(out_dir / "training_time.txt",
+                      f"{elapsed:.1f} s of learning, {model.num_timesteps} timesteps in total\n")
     return final
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "--config", type=Path, default=DEFAULT_CONFIG, help="training YAML (default: configs/ppo_residual.yaml)"
+        "--config", type=Path, default=None,
+        help="training YAML (default: configs/ppo_residual.yaml; with --resume, the checkpoint's recorded config)",
     )
     parser.add_argument("--out", type=Path, default=Path("runs/ppo_residual"), help="output folder")
     parser.add_argument("--resume", type=Path, default=None, metavar="CKPT", help="checkpoint zip to resume from")
     parser.add_argument("--total-timesteps", type=int, default=None, help="override ppo.total_timesteps")
     parser.add_argument("--no-progress", action="store_true")
     parser.add_argument("--verbose", type=int, default=0)
+    parser.add_argument("--force", action="store_true", help="write into a previous training run's --out folder")
 
 
 def run(args: argparse.Namespace) -> int:
-    import dataclasses
-
-    config = load_training_config(args.config)
+    if args.verbose < 0:
+        raise ConfigError(f"--verbose must be >= 0, got {args.verbose}")
+    recorded = None
+    if args.resume is not None and args.config is None and args.resume.is_file() and zipfile.is_zipfile(args.resume):
+        recorded = checkpoint_config(args.resume)
+    config = recorded or load_training_config(args.config if args.config is not None else DEFAULT_CONFIG)
     if args.total_timesteps is not None:
         config = dataclasses.replace(config, ppo=dataclasses.replace(config.ppo, total_timesteps=args.total_timesteps))
     started = time.perf_counter()
     final = train(config, args.out, resume=args.resume,
-                  progress=not args.no_progress, verbose=args.verbose)
+                  progress=not args.no_progress, verbose=args.verbose, force=args.force)
     print(f"saved {final} after {time.perf_counter() - started:.0f} s wall time")
     return 0

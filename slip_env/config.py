@@ -46,7 +46,7 @@ HOPPER_BOUNDS: Bounds = {
     "body_pitch_inertia_kg_m2": (1e-3, 1e3, False),
     "body_to_leg_mass_ratio": (1.0, 1e3, False),
     "leg_rest_length_m": (0.1, 3.0, False),
-    "thigh_length_m": (0.01, 3.0, False),
+    "thigh_length_m": (0.05, 3.0, False),  # a rod under 2.5 cm has inertias MuJoCo's compiler rejects
     "foot_radius_m": (1e-3, 0.1, False),
     "gravity_m_per_s2": (0.1, 100.0, False),
     "friction_coefficient": (0.01, 10.0, False),
@@ -180,6 +180,10 @@ class HopperConfig:
         require(
             self.foot_radius_m < self.thigh_length_m < self.leg_rest_length_m - self.foot_radius_m,
             "need foot_radius_m < thigh_length_m < leg_rest_length_m - foot_radius_m",
+        )
+        require(
+            self.leg_rest_length_m - self.thigh_length_m >= 0.05,
+            "the shank (leg_rest_length_m - thigh_length_m) must be >= 0.05 m",
         )
         require(
             self.leg_compression_max_m < self.leg_rest_length_m - self.thigh_length_m,

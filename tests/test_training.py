@@ -1,6 +1,7 @@
 """PPO residual training end to end, tiny: train, save, reload and predict; resume from a checkpoint."""
 
 import dataclasses
+import json
 from pathlib import Path
 
 import numpy as np
@@ -23,31 +24,115 @@ def tiny_config(configs_dir: Path, total_timesteps: int):
     return dataclasses.replace(config, ppo=ppo, training=training)
 
 
+def _adam_steps(model) -> int:
+    return max(int(state["step"]) for state in model.policy.optimizer.state_dict()["state"].values())
+
+
 def test_train_save_reload_predict_and_resume(tmp_path: Path, configs_dir: Path) -> None:
+    from stable_baselines3 import PPO
+
+    from agents.residual import residual_observation, residual_to_action
+    from slip_bench.cli import main
+
     config = tiny_config(configs_dir, total_timesteps=256)
-    final = train(config, tmp_path / "run", progress=False)
+    run = tmp_path / "run"
+    final = train(config, run, progress=False)
     assert final.is_file()
     assert load_training_config(final.with_suffix(".yaml")) == config  # the exact config it ran with
-    checkpoints = sorted((tmp_path / "run" / "checkpoints").glob("ppo_residual_*_steps.zip"))
-    assert checkpoints, "no periodic checkpoint was written"
-    assert any((tmp_path / "run" / "tensorboard").rglob("events.out.tfevents.*"))
-    assert (tmp_path / "run" / "best" / "best_model.zip").is_file(), "the eval callback kept no best model"
+    checkpoints = sorted((run / "checkpoints").glob("ppo_residual_*_steps.zip"))
+    assert [p.name for p in checkpoints] == ["ppo_residual_128_steps.zip", "ppo_residual_256_steps.zip"]
+    assert all(p.with_suffix(".json").is_file() for p in checkpoints), "a checkpoint without its run state"
+    assert any((run / "tensorboard").rglob("events.out.tfevents.*"))
+    assert (run / "best" / "best_model.zip").is_file(), "the eval callback kept no best model"
+    assert not [p for p in run.rglob(".*writing*")], "a temporary file was left behind"
 
     policy = load_residual_policy(final)
     observation = np.zeros(OBSERVATION_SIZE, dtype=np.float32)
     observation[[0, 1, 2, 3]] = [2.0, 0.65, 2.0, 0.2]
     action, _ = policy.predict(observation, deterministic=True)
-    assert action.shape == (2,) and np.all(np.isfinite(action))
     tmm_action, _ = policy.tmm.predict(observation)
-    # the residual stays within the configured band around TMM's action
-    assert 0.7 * tmm_action[0] - 1 <= action[0] <= 1.3 * tmm_action[0] + 1
+    # The policy composes TMM and the network's residual exactly as the training wrapper did.
+    features = residual_observation(observation, tmm_action, policy.normalize_observation)
+    residual, _ = policy.model.predict(features, deterministic=True)
+    expected = residual_to_action(np.asarray(residual).reshape(2), tmm_action, policy.config).astype(np.float32)
+    np.testing.assert_allclose(action, expected, rtol=1e-6)
+    assert not np.allclose(action, tmm_action, rtol=1e-6), "the residual had no effect"
 
-    from stable_baselines3 import PPO
+    # Resume from the last checkpoint through the CLI, without --config: the recorded config is used.
+    last = checkpoints[-1]
+    history = json.loads((run / "eval" / "history.json").read_text())
+    best_before = json.loads((run / "best" / "best_score.json").read_text())["best_mean_reward"]
+    best_bytes = (run / "best" / "best_model.zip").read_bytes()
+    resumed_dir = tmp_path / "resumed"
+    assert main(["train", "--resume", str(last), "--out", str(resumed_dir), "--total-timesteps", "512",
+                 "--no-progress"]) == 0
+    resumed = resumed_dir / "final_model.zip"
+    expected_config = dataclasses.replace(config, ppo=dataclasses.replace(config.ppo, total_timesteps=512))
+    assert load_training_config(resumed.with_suffix(".yaml")) == expected_config
+    assert PPO.load(resumed).num_timesteps >= 512
+    # The evaluation history continues (not restarted) and the best score is the best over the whole run.
+    after = json.loads((resumed_dir / "eval" / "history.json").read_text())
+    assert after["timesteps"][: len(history["timesteps"])] == history["timesteps"]
+    assert len(after["timesteps"]) > len(history["timesteps"])
+    means = [float(np.mean(r)) for r in after["results"]]
+    best_after = json.loads((resumed_dir / "best" / "best_score.json").read_text())["best_mean_reward"]
+    assert best_after == pytest.approx(max(means)) and best_after >= best_before
+    if best_after == best_before:
+        assert (resumed_dir / "best" / "best_model.zip").read_bytes() == best_bytes
+    # The optimizer continues from the checkpoint's Adam state: 2 more rollouts x 2 epochs x 2 batches.
+    start_steps = _adam_steps(PPO.load(last))
+    assert start_steps > 0
+    assert _adam_steps(PPO.load(resumed)) == start_steps + 2 * 2 * 2
 
-    resumed_config = tiny_config(configs_dir, total_timesteps=384)
-    resumed = train(resumed_config, tmp_path / "resumed", resume=checkpoints[0], progress=False)
-    start = PPO.load(checkpoints[0]).num_timesteps
-    assert PPO.load(resumed).num_timesteps >= max(start, 384)
+
+def test_resume_refuses_a_changed_config(tmp_path: Path, configs_dir: Path) -> None:
+    import zipfile
+
+    from agents.config import dump_training_config
+
+    config = tiny_config(configs_dir, total_timesteps=128)
+    checkpoint = tmp_path / "run" / "checkpoints" / "ppo_residual_128_steps.zip"
+    checkpoint.parent.mkdir(parents=True)
+    with zipfile.ZipFile(checkpoint, "w") as archive:  # the config check comes before the zip is read
+        archive.writestr("data", "{}")
+    checkpoint.with_suffix(".json").write_text(json.dumps({"config": dump_training_config(config)}))
+    changed = dataclasses.replace(config, ppo=dataclasses.replace(config.ppo, learning_rate=1e-3))
+    with pytest.raises(ConfigError, match=r"ppo\.learning_rate"):
+        train(changed, tmp_path / "again", resume=checkpoint, progress=False)
+    assert not (tmp_path / "again").exists()
+
+
+def test_resumed_training_envs_continue_their_random_stream() -> None:
+    """A restored env ignores the re-seed SB3 applies on load, so no episode of the first run is replayed."""
+    from agents.config import TrainingConfig
+    from agents.train import RandomTrainingEpisodes, _make_hopper
+
+    training = TrainingConfig(randomize_mass_fraction=0.2, randomize_leg_length_fraction=0.1)
+    first = RandomTrainingEpisodes(_make_hopper, training)
+    first.reset(seed=7)
+    state = first.rng_state()
+    targets = []
+    for _ in range(2):
+        obs, _ = first.reset()
+        targets.append((first.unwrapped.profile.speeds, float(obs[0]), first.unwrapped.config.hopper.leg_rest_length_m))
+    resumed = RandomTrainingEpisodes(_make_hopper, training)
+    resumed.reset(seed=7)  # as the env factory does
+    resumed.set_rng_state(state)
+    replayed = []
+    for seed in (7, None):  # SB3 re-seeds the first reset after PPO.load
+        obs, _ = resumed.reset(seed=seed)
+        replayed.append((resumed.unwrapped.profile.speeds, float(obs[0]),
+                         resumed.unwrapped.config.hopper.leg_rest_length_m))
+    assert replayed == targets
+
+
+def test_a_training_folder_of_the_user_is_refused(tmp_path: Path, configs_dir: Path) -> None:
+    from baselines.atomic_io import OutputError
+
+    (tmp_path / "mine.txt").write_text("keep")
+    with pytest.raises(OutputError, match="did not write"):
+        train(tiny_config(configs_dir, 64), tmp_path, progress=False)
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["mine.txt"]
 
 
 def test_bad_training_config_names_the_key(tmp_path: Path) -> None:
@@ -63,9 +148,12 @@ def test_bad_training_config_names_the_key(tmp_path: Path) -> None:
         load_training_config(bad)
 
 
-def test_resume_from_missing_checkpoint_is_named(tmp_path: Path, configs_dir: Path) -> None:
+def test_resume_from_missing_or_bad_checkpoint_is_named(tmp_path: Path, configs_dir: Path) -> None:
     with pytest.raises(ConfigError, match="nope.zip"):
         train(tiny_config(configs_dir, 64), tmp_path, resume=tmp_path / "nope.zip", progress=False)
+    (tmp_path / "text.zip").write_text("not a zip")
+    with pytest.raises(ConfigError, match="text.zip is not a checkpoint zip"):
+        train(tiny_config(configs_dir, 64), tmp_path, resume=tmp_path / "text.zip", progress=False)
 
 
 def test_random_training_profiles_stay_in_range(configs_dir: Path) -> None:
