@@ -365,6 +365,7 @@ def make_specs(
     policy_config_path: str | None = None,
     model_path: str | None = None,
 ) -> list[RunSpec]:
-    """Every (policy, seed) pair on one profile, policy-major."""
+    """Every (policy, seed) pair on one profile, policy-major, each with its :func:`run_fingerprint`."""
     frozen = tuple(sorted((env_kwargs or {}).items()))
-    return [RunSpec(p, profile, s, frozen, policy_config_path, model_path) for p in policies for s in seeds]
+    specs = [RunSpec(p, profile, s, frozen, policy_config_path, model_path) for p in policies for s in seeds]
+    return [dataclasses.replace(spec, fingerprint=run_fingerprint(spec)) for spec in specs]

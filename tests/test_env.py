@@ -1,6 +1,7 @@
 """SlipHopper-v0 conventions: checkers, determinism, vector envs, pickling, actions, resets, info."""
 
 import pickle
+import warnings
 
 import gymnasium as gym
 import numpy as np
@@ -31,13 +32,34 @@ def test_gym_make_and_registration() -> None:
     env.close()
 
 
+#: Checker warnings the env earns on purpose: actions are in physical units (N/m, rad) as the paper's
+#: controller states them (the residual wrapper gives the agent a normalised space), and observations
+#: are physical quantities without a hard bound.
+DELIBERATE_WARNINGS = (
+    "For Box action spaces, we recommend using a symmetric and normalized space",
+    "We recommend you to use a symmetric and normalized Box action space",
+    "A Box observation space minimum value is -infinity",
+    "A Box observation space maximum value is infinity",
+)
+
+
+def _undocumented_warnings(caught: list[warnings.WarningMessage]) -> list[str]:
+    return [str(w.message) for w in caught if not any(d in str(w.message) for d in DELIBERATE_WARNINGS)]
+
+
 def test_gymnasium_checker() -> None:
     # The render check would open a window for "human" mode; rendering has its own test.
-    check_env(gym.make("SlipHopper-v0").unwrapped, skip_render_check=True)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check_env(gym.make("SlipHopper-v0").unwrapped, skip_render_check=True)
+    assert _undocumented_warnings(caught) == []
 
 
 def test_sb3_checker() -> None:
-    sb3_check_env(SlipHopperEnv(), warn=False)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        sb3_check_env(SlipHopperEnv(), warn=True)
+    assert _undocumented_warnings(caught) == []
 
 
 def _rollout(env: gym.Env, actions: np.ndarray, seed: int) -> list[np.ndarray]:
@@ -55,6 +77,7 @@ def _rollout(env: gym.Env, actions: np.ndarray, seed: int) -> list[np.ndarray]:
 def test_same_seed_same_actions_same_trajectory() -> None:
     rng = np.random.default_rng(0)
     env = SlipHopperEnv()
+    env.action_space.seed(0)
     actions = np.stack([env.action_space.sample() for _ in range(6)])
     actions[:, 0] = rng.uniform(5e3, 1.5e4, size=6)
     a = _rollout(SlipHopperEnv(), actions, seed=3)
@@ -153,8 +176,7 @@ def test_speed_profile_truncates_and_sets_targets() -> None:
     for _ in range(4):
         obs, _, terminated, truncated, info = env.step(GOOD_ACTION)
         targets.append(info["target_speed"])
-        if terminated:
-            pytest.skip("hand-picked action fell")
+        assert not terminated, f"the hand-picked action fell ({info['termination']})"
     assert targets == [2.0, 2.0, 2.5, 2.5]
     assert truncated
 
