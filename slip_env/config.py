@@ -9,6 +9,10 @@ file; ``tests/test_env_config.py`` checks it):
 
 SI units throughout; the one exception is ``hip_damping_n_m_s_per_deg`` (the paper's unit), whose
 SI value is the property :attr:`HopperConfig.hip_damping_n_m_s_per_rad`.
+
+Every numeric key has a physical range (:data:`HOPPER_BOUNDS`, :data:`CONTROLLER_BOUNDS`,
+:data:`ENV_BOUNDS`); a value outside it, from YAML or as an env keyword, raises
+:class:`baselines.config.ConfigError` naming the key and the range.
 """
 
 from __future__ import annotations

@@ -45,7 +45,8 @@ class SlipHopperEnv(gym.Env):
 
     ## Action Space
     ``Box(float32, (2,))``. Out-of-bounds values are clipped (and ``info["action_clipped"]`` is
-    True); a non-finite value raises ``ValueError`` naming the element.
+    True); a non-finite value, a wrong shape or a non-real dtype (bool, complex, string, object) raises
+    :class:`slip_env.validation.InvalidInputError` (a ``ValueError``) naming the element.
 
     | Num | Action          | Control min | Control max | Unit | Meaning                                         |
     |-----|-----------------|-------------|-------------|------|-------------------------------------------------|
@@ -95,7 +96,8 @@ class SlipHopperEnv(gym.Env):
     gets ``+-initial_height_noise_m``, from the seed, whatever the options (set both to 0 for an
     exact start). ``reset(options=...)`` accepts ``target_speed`` (a constant target), or
     ``speed_profile`` (a :class:`slip_env.profiles.SpeedProfile`), and optionally
-    ``initial_speed`` (exact, no noise).
+    ``initial_speed`` (exact, no noise). Speeds are real numbers in [0, 30] m/s
+    (:data:`slip_env.validation.MAX_SPEED_M_PER_S`), a custom profile's values are checked per hop.
 
     ## Episode End
     ### Termination (``info["termination"]`` names it; None otherwise)
