@@ -299,6 +299,34 @@ class NumericalPolicy(AnalyticPolicy):
         return float(solution.stiffness)
 
 
+class TablePolicy(AnalyticPolicy):
+    """Stiffness from the tabulated exact solution (:func:`baselines.table.table_stiffness`), every hop.
+
+    The numerical policy's answer at a closed form's cost. Where the table has no value (no stance
+    solution, or outside its grid) it falls back to TMM and counts the fallback in :attr:`fallbacks`.
+    """
+
+    name = "table"
+
+    def reset(self) -> None:
+        super().reset()
+        self.fallbacks = 0
+
+    def stiffness(self, touchdown_angle_rad: float, forward_speed: float, vertical_speed: float) -> float:
+        from baselines.table import table_stiffness  # local: loads the table file only when used
+
+        args = self._model_args(touchdown_angle_rad, forward_speed, vertical_speed)
+        gravity = self.robot.gravity_m_per_s2
+        try:
+            value = float(table_stiffness(*args, gravity=gravity, criterion=self.gains.numerical_criterion))
+        except ValueError:
+            value = math.nan
+        if math.isfinite(value):
+            return value
+        self.fallbacks += 1
+        return float(tmm_stiffness(*args, gravity=gravity))
+
+
 class RaibertPolicy(AnalyticPolicy):
     """Raibert's classic controller: the same foot placement, a constant leg stiffness."""
 
@@ -309,7 +337,7 @@ class RaibertPolicy(AnalyticPolicy):
 
 
 POLICIES: dict[str, type[AnalyticPolicy]] = {
-    cls.name: cls for cls in (TMMPolicy, TMMImplicitPolicy, HMMPolicy, NumericalPolicy, RaibertPolicy)
+    cls.name: cls for cls in (TMMPolicy, TMMImplicitPolicy, HMMPolicy, NumericalPolicy, TablePolicy, RaibertPolicy)
 }
 
 

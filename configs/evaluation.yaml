@@ -11,7 +11,7 @@ policy:
   numerical_criterion: time           # the paper's: stance time = 2 L0 sin(theta) / u
 
 evaluation:
-  policies: [tmm, hmm, numerical, raibert]
+  policies: [tmm, hmm, numerical, table, raibert]
   profile: paper                  # paper: multistep 1..8 m/s; ultra: 1..15 m/s; braking: 15..1 m/s
   seeds: 3
   first_seed: 0

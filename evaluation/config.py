@@ -19,7 +19,7 @@ class EvaluationConfig:
     Seeds ``first_seed .. first_seed + seeds - 1`` are the evaluation seeds; training uses others.
     """
 
-    policies: tuple[str, ...] = ("tmm", "hmm", "numerical", "raibert")
+    policies: tuple[str, ...] = ("tmm", "hmm", "numerical", "table", "raibert")
     profile: str = "paper"
     seeds: int = 3
     first_seed: int = 0

@@ -60,6 +60,7 @@ HOPPER_BOUNDS: Bounds = {
     "leg_compression_max_m": (1e-3, 3.0, False),
     "leg_extension_max_m": (1e-3, 1.0, False),
     "timestep_s": (2e-5, 1e-3, False),  # <= 2.5e5 MuJoCo steps per hop at the longest apex_time_cap_s
+    "flight_timestep_s": (2e-5, 2e-3, False),
     "contact_timeconst_s": (4e-5, 0.1, False),
     "contact_dampratio": (0.01, 10.0, False),
     "friction_impratio": (0.1, 100.0, False),
@@ -72,6 +73,7 @@ CONTROLLER_BOUNDS: Bounds = {
     "swing_torque_max_n_m": (0.0, 1e5, True),
     "retraction_speed_ratio": (0.0, 10.0, False),
     "retraction_offset_max_rad": (0.0, math.pi / 2, False),
+    "retraction_time_s": (0.0, 1.0, True),
     "pitch_kp_n_m_per_rad": (0.0, 1e6, True),
     "pitch_kd_n_m_s_per_rad": (0.0, 1e5, True),
     "pitch_torque_max_n_m": (0.0, 1e5, True),
@@ -79,6 +81,10 @@ CONTROLLER_BOUNDS: Bounds = {
     "leg_servo_damping_ratio": (0.0, 100.0, True),
     "leg_retraction_m": (0.0, 1.0, True),
     "leg_extension_lead_s": (0.0, 1.0, True),
+    "landing_window_s": (0.0, 0.2, True),
+    "landing_speed_ratio": (0.0, 2.0, False),
+    "landing_late_speed_ratio": (0.0, 1.0, False),
+    "landing_release_height_m": (0.0, 0.01, False),
     "thrust_height_gain": (0.0, 100.0, False),
     "thrust_max_n": (0.0, 1e5, True),
 }

@@ -177,6 +177,7 @@ class ThreePartController:
         self.segment_mass_kg = hopper.segment_mass_kg
         shank_length = hopper.leg_rest_length_m - hopper.thigh_length_m
         self.shank_com_m = hopper.thigh_length_m + 0.5 * shank_length
+        self.thigh_com_m = 0.5 * hopper.thigh_length_m
         # thigh about the hip (a rod from the hip) + the shank about its own centre
         thigh_length = hopper.thigh_length_m
         self.leg_inertia_fixed_kg_m2 = hopper.segment_mass_kg * (thigh_length**2 / 3.0 + shank_length**2 / 12.0)
@@ -348,12 +349,29 @@ class ThreePartController:
         return 0.8 * math.tan(spare_angle) * leg_force * (self.leg_rest_length_m - compression)
 
     def time_to_touchdown_s(self, touchdown_leg_angle_rad: float) -> float:
-        """Ballistic time (s) until the hip is low enough for a rest-length leg at this angle to land."""
+        """Ballistic time (s) until a rest-length leg at this angle reaches the floor.
+
+        Predicted on the hopper's centre of mass, which internal forces (the swing, the landing
+        servo pushing the body down as it pulls the shank up) cannot deflect, unlike the hip: the
+        touchdown is when it falls to where it sits with the leg at rest length at this angle.
+        """
         qpos, qvel, ids = self.data.qpos, self.data.qvel, self.ids
-        foot_height_at_touchdown = self.pivot_length_m * math.cos(touchdown_leg_angle_rad) + self.foot_radius_m
-        drop = float(qpos[ids.qpos_z]) - foot_height_at_touchdown
-        vz = float(qvel[ids.dof_z])
-        return max((vz + math.sqrt(max(vz * vz + 2.0 * self.gravity * drop, 0.0))) / self.gravity, 0.0)
+        angle = float(qpos[ids.qpos_pitch] + qpos[ids.qpos_hip])
+        rate = float(qvel[ids.dof_pitch] + qvel[ids.dof_hip])
+        compression, compression_rate = float(qpos[ids.qpos_leg]), float(qvel[ids.dof_leg])
+        thigh_com, shank_com = self.thigh_com_m, self.shank_com_m - compression
+        mass_ratio = self.segment_mass_kg / self.total_mass_kg
+        cos_angle, sin_angle = math.cos(angle), math.sin(angle)
+        com_z = float(qpos[ids.qpos_z]) - mass_ratio * (thigh_com + shank_com) * cos_angle
+        com_vz = float(qvel[ids.dof_z]) + mass_ratio * (
+            (thigh_com + shank_com) * sin_angle * rate + compression_rate * cos_angle
+        )
+        cos_touchdown = math.cos(touchdown_leg_angle_rad)
+        hip_at_touchdown = self.pivot_length_m * cos_touchdown + self.foot_radius_m
+        com_at_touchdown = hip_at_touchdown - mass_ratio * (thigh_com + self.shank_com_m) * cos_touchdown
+        drop = com_z - com_at_touchdown
+        g = self.gravity
+        return max((com_vz + math.sqrt(max(com_vz * com_vz + 2.0 * g * drop, 0.0))) / g, 0.0)
 
     def touchdown_velocity_m_per_s(self, time_to_touchdown_s: float) -> tuple[float, float]:
         """The hip's ballistic velocity ``(vx, vz)`` at the predicted touchdown, m/s."""

@@ -1,23 +1,67 @@
-"""The MuJoCo hopper is a SLIP: a passive stance matches the exact integrator of baselines.stance.
+"""The MuJoCo hopper does what the SLIP model and the action say.
 
-With the leg mass negligible, damping and thrust off and the pitch held (hip at the centre of mass,
-massless leg: no pitch torque), a stance started from a touchdown state must reproduce the exact
-model's stance time within 2 % and liftoff angle within 1 degree. The stiffness of each case is the
-exact solver's own symmetric-stance stiffness (K_sym), so every case is a genuine forward stance.
+1. A passive stance matches the exact integrator of ``baselines.stance``: with the leg mass
+   negligible, damping and thrust off and the pitch held (hip at the centre of mass, massless leg:
+   no pitch torque), a stance started from a touchdown state reproduces the exact model's stance
+   time within 1 % and its liftoff angle within 0.5 deg, over 1-15 m/s and 10-35 deg. Each case's
+   stiffness is the exact solver's own symmetric-stance stiffness (K_sym), so every case is a
+   genuine forward stance. Cases whose K_sym lies outside the env's stiffness action range, or
+   whose exact stance compresses the leg beyond the model's prismatic range, are not stances the
+   hopper can make and are left out (the grid below lists how many remain).
+2. The landed touchdown angle is the commanded one (median 0.5 deg, max 1 deg) over 1-15 m/s.
+3. Liftoff is never declared on a loaded leg, however the contact drops out.
+4. The thrust pushes, never pulls.
 """
 
 import math
 
+import mujoco
+import numpy as np
 import pytest
 
-from baselines.stance import numerical_stiffness, simulate_stance
+from baselines.policies import make_policy
+from baselines.stance import NoStanceSolutionError, numerical_stiffness, simulate_stance
+from slip_env.config import EnvConfig
+from slip_env.controller import LIFTOFF_COMPRESSION_FRACTION, LiftoffDetector
+from slip_env.hopper import SlipHopperEnv
 from slip_env.physics_check import mujoco_stance
+from slip_env.profiles import ConstantProfile
 
 MASS_KG = 30.0
 LEG_M = 0.6
 VY0 = -1.0
+SPEEDS_M_PER_S = (1.0, 2.0, 3.0, 6.0, 10.0, 12.0, 15.0)
+ANGLES_DEG = (10.0, 15.0, 20.0, 25.0, 30.0, 35.0)
+#: The check's prismatic range (``physics_check`` uses 0.45 L0 of compression).
+COMPRESSION_RANGE_M = 0.45 * LEG_M
 
-CASES = [(1.0, 15.0), (3.0, 20.0), (3.0, 30.0), (6.0, 15.0), (6.0, 30.0), (10.0, 25.0), (10.0, 30.0)]
+
+def _hopper_cases() -> list[tuple[float, float]]:
+    """(speed, angle) pairs of the grid whose exact symmetric stance the hopper can make."""
+    env = EnvConfig()
+    cases = []
+    for speed in SPEEDS_M_PER_S:
+        for angle_deg in ANGLES_DEG:
+            theta0 = math.radians(angle_deg)
+            try:
+                stiffness = numerical_stiffness(MASS_KG, LEG_M, theta0, speed, VY0, criterion="symmetric").stiffness
+            except NoStanceSolutionError:
+                continue
+            if not env.stiffness_min_n_per_m <= stiffness <= env.stiffness_max_n_per_m:
+                continue
+            exact = simulate_stance(MASS_KG, LEG_M, stiffness, theta0, speed, VY0)
+            if exact.max_compression < COMPRESSION_RANGE_M:
+                cases.append((speed, angle_deg))
+    return cases
+
+
+CASES = _hopper_cases()
+
+
+def test_the_grid_covers_the_speed_and_angle_range() -> None:
+    assert len(CASES) >= 28
+    assert {speed for speed, _ in CASES} == set(SPEEDS_M_PER_S)
+    assert {angle for _, angle in CASES} == set(ANGLES_DEG)
 
 
 @pytest.mark.parametrize(("speed", "angle_deg"), CASES)
@@ -28,7 +72,40 @@ def test_mujoco_stance_matches_exact_slip(speed: float, angle_deg: float) -> Non
     sim = mujoco_stance(MASS_KG, LEG_M, stiffness, theta0, speed, VY0)
     assert exact.outcome == "liftoff"
     assert sim.outcome == "liftoff"
-    assert sim.stance_time == pytest.approx(exact.stance_time, rel=0.02)
-    assert abs(math.degrees(sim.liftoff_angle - exact.liftoff_angle)) < 1.0
+    assert sim.stance_time == pytest.approx(exact.stance_time, rel=0.01)
+    assert abs(math.degrees(sim.liftoff_angle - exact.liftoff_angle)) < 0.5
     assert sim.max_compression == pytest.approx(exact.max_compression, rel=0.05)
     assert sim.max_pitch < 1e-6
+
+
+@pytest.mark.parametrize("speed", [1.0, 4.0, 8.0, 12.0, 15.0])
+def test_the_foot_lands_at_the_commanded_angle(speed: float) -> None:
+    env = SlipHopperEnv()
+    policy = make_policy("tmm", env)
+    obs, _ = env.reset(seed=0, options={"speed_profile": ConstantProfile(speed), "initial_speed": speed})
+    errors_deg = []
+    for _ in range(8):
+        action, _ = policy.predict(obs)
+        obs, _, terminated, _, info = env.step(action)
+        assert not terminated, info["termination"]
+        assert info["commanded_touchdown_angle"] == pytest.approx(float(action[1]), abs=1e-6)
+        errors_deg.append(abs(math.degrees(info["touchdown_angle"] - info["commanded_touchdown_angle"])))
+        assert info["thrust_force"] >= 0.0
+    assert np.median(errors_deg) <= 0.5
+    assert max(errors_deg) <= 1.0
+
+
+def test_a_contact_loss_on_a_loaded_leg_is_no_liftoff() -> None:
+    env = SlipHopperEnv()
+    data: mujoco.MjData = env.data
+    detector = LiftoffDetector(env.model.opt.timestep)
+    max_compression = 0.1
+    # Rebounding (the body moves away from the foot) but still at maximum compression: however long
+    # the contact stays away, the leg carries k * 0.1 m and cannot have left the ground.
+    for _ in range(10 * detector.debounce_steps):
+        assert not detector.update(False, max_compression, 1.0, data, max_compression)
+    loaded = LIFTOFF_COMPRESSION_FRACTION * max_compression * 1.01
+    assert not any(detector.update(False, max_compression, 1.0, data, loaded) for _ in range(50))
+    # Back near rest length, the same absence is a liftoff once it has lasted the debounce time.
+    near_rest = [detector.update(False, max_compression, 1.0, data, 0.0) for _ in range(detector.debounce_steps)]
+    assert near_rest[-1] and not any(near_rest[:-1])

@@ -33,12 +33,16 @@ def test_stiffness_equals_direct_closed_form(policy_cls, model, speed: float) ->
     angle = float(action[1])
     # by hand: the vertical speed of a fall from the apex to the touchdown height at this angle
     vertical_speed = -math.sqrt(2 * 9.81 * (0.65 - 0.6 * math.cos(angle)))
-    # the plan: 0.2 s up to 3 m/s, then the 30 deg stance 2 L0 sin(30 deg) / u (over 70 ms here)
+    # the plan: 0.2 s up to 3 m/s, then the 30 deg stance 2 L0 sin(30 deg) / u; the spring is sized
+    # for the angle of a symmetric stance of that duration, kept 3 deg (braking margin) below the cap
+    # theta_max (15 deg at 1 m/s rising to 30 deg at 3 m/s)
     planned_stance_time = 0.2 if speed <= 3.0 else 0.6 / speed
-    planned_angle = math.asin(speed * planned_stance_time / 1.2)
+    cap_deg = float(np.interp(speed, [1.0, 3.0], [15.0, 30.0]))
+    planned_angle = min(math.asin(speed * planned_stance_time / 1.2), math.radians(cap_deg - 3.0))
     expected = model(30.0, 0.6, planned_angle, speed, vertical_speed)
     assert float(action[0]) == pytest.approx(expected, rel=1e-5)
-    assert policy.last_decision.desired_stance_time_s == pytest.approx(planned_stance_time, rel=1e-6)
+    desired = 1.2 * math.sin(planned_angle) / speed
+    assert policy.last_decision.desired_stance_time_s == pytest.approx(desired, rel=1e-6)
 
 
 def test_foot_placement_is_the_neutral_point_at_target_speed() -> None:
@@ -89,7 +93,7 @@ def test_batched_observation_and_bad_input() -> None:
 
 
 def test_registry_names() -> None:
-    assert set(POLICIES) == {"tmm", "tmm-implicit", "hmm", "numerical", "raibert"}
+    assert set(POLICIES) == {"tmm", "tmm-implicit", "hmm", "numerical", "table", "raibert"}
     with pytest.raises(ValueError, match="unknown policy 'pid'"):
         make_policy("pid")
 
@@ -99,3 +103,15 @@ def test_evaluation_yaml_policy_equals_dataclass_defaults(configs_dir) -> None:
     from baselines.policies import load_policy_config
 
     assert load_policy_config(configs_dir / "evaluation.yaml") == PolicyConfig()
+
+
+@pytest.mark.parametrize("speed", [2.0, 6.0, 12.0])
+def test_table_policy_matches_the_numerical_policy_within_one_percent(speed: float) -> None:
+    from baselines.policies import NumericalPolicy, TablePolicy
+
+    observation = apex_observation(speed, speed, apex_height=0.7, last_stance_time=0.1)
+    exact = float(NumericalPolicy().predict(observation)[0][0])
+    table_policy = TablePolicy()
+    tabulated = float(table_policy.predict(observation)[0][0])
+    assert table_policy.fallbacks == 0
+    assert tabulated == pytest.approx(exact, rel=0.01)
