@@ -31,6 +31,9 @@ from slip_env.controller import (
 )
 from slip_env.model import HopperIndices, build_model
 
+#: Update interval of the soft-landing servo in the last ``landing_window_s`` before touchdown, s.
+LANDING_UPDATE_S = 1e-4
+
 #: MuJoCo warnings that mean the simulation went unstable or overflowed.
 UNSTABLE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_BADQACC,
@@ -139,17 +142,24 @@ class HopSimulator:
         next_update = -math.inf
         while True:
             stance = phase is Phase.COMPRESSION or phase is Phase.REBOUND
-            # The stance laws run every control period; flight updates also before each step that is
-            # taken singly near an event (the soft landing is servoed every step).
-            if not stance or d.time >= next_update:
-                ctrl.update(phase)
+            # The stance laws (and the slow checks: slip, termination) run every control period;
+            # flight updates also before each step taken singly near an event (the soft landing is
+            # servoed every step).
+            period_due = d.time >= next_update
+            if period_due:
                 next_update = float(d.time) + period - 0.5 * stance_dt
+            if period_due or not stance:
+                ctrl.update(phase)
             # Step size and count until an event might happen: the flight step and a whole control
             # period far from events, the stance step one at a time near them and in stance.
+            nstep = 1
             if phase is Phase.DESCENT:
                 clearance = foot_xpos[2] - foot_radius
-                reach = (abs(qvel[ids.dof_z]) + abs(qvel[ids.dof_leg])) * period * 1.5 + 0.002
-                far = clearance > reach and ctrl.landing_window_s is None
+                approach = abs(qvel[ids.dof_z]) + abs(qvel[ids.dof_leg])
+                far = clearance > approach * period * 1.5 + 0.002 and ctrl.landing_window_s is None
+                if not far and clearance > approach * LANDING_UPDATE_S * 1.5 + 5e-4:
+                    # The soft landing is servoed every LANDING_UPDATE_S, single steps at the floor.
+                    nstep = max(1, round(LANDING_UPDATE_S / stance_dt))
             elif phase is Phase.ASCENT:
                 far = qvel[ids.dof_z] > 1.5 * period * gravity
             else:
@@ -159,7 +169,7 @@ class HopSimulator:
             if far:
                 opt.timestep, nstep = flight_dt, n_period
             else:
-                opt.timestep, nstep = stance_dt, 1
+                opt.timestep = stance_dt
             mujoco.mj_step(m, d, nstep=nstep)
             self.physics_steps += nstep
             if d.time >= next_frame:
@@ -180,14 +190,19 @@ class HopSimulator:
                     next_update = -math.inf  # the stance laws take over at once
             elif phase is Phase.COMPRESSION or phase is Phase.REBOUND:
                 compression = float(qpos[ids.qpos_leg])
-                max_compression = max(max_compression, compression)
-                peak_force = max(peak_force, ctrl.leg_force_n())
-                if in_contact:
+                if compression > max_compression:
+                    max_compression = compression
+                force = ctrl.stiffness_n_per_m * compression + ctrl.thrust_force_n if ctrl.thrust_on else (
+                    ctrl.stiffness_n_per_m * compression
+                )
+                if force > peak_force:
+                    peak_force = force
+                if not in_contact:
+                    stance_steps_without_contact += 1
+                elif period_due:
                     # Sliding only: a rolling sphere's centre travels foot_radius * (leg rotation).
                     rolled = foot_radius * (float(qpos[ids.qpos_pitch] + qpos[ids.qpos_hip]) - touchdown_leg_angle)
                     max_slip = max(max_slip, abs(float(foot_xpos[0]) - touchdown_foot_x - rolled))
-                else:
-                    stance_steps_without_contact += 1
                 if phase is Phase.COMPRESSION:
                     if max_compression > LOADED_COMPRESSION_M and hip_extension_rate(d, ids) > 0.0:
                         phase = Phase.REBOUND
@@ -195,7 +210,9 @@ class HopSimulator:
                 else:
                     if ctrl.thrust_on != in_contact:
                         ctrl.set_thrust(in_contact)
-                    if self.liftoff.update(in_contact, max_compression, hip_extension_rate(d, ids), d, compression):
+                    # The extension rate only matters until the detector has seen the rebound.
+                    extension_rate = 1.0 if self.liftoff.rebounding else hip_extension_rate(d, ids)
+                    if self.liftoff.update(in_contact, max_compression, extension_rate, d, compression):
                         liftoff_time, liftoff_qpos, _ = self.liftoff.liftoff_state
                         # The confirming absence is the liftoff itself, not a dropout.
                         result.contact_dropouts = stance_steps_without_contact - self.liftoff.steps_without_contact
@@ -215,7 +232,7 @@ class HopSimulator:
                 result.forward_speed = float(qvel[ids.dof_x])
                 return result
 
-            if result.termination is None:
+            if result.termination is None and period_due:
                 result.termination = self._termination(start_time)
             if result.termination is not None:
                 return result
