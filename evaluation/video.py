@@ -62,6 +62,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--hops", type=int, default=20, help="number of hops to record")
     parser.add_argument("--target-speed", type=float, default=2.0, help="constant target speed, m/s")
     parser.add_argument("--out", type=Path, default=Path("run.gif"), help="output file (.gif or .mp4)")
+    parser.add_argument("--force", action="store_true", help="replace an existing --out file")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--width", type=int, default=480)
     parser.add_argument("--height", type=int, default=360)
@@ -107,6 +108,8 @@ def check_args(args: argparse.Namespace) -> None:
         raise ConfigError(f"--out must end in .gif or .mp4, got {args.out}")
     if args.out.is_dir():
         raise ConfigError(f"--out {args.out} is a folder; give a .gif or .mp4 file name")
+    if (args.out.exists() or args.out.is_symlink()) and not getattr(args, "force", False):
+        raise ConfigError(f"--out {args.out} exists; refusing to replace it (pass --force to replace it)")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -142,11 +142,14 @@ class HopperConfig:
     so the kinetic value is the one that bounds the force ratio it can sustain, and the lower value
     is the conservative one (tan 30 deg = 0.58 still fits inside it).
 
-    Numerics (checked by ``tests/test_env_physics.py`` against the exact SLIP stance): semi-implicit
-    Euler at 0.1 ms keeps the 0.75 kg shank on the stiffest leg (1e5 N/m, 365 rad/s) at
-    omega*dt = 0.04; contacts are 0.2 ms stiff (MuJoCo's floor of 2 dt) so the ground adds < 1 mm
-    of give to the leg; ``friction_impratio`` 10 makes the friction constraint ten times harder than
-    the normal one, so the foot does not creep under high tangential force.
+    Numerics (checked by ``tests/test_env_physics.py`` against the exact SLIP stance over 1-15 m/s and
+    10-35 deg): semi-implicit Euler at ``timestep_s`` = 50 us in stance and near every event, at
+    ``flight_timestep_s`` = 0.5 ms far from them; contacts at MuJoCo's stiffest time constant for the
+    stance step (2 x 50 us), a little overdamped (1.5) so that the loaded foot rarely loses the floor
+    for a step; the elliptic friction cone (a pyramidal one couples normal and friction forces at its
+    edges and chatters more); a 3 mm foot, whose rolling moves the SLIP pivot by at most a few
+    millimetres per stance; ``friction_impratio`` 10 makes the friction constraint ten times harder
+    than the normal one, so the foot does not creep under high tangential force.
     """
 
     mass_kg: float = 30.0

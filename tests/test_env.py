@@ -231,6 +231,19 @@ def test_video_command_writes_a_gif(tmp_path) -> None:
     assert out.stat().st_size > 0
 
 
+def test_video_never_replaces_a_file_without_force(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
+    from slip_bench.cli import main
+
+    mine = tmp_path / "mine.gif"
+    mine.write_bytes(b"the user's own file")
+    argv = ["video", "--policy", "random", "--hops", "1", "--out", str(mine), "--width", "64", "--height", "48"]
+    assert main(argv) == 2
+    assert "--force" in capsys.readouterr().err
+    assert mine.read_bytes() == b"the user's own file"
+    assert main([*argv, "--force"]) == 0
+    assert mine.read_bytes() != b"the user's own file"
+
+
 def test_video_unknown_policy_is_a_clear_error() -> None:
     from baselines.config import ConfigError
     from evaluation.video import make_video_policy
