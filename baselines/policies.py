@@ -274,57 +274,64 @@ class HMMPolicy(AnalyticPolicy):
         return float(hmm_stiffness(*args, gravity=self.robot.gravity_m_per_s2))
 
 
-class NumericalPolicy(AnalyticPolicy):
-    """Stiffness from a full Newton solve around the exact stance integrator, every hop.
+class ExactPolicy(AnalyticPolicy):
+    """Base of the policies that use the exact stiffness (criterion ``numerical_criterion``).
 
-    The accurate, slow reference. The Newton search starts from TMM. Where no stiffness meets the
-    criterion (for example a touchdown so slow that the mass bounces back), it falls back to TMM and
-    counts the fallback in :attr:`fallbacks`.
+    Where the exact stance has no solution the policy falls back to TMM and counts the fallback in
+    :attr:`fallbacks`; subclasses implement :meth:`exact_stiffness` (NaN = no solution).
     """
-
-    name = "numerical"
 
     def reset(self) -> None:
         super().reset()
         self.fallbacks = 0
 
+    def exact_stiffness(self, args: tuple, gravity: float) -> float:
+        raise NotImplementedError
+
     def stiffness(self, touchdown_angle_rad: float, forward_speed: float, vertical_speed: float) -> float:
         args = self._model_args(touchdown_angle_rad, forward_speed, vertical_speed)
         gravity = self.robot.gravity_m_per_s2
-        try:
-            solution = numerical_stiffness(*args, gravity=gravity, criterion=self.gains.numerical_criterion)
-        except NoStanceSolutionError:
-            self.fallbacks += 1
-            return float(tmm_stiffness(*args, gravity=gravity))
-        return float(solution.stiffness)
-
-
-class TablePolicy(AnalyticPolicy):
-    """Stiffness from the tabulated exact solution (:func:`baselines.table.table_stiffness`), every hop.
-
-    The numerical policy's answer at a closed form's cost. Where the table has no value (no stance
-    solution, or outside its grid) it falls back to TMM and counts the fallback in :attr:`fallbacks`.
-    """
-
-    name = "table"
-
-    def reset(self) -> None:
-        super().reset()
-        self.fallbacks = 0
-
-    def stiffness(self, touchdown_angle_rad: float, forward_speed: float, vertical_speed: float) -> float:
-        from baselines.table import table_stiffness  # local: loads the table file only when used
-
-        args = self._model_args(touchdown_angle_rad, forward_speed, vertical_speed)
-        gravity = self.robot.gravity_m_per_s2
-        try:
-            value = float(table_stiffness(*args, gravity=gravity, criterion=self.gains.numerical_criterion))
-        except ValueError:
-            value = math.nan
+        value = self.exact_stiffness(args, gravity)
         if math.isfinite(value):
             return value
         self.fallbacks += 1
         return float(tmm_stiffness(*args, gravity=gravity))
+
+
+class NumericalPolicy(ExactPolicy):
+    """Stiffness from a full solve around the exact stance integrator, every hop.
+
+    The accurate reference (:func:`baselines.stance.numerical_stiffness`, compiled). The search
+    starts from TMM. No solution: for example a touchdown so slow that the mass bounces back.
+    """
+
+    name = "numerical"
+
+    def exact_stiffness(self, args: tuple, gravity: float) -> float:
+        try:
+            return float(
+                numerical_stiffness(*args, gravity=gravity, criterion=self.gains.numerical_criterion).stiffness
+            )
+        except NoStanceSolutionError:
+            return math.nan
+
+
+class TablePolicy(ExactPolicy):
+    """Stiffness from the tabulated exact solution (:func:`baselines.table.table_stiffness`), every hop.
+
+    The numerical policy's answer at a closed form's cost; no value where the table has none (no
+    stance solution, or outside its grid).
+    """
+
+    name = "table"
+
+    def exact_stiffness(self, args: tuple, gravity: float) -> float:
+        from baselines.table import table_stiffness  # local: loads the table file only when used
+
+        try:
+            return float(table_stiffness(*args, gravity=gravity, criterion=self.gains.numerical_criterion))
+        except ValueError:
+            return math.nan
 
 
 class RaibertPolicy(AnalyticPolicy):
