@@ -20,7 +20,9 @@ hopper:
   integrator: Euler
   friction_cone: elliptic           # MuJoCo's elliptic friction cone: no pyramid-edge coupling of normal and friction
   contact_timeconst_s: 1.0e-4      # MuJoCo's floor of 2 x timestep_s: the stiffest ground it allows
-  contact_dampratio: 1.5           # a little overdamped: fewer one-step contact losses under load
+  contact_dampratio: 1.5           # a little overdamped
+  contact_impedance_min: 0.5       # MuJoCo solimp: soft below ...
+  contact_impedance_width_m: 6.0e-5  # ... 60 um of penetration, 0.95 beyond: a light load keeps its contact
   friction_impratio: 10.0          # friction constraints 10x harder than normal ones: no creep
 
 controller:

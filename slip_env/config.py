@@ -63,6 +63,8 @@ HOPPER_BOUNDS: Bounds = {
     "flight_timestep_s": (2e-5, 2e-3, False),
     "contact_timeconst_s": (4e-5, 0.1, False),
     "contact_dampratio": (0.01, 10.0, False),
+    "contact_impedance_min": (0.0001, 0.95, False),
+    "contact_impedance_width_m": (1e-6, 0.01, False),
     "friction_impratio": (0.1, 100.0, False),
 }
 
@@ -145,8 +147,11 @@ class HopperConfig:
     Numerics (checked by ``tests/test_env_physics.py`` against the exact SLIP stance over 1-15 m/s and
     10-35 deg): semi-implicit Euler at ``timestep_s`` = 50 us in stance and near every event, at
     ``flight_timestep_s`` = 0.5 ms far from them; contacts at MuJoCo's stiffest time constant for the
-    stance step (2 x 50 us), a little overdamped (1.5) so that the loaded foot rarely loses the floor
-    for a step; the elliptic friction cone (a pyramidal one couples normal and friction forces at its
+    stance step (2 x 50 us), a little overdamped (1.5), with an impedance (MuJoCo's solimp) of
+    ``contact_impedance_min`` = 0.5 over the first ``contact_impedance_width_m`` = 60 um of penetration
+    rising to 0.95 beyond: a lightly loaded foot (just after touchdown, just before liftoff) then
+    settles a few microns into the floor instead of losing it for single steps, while a loaded one
+    meets the stiff contact; the elliptic friction cone (a pyramidal one couples normal and friction forces at its
     edges and chatters more); a 3 mm foot, whose rolling moves the SLIP pivot by at most a few
     millimetres per stance; ``friction_impratio`` 10 makes the friction constraint ten times harder
     than the normal one, so the foot does not creep under high tangential force.
@@ -169,6 +174,8 @@ class HopperConfig:
     integrator: str = "Euler"
     contact_timeconst_s: float = 1e-4
     contact_dampratio: float = 1.5
+    contact_impedance_min: float = 0.5
+    contact_impedance_width_m: float = 6e-5
     friction_impratio: float = 10.0
     friction_cone: str = "elliptic"
 

@@ -31,6 +31,8 @@ def model_xml(config: HopperConfig) -> str:
         "friction": repr(config.friction_coefficient),
         "contact_timeconst": repr(config.contact_timeconst_s),
         "contact_dampratio": repr(config.contact_dampratio),
+        "contact_impedance_min": repr(config.contact_impedance_min),
+        "contact_impedance_width": repr(config.contact_impedance_width_m),
         "impratio": repr(config.friction_impratio),
         "body_mass": repr(config.mass_kg),
         "body_pitch_inertia": repr(config.body_pitch_inertia_kg_m2),

@@ -8,7 +8,8 @@
    genuine forward stance. Cases whose K_sym lies outside the env's stiffness action range, or
    whose exact stance compresses the leg beyond the model's prismatic range, are not stances the
    hopper can make and are left out (the grid below lists how many remain).
-2. The landed touchdown angle is the commanded one (median 0.5 deg, max 1 deg) over 1-15 m/s.
+2. The landed touchdown angle is the commanded one (median 0.5 deg, max 1 deg) over 1-15 m/s, and
+   the foot never loses the floor during a stance (no contact dropouts).
 3. Liftoff is never declared on a loaded leg, however the contact drops out.
 4. The thrust pushes, never pulls.
 """
@@ -91,6 +92,7 @@ def test_the_foot_lands_at_the_commanded_angle(speed: float) -> None:
         assert info["commanded_touchdown_angle"] == pytest.approx(float(action[1]), abs=1e-6)
         errors_deg.append(abs(math.degrees(info["touchdown_angle"] - info["commanded_touchdown_angle"])))
         assert info["thrust_force"] >= 0.0
+        assert info["contact_dropouts"] == 0
     assert np.median(errors_deg) <= 0.5
     assert max(errors_deg) <= 1.0
 

@@ -24,7 +24,7 @@
   <worldbody>
     <light directional="true" pos="0 0 5" dir="0 0.3 -1"/>
     <geom name="floor" type="plane" size="0 0 0.1" material="grid" contype="1" conaffinity="1" condim="3"
-          friction="${friction} 0.005 0.0001" solref="${contact_timeconst} ${contact_dampratio}"/>
+          friction="${friction} 0.005 0.0001" solref="${contact_timeconst} ${contact_dampratio}" solimp="${contact_impedance_min} 0.95 ${contact_impedance_width}"/>
     <body name="torso" pos="0 0 0">
       <camera name="side_track" mode="trackcom" pos="0 -2.6 0.25" xyaxes="1 0 0 0 0.2 1"/>
       <joint name="rootx" type="slide" axis="1 0 0"/>
@@ -43,7 +43,7 @@
           <geom name="shank_geom" type="capsule" fromto="0 0 -${thigh_length} 0 0 -${foot_center}" size="0.02" rgba="0.6 0.6 0.65 1"/>
           <geom name="foot" type="sphere" pos="0 0 -${foot_center}" size="${foot_radius}" rgba="0.1 0.1 0.1 1"
                 contype="1" conaffinity="1" condim="3" friction="${friction} 0.005 0.0001"
-                solref="${contact_timeconst} ${contact_dampratio}"/>
+                solref="${contact_timeconst} ${contact_dampratio}" solimp="${contact_impedance_min} 0.95 ${contact_impedance_width}"/>
         </body>
       </body>
     </body>
