@@ -43,7 +43,7 @@ controller:
   landing_window_s: 0.03           # soft landing: the foot is brought down to rest within this time ...
   landing_speed_ratio: 1.0         # ... the leg shortening at this fraction of the hip's approach speed
   landing_late_speed_ratio: 0.9    # ... and past the predicted instant at this fraction, so that it comes down;
-  landing_release_height_m: 3.0e-4 # the servo lets the shank go this close to the floor
+  landing_release_height_m: 1.0e-4 # the servo lets the shank go this close to the floor
   thrust_height_gain: 1.0
   thrust_max_n: 3000.0
 

@@ -273,7 +273,7 @@ class ControllerConfig:
     leg_extension_lead_s: float = 0.06
     landing_window_s: float = 0.03
     landing_late_speed_ratio: float = 0.9
-    landing_release_height_m: float = 3e-4
+    landing_release_height_m: float = 1e-4
     landing_speed_ratio: float = 1.0
     thrust_height_gain: float = 1.0
     thrust_max_n: float = 3000.0

@@ -89,8 +89,9 @@ class SlipHopperEnv(gym.Env):
 
     ## Starting State
     At a flight apex: body at ``apex_height_target_m``, level and still in pitch, moving forward at
-    the initial speed, leg at rest length at the neutral-point angle ``min(asin(u Ts/(2 L0)),
-    theta_max(u))`` (Ts = 0.2 s). Without options the episode's target speed is uniform in
+    the initial speed, leg at rest length aimed at the neutral-point angle ``min(asin(u Ts/(2 L0)),
+    theta_max(u))`` (Ts = 0.2 s) and waiting ahead of it by the swing's retraction offset, as after
+    the ascent of a hop. Without options the episode's target speed is uniform in
     [``target_speed_min_m_per_s``, ``target_speed_max_m_per_s``]. The initial speed is the first
     target plus uniform noise of ``+-initial_speed_noise_m_per_s`` (floored at 0) and the height
     gets ``+-initial_height_noise_m``, from the seed, whatever the options (set both to 0 for an

@@ -90,15 +90,23 @@ class HopSimulator:
         self, height_m: float, forward_speed_m_per_s: float, leg_angle_rad: float, stiffness: float
     ) -> None:
         """Put the hopper at a flight apex: body at ``height_m`` moving at ``forward_speed_m_per_s``,
-        level and still, leg at rest length at absolute angle ``leg_angle_rad``, servos set."""
-        m, d, ids = self.model, self.data, self.ids
+        level and still, leg at rest length aimed for a touchdown at absolute angle ``leg_angle_rad``.
+
+        The leg waits ahead of that angle by the swing's retraction offset, where a hop's ascent
+        leaves it (:meth:`ThreePartController.retraction_offset_rad`): a first descent that had to
+        swing it there as well would land late at high speed.
+        """
+        m, d, ids, ctrl = self.model, self.data, self.ids, self.controller
         mujoco.mj_resetData(m, d)
         m.jnt_stiffness[ids.leg_joint] = stiffness
         d.qpos[ids.qpos_z] = height_m
         d.qpos[ids.qpos_hip] = leg_angle_rad
         d.qvel[ids.dof_x] = forward_speed_m_per_s
-        self.controller.reset()
-        self.controller.swing_target_rad = leg_angle_rad
+        ctrl.reset()
+        ctrl.swing_target_rad = leg_angle_rad
+        mujoco.mj_forward(m, d)
+        rate = ctrl.landing_rates(leg_angle_rad, ctrl.time_to_touchdown_s(leg_angle_rad))[0]
+        d.qpos[ids.qpos_hip] = leg_angle_rad - ctrl.retraction_offset_rad(rate)
         mujoco.mj_forward(m, d)
 
     def state_is_finite(self) -> bool:
