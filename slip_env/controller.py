@@ -5,23 +5,24 @@ the apex and this controller does the rest, at ``control_period_s`` (the hip tor
 updates) and at the hop's events:
 
 * **Flight, leg placement** (speed part). The hip servo drives the *absolute* leg angle
-  ``phi = body pitch + hip angle`` (rad from the vertical, positive = foot behind the hip) to
-  ``-touchdown_angle``, whatever the body pitch: ``tau = Kp (phi* - phi) - Kd phi'``, clipped.
-  Between liftoff and the apex the next action is not known yet, so the target is the last
-  commanded angle; at the apex the new one takes over. Before touchdown the leg *retracts*
-  (:meth:`ThreePartController.retraction_target`): it arrives at the touchdown angle rotating
-  backwards so that the foot's ground speed is about zero; a 0.75 kg foot landing at the body's
-  forward speed would otherwise slide before the spring builds up the normal force.
-* **Flight, foot clearance.** The prismatic leg actuator is a position servo on the leg
-  compression ``q`` (m): ``F = Kp (q* - q) - Kv q' + k q``. The ``+ k q`` term holds the spring
-  (the actuator is in series with it, like a ball-screw leg), so the servo's stiffness is ``Kp``
-  whatever the hop's ``k``; ``Kv`` gives the shank the damping ratio ``leg_servo_damping_ratio``.
-  After liftoff ``q* = leg_retraction_m`` (the foot swings forward under the hip retracted); when
-  the ballistic time to touchdown falls under ``leg_extension_lead_s``, ``q* = 0`` (rest length),
-  so the leg is extended and settled (the servo's time constant is ~1/sqrt(Kp/m) = 6 ms) when the
-  foot lands. At
-  touchdown the servo lets go (the actuator force is zero): only the MuJoCo joint spring
-  (``jnt_stiffness``) and the joint damping act on the leg in stance.
+  ``phi = body pitch + hip angle`` (rad from the vertical, positive = foot behind the hip), whatever
+  the body pitch. Between liftoff and the apex the next action is not known yet, so the target is
+  the last commanded angle; at the apex the new one takes over. The leg waits ahead of the
+  touchdown angle (a PD hold) and, in the last part of the descent, follows a cubic re-planned
+  every update from its present angle and rate to the commanded angle at the predicted touchdown,
+  arriving while rotating back at the rate that stills the foot (:meth:`ThreePartController.swing_torque_n_m`,
+  :meth:`ThreePartController.landing_rates`): the landed angle is the commanded one.
+* **Flight, foot clearance and soft landing.** The prismatic leg actuator is a servo on the leg
+  compression ``q`` (m) and its rate: ``F = Kp (q* - q) + Kv (q*' - q') + feedforward + k q``. The
+  ``+ k q`` term holds the spring (the actuator is in series with it, like a ball-screw leg), so the
+  servo's stiffness is ``Kp`` whatever the hop's ``k``; ``Kv`` gives the shank the damping ratio
+  ``leg_servo_damping_ratio``. After liftoff ``q* = leg_retraction_m`` (the foot swings forward
+  under the hip retracted); when the ballistic time to touchdown falls under
+  ``leg_extension_lead_s`` the leg returns to rest length, and in the last ``landing_window_s`` it
+  passes rest length at touchdown already shortening at the hip's approach speed
+  (:meth:`ThreePartController.update_landing`), so that the 0.75 kg shank lands at rest instead of
+  hitting the floor. Just above the floor the servo lets go: in stance only the MuJoCo joint spring
+  (``jnt_stiffness``), the joint damping and the thrust act on the leg.
 * **Stance, attitude.** A small hip torque holds the body level *on average over the hop*:
 
       tau = Kp_pitch * (pitch - pitch_0) + Kd_pitch * H / I_body,   pitch_0 = -(I_leg / I_body) phi
@@ -56,12 +57,16 @@ updates) and at the hop's events:
   rebound (damping; zero on the first hop). The ``vx`` term is what keeps the apex when the runner
   speeds up: forward kinetic energy gained in a stance comes out of the vertical motion, and a
   thrust sized from the touchdown energy alone would hand the next hop a lower apex (0.1 m lower
-  after a 2 -> 2.5 m/s hop). ``F`` is clipped to ``+-thrust_max_n`` and switched off the moment the
-  foot leaves the ground.
+  after a 2 -> 2.5 m/s hop). ``F`` is clipped to ``[0, thrust_max_n]``: the actuator pushes, never
+  pulls (a pull would lift the foot and unload the stance leg), and it is off while the foot is in
+  the air. Since it cannot take energy out in the rebound, an apex that came out too high is
+  corrected during the next compression, where the same push does negative work
+  (:meth:`ThreePartController.on_touchdown`, :meth:`ThreePartController.update_brake`).
 
 Events come from MuJoCo: touchdown = a foot-floor contact appears in flight; maximum compression =
-the leg stops compressing; liftoff = the contact disappears during the rebound for good
-(:class:`LiftoffDetector`); apex = the body's vertical velocity turns non-positive in flight.
+the body stops closing on the foot; liftoff = the contact disappears, with the leg back near rest
+length, for good (:class:`LiftoffDetector`); apex = the body's vertical velocity turns non-positive
+in flight.
 """
 
 from __future__ import annotations

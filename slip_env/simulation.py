@@ -4,11 +4,12 @@
 :meth:`HopSimulator.run_hop` steps MuJoCo until the next apex (or a termination) and returns a
 :class:`HopMeasurement`.
 
-Speed: the loop advances one control period (``nstep`` physics steps in one ``mj_step`` call) where
-no event can occur inside it, and single physics steps only near an event: before touchdown (the
-foot is closer to the floor than it can travel in a period), before liftoff (the leg is close to
-the length where the spring and thrust unload) and before the apex (the ballistic time to the apex
-is under 1.5 periods). Events are therefore located to one physics step.
+Steps: far from any event the loop advances one control period at ``flight_timestep_s`` (``nstep``
+physics steps in one ``mj_step`` call); near touchdown (the foot closer to the floor than it can
+travel in a period), during the soft landing (a few steps per update), in stance (every step, so
+that contact, dropouts and liftoff are seen at every step) and before the apex (the ballistic time
+to it under 1.5 periods) it steps at ``timestep_s``. Events are therefore located to one stance
+step; the slow checks (slip, termination) run once per control period.
 """
 
 from __future__ import annotations
