@@ -39,6 +39,8 @@ from baselines.config import (
 DEFAULT_CONFIG_PATH = CONFIG_DIR / "hopper.yaml"
 
 INTEGRATORS = ("Euler", "implicitfast", "implicit", "RK4")
+#: Largest ``apex_time_cap_s / timestep_s``: a hop that never reaches its apex stops within this many steps.
+MAX_STEPS_PER_HOP = 50_000
 FRICTION_CONES = ("elliptic", "pyramidal")
 
 #: ``(low, high, low_is_open)`` per numeric key: the physical range a value may take. Why: every env
@@ -381,6 +383,16 @@ class SlipHopperConfig:
     hopper: HopperConfig = dataclasses.field(default_factory=HopperConfig)
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
     env: EnvConfig = dataclasses.field(default_factory=EnvConfig)
+
+    def __post_init__(self) -> None:
+        # The stance is stepped (and read) one physics step at a time: bound a hop's step count, hence
+        # its wall time, whatever the timestep and the apex time cap (no hop may hang a caller).
+        steps = self.env.apex_time_cap_s / self.hopper.timestep_s
+        require(
+            steps <= MAX_STEPS_PER_HOP,
+            f"apex_time_cap_s / timestep_s must be <= {MAX_STEPS_PER_HOP} physics steps per hop, got "
+            f"{self.env.apex_time_cap_s:g} s / {self.hopper.timestep_s:g} s = {steps:.0f}",
+        )
 
 
 _SECTIONS: dict[str, type] = {"hopper": HopperConfig, "controller": ControllerConfig, "env": EnvConfig}

@@ -52,3 +52,15 @@ def test_config_path_is_used(tmp_path: Path) -> None:
     bad.write_text("env:\n  max_hop: 3\n")
     with pytest.raises(ConfigError, match="'max_hop'"):
         SlipHopperEnv(config_path=bad)
+
+
+def test_a_hop_has_a_bounded_number_of_physics_steps() -> None:
+    import pytest
+
+    from slip_env.config import MAX_STEPS_PER_HOP
+
+    # 2 s / 20 us = 100,000 steps per hop: a hop that never reaches its apex would take tens of seconds
+    with pytest.raises(ValueError, match=r"apex_time_cap_s / timestep_s must be <= 50000"):
+        SlipHopperEnv(timestep_s=2e-5, contact_timeconst_s=1e-4)
+    env = SlipHopperEnv(timestep_s=1e-4, contact_timeconst_s=2e-4, apex_time_cap_s=5.0)
+    assert env.config.env.apex_time_cap_s / env.config.hopper.timestep_s <= MAX_STEPS_PER_HOP
