@@ -15,7 +15,6 @@ import functools
 import hashlib
 import io
 import json
-import math
 import multiprocessing
 import os
 import signal
@@ -30,6 +29,7 @@ from tqdm import tqdm
 
 from baselines.atomic_io import REPORT_MARKER, OutputError, atomic_write_text, write_marker
 from baselines.strategy import theta_max
+from baselines.touchdown import nominal_stance_time
 from slip_env.observation import FORWARD_SPEED
 
 #: The per-hop columns of a log, in CSV order. Angles in rad, times in s, speeds in m/s.
@@ -161,7 +161,7 @@ class RunLog:
 
 def desired_stance_time(touchdown_angle_rad: float, forward_speed: float, leg_length_m: float) -> float:
     """Stance time (s) of a symmetric stance at this touchdown angle and speed (the plan's, never floored)."""
-    return 2.0 * leg_length_m * math.sin(touchdown_angle_rad) / max(forward_speed, 1e-6)
+    return float(nominal_stance_time(leg_length_m, touchdown_angle_rad, max(forward_speed, 1e-6)))
 
 
 def run_episode(env: gym.Env, policy: Any, profile: Any, seed: int) -> tuple[dict[str, np.ndarray], str | None]:

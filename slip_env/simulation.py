@@ -201,9 +201,7 @@ class HopSimulator:
                 compression = float(qpos[ids.qpos_leg])
                 if compression > max_compression:
                     max_compression = compression
-                force = ctrl.stiffness_n_per_m * compression + ctrl.thrust_force_n if ctrl.thrust_on else (
-                    ctrl.stiffness_n_per_m * compression
-                )
+                force = ctrl.leg_force_n()
                 if force > peak_force:
                     peak_force = force
                 if not in_contact:
