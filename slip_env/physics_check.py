@@ -19,12 +19,22 @@ import math
 import mujoco
 import numpy as np
 
-from slip_env.config import HopperConfig
+from baselines.stance import NoStanceSolutionError, numerical_stiffness, simulate_stance
+from slip_env.config import EnvConfig, HopperConfig
 from slip_env.controller import LiftoffDetector, hip_extension_rate
 from slip_env.model import HopperIndices, build_model
 
 #: Body : leg mass ratio that makes the leg's inertia negligible in the check.
 NEGLIGIBLE_LEG_MASS_RATIO = 1000
+
+#: The check's grid: body mass (kg), leg length (m), touchdown vertical speed (m/s), speeds, angles.
+CHECK_MASS_KG = 30.0
+CHECK_LEG_M = 0.6
+CHECK_VERTICAL_SPEED_M_PER_S = -1.0
+CHECK_SPEEDS_M_PER_S = (1.0, 2.0, 3.0, 6.0, 10.0, 12.0, 15.0)
+CHECK_ANGLES_DEG = (10.0, 15.0, 20.0, 25.0, 30.0, 35.0)
+#: The check's prismatic range (:func:`mujoco_stance` allows 0.45 L0 of compression).
+CHECK_COMPRESSION_RANGE_M = 0.45 * CHECK_LEG_M
 
 
 @dataclasses.dataclass(frozen=True)
@@ -133,6 +143,58 @@ def mujoco_stance(
         max_foot_slip=max_slip,
         max_pitch=max_pitch,
     )
+
+
+def check_stiffness(speed_m_per_s: float, angle_deg: float) -> float:
+    """The exact solver's symmetric-stance stiffness (N/m) of one grid case (raises NoStanceSolutionError)."""
+    return numerical_stiffness(
+        CHECK_MASS_KG,
+        CHECK_LEG_M,
+        math.radians(angle_deg),
+        speed_m_per_s,
+        CHECK_VERTICAL_SPEED_M_PER_S,
+        criterion="symmetric",
+    ).stiffness
+
+
+def physics_check_cases() -> list[tuple[float, float]]:
+    """(speed m/s, angle deg) pairs of the grid whose exact symmetric stance the hopper can make.
+
+    Left out: cases with no symmetric stance, those whose stiffness is outside the env's stiffness
+    action range, and those whose exact stance compresses the leg beyond the check's prismatic range.
+    """
+    env = EnvConfig()
+    cases = []
+    for speed in CHECK_SPEEDS_M_PER_S:
+        for angle_deg in CHECK_ANGLES_DEG:
+            try:
+                stiffness = check_stiffness(speed, angle_deg)
+            except NoStanceSolutionError:
+                continue
+            if not env.stiffness_min_n_per_m <= stiffness <= env.stiffness_max_n_per_m:
+                continue
+            exact = simulate_stance(
+                CHECK_MASS_KG, CHECK_LEG_M, stiffness, math.radians(angle_deg), speed, CHECK_VERTICAL_SPEED_M_PER_S
+            )
+            if exact.max_compression < CHECK_COMPRESSION_RANGE_M:
+                cases.append((speed, angle_deg))
+    return cases
+
+
+def check_against_exact(
+    speed_m_per_s: float, angle_deg: float, hopper: HopperConfig | None = None
+) -> tuple[float, float]:
+    """One grid case: (relative stance-time error, liftoff-angle error in deg) of MuJoCo vs the exact stance.
+
+    A MuJoCo stance that does not lift off counts as an infinite error.
+    """
+    stiffness = check_stiffness(speed_m_per_s, angle_deg)
+    args = (CHECK_MASS_KG, CHECK_LEG_M, stiffness, math.radians(angle_deg), speed_m_per_s, CHECK_VERTICAL_SPEED_M_PER_S)
+    exact = simulate_stance(*args)
+    sim = mujoco_stance(*args, hopper=hopper)
+    if sim.outcome != "liftoff":
+        return math.inf, math.inf
+    return abs(sim.stance_time / exact.stance_time - 1.0), abs(math.degrees(sim.liftoff_angle - exact.liftoff_angle))
 
 
 def _state(data: mujoco.MjData) -> tuple[float, np.ndarray, np.ndarray]:

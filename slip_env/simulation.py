@@ -43,6 +43,7 @@ UNSTABLE_WARNINGS = (
     mujoco.mjtWarning.mjWARN_CONTACTFULL,
     mujoco.mjtWarning.mjWARN_CNSTRFULL,
 )
+_UNSTABLE_WARNING_INDICES = np.array([int(w) for w in UNSTABLE_WARNINGS])
 
 
 @dataclasses.dataclass
@@ -85,6 +86,7 @@ class HopSimulator:
         self.period_s = self.steps_per_period * hopper.flight_timestep_s
         self.liftoff = LiftoffDetector(self.model.opt.timestep)
         self.physics_steps = 0
+        self._warning_counts = self.data.warning.number
 
     # --- state --------------------------------------------------------------------------------
     def reset_to_apex(
@@ -110,12 +112,22 @@ class HopSimulator:
         d.qpos[ids.qpos_hip] = leg_angle_rad - ctrl.retraction_offset_rad(rate)
         mujoco.mj_forward(m, d)
 
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        del state["_warning_counts"]  # a view into the data's memory: rebuilt, not copied
+        return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._warning_counts = self.data.warning.number
+
     def state_is_finite(self) -> bool:
-        return bool(np.isfinite(self.data.qpos).all() and np.isfinite(self.data.qvel).all())
+        # One reduction for both vectors (this runs every control period): any NaN or inf makes the sum so.
+        return math.isfinite(float(self.data.qpos.sum()) + float(self.data.qvel.sum()))
 
     def has_unstable_warning(self) -> bool:
-        warnings = self.data.warning
-        return any(warnings[w].number > 0 for w in UNSTABLE_WARNINGS)
+        # A live view of the warning counters (it follows the data), indexed once: this runs every period.
+        return bool(self._warning_counts[_UNSTABLE_WARNING_INDICES].any())
 
     # --- one hop ------------------------------------------------------------------------------
     def run_hop(
@@ -149,6 +161,9 @@ class HopSimulator:
         opt = m.opt
         stance_dt, flight_dt = self.stance_timestep_s, self.flight_timestep_s
         next_update = -math.inf
+        current_dt = float(opt.timestep)
+        leg_q, pitch_q, hip_q, dof_z = ids.qpos_leg, ids.qpos_pitch, ids.qpos_hip, ids.dof_z
+        liftoff, step = self.liftoff, mujoco.mj_step
         while True:
             stance = phase is Phase.COMPRESSION or phase is Phase.REBOUND
             # The stance laws (and the slow checks: slip, termination) run every control period;
@@ -159,82 +174,101 @@ class HopSimulator:
                 next_update = float(d.time) + period - 0.5 * stance_dt
             if period_due or not stance:
                 ctrl.update(phase)
-            # Step size and count until an event might happen: the flight step and a whole control
-            # period far from events, the stance step one at a time near them and in stance.
+            if stance:
+                # Stance: contact and liftoff are read at every physics step, so a contact lost for
+                # one step is seen (and counted) instead of being sampled at the end of a block. The
+                # steps between two control updates run in this inner loop (the hot path).
+                if current_dt != stance_dt:
+                    opt.timestep = current_dt = stance_dt
+                stiffness = ctrl.stiffness_n_per_m
+                while True:
+                    step(m, d)
+                    self.physics_steps += 1
+                    if d.time >= next_frame:
+                        on_frame()
+                        next_frame += frame_period_s
+                    in_contact = d.ncon > 0
+                    compression = float(qpos[leg_q])
+                    if compression > max_compression:
+                        max_compression = compression
+                    force = stiffness * compression + (ctrl.thrust_force_n if ctrl.thrust_on else 0.0)
+                    if force > peak_force:
+                        peak_force = force
+                    if not in_contact:
+                        stance_steps_without_contact += 1
+                    elif period_due:
+                        # Sliding only: a rolling sphere's centre travels foot_radius * (leg rotation).
+                        rolled = foot_radius * (float(qpos[pitch_q] + qpos[hip_q]) - touchdown_leg_angle)
+                        max_slip = max(max_slip, abs(float(foot_xpos[0]) - touchdown_foot_x - rolled))
+                    if phase is Phase.COMPRESSION:
+                        if max_compression > LOADED_COMPRESSION_M and hip_extension_rate(d, ids) > 0.0:
+                            phase = Phase.REBOUND
+                            ctrl.on_max_compression(apex_height_error_m)
+                    else:
+                        if ctrl.thrust_on != in_contact:
+                            ctrl.set_thrust(in_contact)
+                        # The extension rate only matters until the detector has seen the rebound.
+                        extension_rate = 1.0 if liftoff.rebounding else hip_extension_rate(d, ids)
+                        if liftoff.update(in_contact, max_compression, extension_rate, d, compression):
+                            liftoff_time, liftoff_qpos, _ = liftoff.liftoff_state
+                            # The confirming absence is the liftoff itself, not a dropout.
+                            result.contact_dropouts = stance_steps_without_contact - liftoff.steps_without_contact
+                            result.stance_time = liftoff_time - touchdown_time
+                            result.liftoff_angle = float(liftoff_qpos[pitch_q] + liftoff_qpos[hip_q])
+                            result.max_compression = max_compression
+                            result.peak_leg_force = peak_force
+                            result.thrust_force = ctrl.thrust_force_n
+                            result.foot_slip = max_slip
+                            ctrl.on_liftoff(float(liftoff_qpos[leg_q]), mechanical_energy(m, d))
+                            phase = Phase.ASCENT
+                    if max_slip > cfg.foot_slip_max_m:
+                        result.foot_slip = max_slip
+                        result.termination = "foot_slip"
+                    if result.termination is None and period_due:
+                        result.termination = self._termination(start_time)
+                    if result.termination is not None:
+                        return result
+                    if phase is Phase.ASCENT or d.time >= next_update:
+                        break
+                    period_due = False
+                continue
+
+            # Flight: the flight step and a whole control period far from events, the stance step
+            # (a few at a time) near them.
             nstep = 1
             if phase is Phase.DESCENT:
                 clearance = foot_xpos[2] - foot_radius
-                approach = abs(qvel[ids.dof_z]) + abs(qvel[ids.dof_leg])
+                approach = abs(qvel[dof_z]) + abs(qvel[ids.dof_leg])
                 far = clearance > approach * period * 1.5 + 0.002 and ctrl.landing_window_s is None
                 if not far and clearance > approach * LANDING_UPDATE_S * 1.5 + 5e-4:
                     # The soft landing is servoed every LANDING_UPDATE_S, single steps at the floor.
                     nstep = max(1, round(LANDING_UPDATE_S / stance_dt))
-            elif phase is Phase.ASCENT:
-                far = qvel[ids.dof_z] > 1.5 * period * gravity
             else:
-                # Stance: contact and liftoff are read at every physics step, so a contact lost for
-                # one step is seen (and counted) instead of being sampled at the end of a block.
-                far = False
+                far = qvel[dof_z] > 1.5 * period * gravity
             if far:
-                opt.timestep, nstep = flight_dt, n_period
+                dt, nstep = flight_dt, n_period
             else:
-                opt.timestep = stance_dt
-            mujoco.mj_step(m, d, nstep=nstep)
+                dt = stance_dt
+            if current_dt != dt:
+                opt.timestep = current_dt = dt
+            step(m, d, nstep)
             self.physics_steps += nstep
             if d.time >= next_frame:
                 on_frame()
                 next_frame += frame_period_s
-            in_contact = d.ncon > 0
 
             if phase is Phase.DESCENT:
-                if in_contact:
+                if d.ncon > 0:
                     phase = Phase.COMPRESSION
                     touchdown_time = float(d.time)
                     touchdown_foot_x = float(foot_xpos[0])
-                    result.touchdown_angle = -float(qpos[ids.qpos_pitch] + qpos[ids.qpos_hip])
-                    result.touchdown_vertical_speed = float(qvel[ids.dof_z])
-                    touchdown_leg_angle = float(qpos[ids.qpos_pitch] + qpos[ids.qpos_hip])
+                    result.touchdown_angle = -float(qpos[pitch_q] + qpos[hip_q])
+                    result.touchdown_vertical_speed = float(qvel[dof_z])
+                    touchdown_leg_angle = float(qpos[pitch_q] + qpos[hip_q])
                     stance_steps_without_contact = 0
                     ctrl.on_touchdown(apex_height_error_m)
                     next_update = -math.inf  # the stance laws take over at once
-            elif phase is Phase.COMPRESSION or phase is Phase.REBOUND:
-                compression = float(qpos[ids.qpos_leg])
-                if compression > max_compression:
-                    max_compression = compression
-                force = ctrl.leg_force_n()
-                if force > peak_force:
-                    peak_force = force
-                if not in_contact:
-                    stance_steps_without_contact += 1
-                elif period_due:
-                    # Sliding only: a rolling sphere's centre travels foot_radius * (leg rotation).
-                    rolled = foot_radius * (float(qpos[ids.qpos_pitch] + qpos[ids.qpos_hip]) - touchdown_leg_angle)
-                    max_slip = max(max_slip, abs(float(foot_xpos[0]) - touchdown_foot_x - rolled))
-                if phase is Phase.COMPRESSION:
-                    if max_compression > LOADED_COMPRESSION_M and hip_extension_rate(d, ids) > 0.0:
-                        phase = Phase.REBOUND
-                        ctrl.on_max_compression(apex_height_error_m)
-                else:
-                    if ctrl.thrust_on != in_contact:
-                        ctrl.set_thrust(in_contact)
-                    # The extension rate only matters until the detector has seen the rebound.
-                    extension_rate = 1.0 if self.liftoff.rebounding else hip_extension_rate(d, ids)
-                    if self.liftoff.update(in_contact, max_compression, extension_rate, d, compression):
-                        liftoff_time, liftoff_qpos, _ = self.liftoff.liftoff_state
-                        # The confirming absence is the liftoff itself, not a dropout.
-                        result.contact_dropouts = stance_steps_without_contact - self.liftoff.steps_without_contact
-                        result.stance_time = liftoff_time - touchdown_time
-                        result.liftoff_angle = float(liftoff_qpos[ids.qpos_pitch] + liftoff_qpos[ids.qpos_hip])
-                        result.max_compression = max_compression
-                        result.peak_leg_force = peak_force
-                        result.thrust_force = ctrl.thrust_force_n
-                        result.foot_slip = max_slip
-                        ctrl.on_liftoff(float(liftoff_qpos[ids.qpos_leg]), mechanical_energy(m, d))
-                        phase = Phase.ASCENT
-                if max_slip > cfg.foot_slip_max_m:
-                    result.foot_slip = max_slip
-                    result.termination = "foot_slip"
-            elif qvel[ids.dof_z] <= 0.0:  # ascent -> apex
+            elif qvel[dof_z] <= 0.0:  # ascent -> apex
                 result.apex_height = float(qpos[ids.qpos_z])
                 result.forward_speed = float(qvel[ids.dof_x])
                 return result
@@ -246,7 +280,7 @@ class HopSimulator:
 
     def _termination(self, start_time: float) -> str | None:
         cfg, d, ids = self.env_config, self.data, self.ids
-        if not self.state_is_finite() or self.has_unstable_warning():
+        if self.has_unstable_warning() or not self.state_is_finite():
             return "unstable"
         if d.qpos[ids.qpos_z] < cfg.fall_height_m:
             return "fall_height"

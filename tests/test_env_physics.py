@@ -21,42 +21,27 @@ import numpy as np
 import pytest
 
 from baselines.policies import make_policy
-from baselines.stance import NoStanceSolutionError, numerical_stiffness, simulate_stance
-from slip_env.config import EnvConfig
+from baselines.stance import numerical_stiffness, simulate_stance
 from slip_env.controller import LIFTOFF_COMPRESSION_FRACTION, LiftoffDetector
 from slip_env.hopper import SlipHopperEnv
-from slip_env.physics_check import mujoco_stance
+from slip_env.physics_check import (
+    CHECK_ANGLES_DEG,
+    CHECK_LEG_M,
+    CHECK_MASS_KG,
+    CHECK_SPEEDS_M_PER_S,
+    CHECK_VERTICAL_SPEED_M_PER_S,
+    mujoco_stance,
+    physics_check_cases,
+)
 from slip_env.profiles import ConstantProfile
 
-MASS_KG = 30.0
-LEG_M = 0.6
-VY0 = -1.0
-SPEEDS_M_PER_S = (1.0, 2.0, 3.0, 6.0, 10.0, 12.0, 15.0)
-ANGLES_DEG = (10.0, 15.0, 20.0, 25.0, 30.0, 35.0)
-#: The check's prismatic range (``physics_check`` uses 0.45 L0 of compression).
-COMPRESSION_RANGE_M = 0.45 * LEG_M
+MASS_KG = CHECK_MASS_KG
+LEG_M = CHECK_LEG_M
+VY0 = CHECK_VERTICAL_SPEED_M_PER_S
+SPEEDS_M_PER_S = CHECK_SPEEDS_M_PER_S
+ANGLES_DEG = CHECK_ANGLES_DEG
 
-
-def _hopper_cases() -> list[tuple[float, float]]:
-    """(speed, angle) pairs of the grid whose exact symmetric stance the hopper can make."""
-    env = EnvConfig()
-    cases = []
-    for speed in SPEEDS_M_PER_S:
-        for angle_deg in ANGLES_DEG:
-            theta0 = math.radians(angle_deg)
-            try:
-                stiffness = numerical_stiffness(MASS_KG, LEG_M, theta0, speed, VY0, criterion="symmetric").stiffness
-            except NoStanceSolutionError:
-                continue
-            if not env.stiffness_min_n_per_m <= stiffness <= env.stiffness_max_n_per_m:
-                continue
-            exact = simulate_stance(MASS_KG, LEG_M, stiffness, theta0, speed, VY0)
-            if exact.max_compression < COMPRESSION_RANGE_M:
-                cases.append((speed, angle_deg))
-    return cases
-
-
-CASES = _hopper_cases()
+CASES = physics_check_cases()
 
 
 def test_the_grid_covers_the_speed_and_angle_range() -> None:
