@@ -211,6 +211,7 @@ class ThreePartController:
         self.brake_work_j = 0.0
         self.last_brake_compression_m = 0.0
         self.leg_retracted = False
+        self.spring_slack = False
         self.landing_window_s: float | None = None
         self.set_leg_servo(0.0)
         self.data.ctrl[self.ids.hip_actuator] = 0.0
@@ -284,11 +285,20 @@ class ThreePartController:
         )
 
     def set_leg_force(self, extension_force_n: float) -> None:
-        """Stance mode: a plain force along the leg, positive = extending (pushing the foot down)."""
+        """Stance mode: a plain force along the leg, positive = extending (pushing the foot down).
+
+        While :attr:`spring_slack` is set (a touchdown with the leg still beyond rest length) the
+        actuator also cancels the spring (``+ k q``), which would otherwise pull the foot up.
+        """
         a = self.ids.leg_actuator
         self.model.actuator_gainprm[a, 0] = 1.0
-        self.model.actuator_biasprm[a, 0:3] = 0.0
+        self.model.actuator_biasprm[a, 0:3] = (0.0, self.stiffness_n_per_m if self.spring_slack else 0.0, 0.0)
         self.data.ctrl[a] = -extension_force_n
+
+    def take_up_slack(self) -> None:
+        """The leg has reached rest length in stance: from here on the spring acts in full."""
+        self.spring_slack = False
+        self.model.actuator_biasprm[self.ids.leg_actuator, 1] = 0.0
 
     # --- hip --------------------------------------------------------------------------------
     def update(self, phase: Phase) -> None:
@@ -465,6 +475,10 @@ class ThreePartController:
         energy into height) is corrected here: the same push, made while the leg compresses,
         removes ``thrust_height_gain * M g * excess`` (:meth:`update_brake`).
         """
+        # A SLIP leg's spring only pushes: a foot that lands with the leg still a few mm beyond rest
+        # length (the landing's timing error) would be pulled off the floor by k * extension, a few
+        # hundred N at the stiffest legs, so the spring holds off until the leg is back at rest length.
+        self.spring_slack = float(self.data.qpos[self.ids.qpos_leg]) < 0.0
         self.set_leg_force(0.0)
         self.thrust_force_n = 0.0
         self.thrust_on = False
@@ -529,6 +543,7 @@ class ThreePartController:
         thrust_work_j = self.thrust_work_j + self.thrust_force_n * last_push_m
         self.rebound_loss_j = max(self.energy_max_compression_j + thrust_work_j - liftoff_energy_j, 0.0)
         self.thrust_on = False
+        self.spring_slack = False
         self.set_leg_servo(self.config.leg_retraction_m)
         self.leg_retracted = True
 

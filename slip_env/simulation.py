@@ -191,6 +191,8 @@ class HopSimulator:
                     compression = float(qpos[leg_q])
                     if compression > max_compression:
                         max_compression = compression
+                        if ctrl.spring_slack and compression >= 0.0:
+                            ctrl.take_up_slack()
                     force = stiffness * compression + (ctrl.thrust_force_n if ctrl.thrust_on else 0.0)
                     if force > peak_force:
                         peak_force = force
