@@ -13,7 +13,7 @@ from baselines.config import ConfigError, from_mapping, load_yaml, require
 class PPOConfig:
     """stable-baselines3 PPO hyperparameters (names as in ``stable_baselines3.PPO``)."""
 
-    total_timesteps: int = 60_000
+    total_timesteps: int = 100_000
     n_envs: int = 2
     n_steps: int = 256
     batch_size: int = 128
@@ -56,19 +56,19 @@ class TrainingConfig:
     ``max_wall_time_s`` of learning, whichever comes first.
     """
 
-    target_speed_range_m_per_s: tuple[float, float] = (1.0, 8.0)
+    target_speed_range_m_per_s: tuple[float, float] = (1.0, 15.0)
     speed_step_m_per_s: float = 1.0
     hops_per_step: int = 15
     hops_per_episode: int = 90
     randomize_mass_fraction: float = 0.0
     randomize_friction_fraction: float = 0.0
     randomize_leg_length_fraction: float = 0.0
-    checkpoint_every_steps: int = 5_000
-    eval_every_steps: int = 5_000
+    checkpoint_every_steps: int = 4_000
+    eval_every_steps: int = 4_000
     eval_episodes: int = 1
     eval_profile: str = "validation"
     eval_seed: int = 10_000
-    max_wall_time_s: float = 1140.0
+    max_wall_time_s: float = 540.0
 
     def __post_init__(self) -> None:
         low, high = self.target_speed_range_m_per_s

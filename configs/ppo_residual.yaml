@@ -4,7 +4,7 @@ residual:
   angle_scale_deg: 3.0        # angle = theta_TMM + 3 deg * a_theta
 
 ppo:
-  total_timesteps: 60000      # hops
+  total_timesteps: 100000     # hops (the wall-time cap below ends the run first)
   n_envs: 2                   # one per core (SubprocVecEnv)
   n_steps: 256
   batch_size: 128
@@ -21,16 +21,16 @@ ppo:
   seed: 1000                  # evaluation seeds are 0, 1, 2: training never sees them
 
 training:
-  target_speed_range_m_per_s: [1.0, 8.0]
+  target_speed_range_m_per_s: [1.0, 15.0]
   speed_step_m_per_s: 1.0
   hops_per_step: 15
   hops_per_episode: 90
   randomize_mass_fraction: 0.0
   randomize_friction_fraction: 0.0
   randomize_leg_length_fraction: 0.0
-  checkpoint_every_steps: 5000
-  eval_every_steps: 5000
+  checkpoint_every_steps: 4000
+  eval_every_steps: 4000
   eval_episodes: 1
-  eval_profile: validation       # 1.5..7.5 m/s: model selection never sees the paper profile
+  eval_profile: validation       # 1.5..13.5..1.5 m/s: model selection never sees a test profile
   eval_seed: 10000
-  max_wall_time_s: 1140.0        # stop learning after 19 min, whatever total_timesteps says
+  max_wall_time_s: 540.0         # stop learning after 9 min (a <= 10 min run on 2 cores)

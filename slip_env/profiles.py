@@ -152,11 +152,13 @@ def low_multistep(
 
 
 def validation_multistep(
-    start: float = 1.5, stop: float = 7.5, step: float = 1.0, hops_per_step: int = 15
+    start: float = 1.5, stop: float = 13.5, step: float = 2.0, hops_per_step: int = 10
 ) -> MultistepProfile:
-    """1.5, 2.5, ..., 7.5 m/s, each held 15 hops: for model selection during training, so that the
-    paper's profile stays a held-out test."""
-    return MultistepProfile(_steps(start, stop, step), hops_per_step)
+    """1.5, 3.5, ..., 13.5 m/s and back down to 1.5, each held 10 hops: model selection during
+    training over the whole speed range, accelerating and braking, at speeds none of the test
+    profiles (paper, ultra, braking: whole m/s) holds."""
+    up = _steps(start, stop, step)
+    return MultistepProfile(up + tuple(reversed(up[:-1])), hops_per_step)
 
 
 #: Named profiles, for command lines and configs.
