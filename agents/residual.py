@@ -7,27 +7,34 @@ would take in the same state:
     stiffness       = k_TMM * (1 + stiffness_scale * a_k)        (multiplicative)
     touchdown angle = theta_TMM + angle_scale_rad * a_theta       (additive)
 
-so a zero residual gives exactly TMM's action. The result is clipped to the base env's action
-bounds (the base env flags it in ``info["action_clipped"]``).
+so a zero residual gives exactly TMM's action. A residual outside [-1, 1] is clipped first
+(``info["residual_clipped"]``); the resulting action is clipped to the base env's SI bounds (the
+base env flags that in ``info["action_clipped"]``).
 
 Observation: the base observation (:mod:`slip_env.observation`, SI units) followed by TMM's action
 ``[k_TMM (N/m), theta_TMM (rad)]`` for this state. With ``normalize_observation=True`` (what training
 uses) every element is divided by a fixed reference scale (:data:`OBSERVATION_SCALES`), so the
 network sees values of order one without running statistics that would have to ship with a model.
 
-``info`` gains ``tmm_stiffness``, ``tmm_touchdown_angle`` and ``residual`` (the clipped ``a``).
+``info`` gains ``tmm_stiffness``, ``tmm_touchdown_angle``, ``residual`` (the clipped ``a``) and
+``residual_clipped``.
+
+``SlipHopperResidual-v0`` (registered by :mod:`slip_env` with the entry point
+``agents.residual:make_residual_env``) is this wrapper on ``SlipHopper-v0``.
 """
 
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
+from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
-from baselines.config import require
-from baselines.policies import PolicyConfig, TMMPolicy
+from baselines.config import from_mapping, require
+from baselines.policies import PolicyConfig, TMMPolicy, require_si_actions
 from slip_env.observation import OBSERVATION_NAMES, OBSERVATION_SIZE
 
 #: Reference scale of each element of the residual observation (base observation, then TMM's action).
@@ -45,6 +52,15 @@ OBSERVATION_SCALES: dict[str, float] = {
     "tmm_stiffness": 2.0e4,
     "tmm_touchdown_angle": 0.5,
 }
+
+
+#: Messages of the Gymnasium and SB3 env checkers that the residual env earns on purpose (see
+#: :class:`TMMResidualWrapper`).
+DELIBERATE_CHECKER_WARNINGS = (
+    "A Box observation space minimum value is -infinity",
+    "A Box observation space maximum value is infinity",
+    "is different from the unwrapped version",
+)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -82,23 +98,58 @@ def residual_observation(base_observation: np.ndarray, tmm_action: np.ndarray, n
     return (full / _SCALES if normalize else full).astype(np.float32)
 
 
-class TMMResidualWrapper(gym.Wrapper):
+def _as_config(value: Any, cls: type, key: str) -> Any:
+    """``value`` as a ``cls`` dataclass: None -> defaults, a mapping -> checked by key (ConfigError, a ValueError)."""
+    if value is None:
+        return cls()
+    if isinstance(value, cls):
+        return value
+    if isinstance(value, Mapping):
+        return from_mapping(cls, value, key)
+    raise ValueError(f"{key} must be a {cls.__name__}, a mapping of its keys or None, got {value!r}")
+
+
+class TMMResidualWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """``SlipHopper-v0`` with a residual action on top of :class:`TMMPolicy` (see the module docstring).
 
     Action space: ``Box(-1, 1, (2,), float32)``. Observation space: ``Box(-inf, inf, (12,), float32)``.
     Reward, termination and truncation are the base env's.
+
+    ``env`` must take SI actions (``SlipHopper-v0`` with ``normalize_actions=False``, the default), else
+    ``ValueError``. ``config`` (:class:`ResidualConfig`) and ``gains`` (:class:`PolicyConfig`, TMM's foot
+    placement) may be given as mappings of their keys, checked by name. The constructor arguments are
+    recorded (:class:`gymnasium.utils.RecordConstructorArgs`, as plain mappings), so ``gym.make(env.spec)``
+    rebuilds the same wrapped env.
+
+    Checker warnings: ``gymnasium.utils.env_checker.check_env`` and
+    ``stable_baselines3.common.env_checker.check_env`` pass with these only, all deliberate
+    (:data:`DELIBERATE_CHECKER_WARNINGS`): "A Box observation space minimum value is -infinity" and "A
+    Box observation space maximum value is infinity" (the first ten elements are the base env's
+    physical quantities, with no hard bound), and Gymnasium's note that the env "is different from the
+    unwrapped version" (this env *is* a wrapper; the spaces and the API the checker checks are its own).
     """
 
     def __init__(
         self,
         env: gym.Env,
-        config: ResidualConfig | None = None,
-        gains: PolicyConfig | None = None,
+        config: ResidualConfig | Mapping[str, Any] | None = None,
+        gains: PolicyConfig | Mapping[str, Any] | None = None,
         normalize_observation: bool = True,
     ) -> None:
+        require_si_actions(env, "TMMResidualWrapper (it adds the residual to TMM's SI action)")
+        if not isinstance(normalize_observation, (bool, np.bool_)):
+            raise ValueError(f"normalize_observation must be True or False, got {normalize_observation!r}")
+        config = _as_config(config, ResidualConfig, "residual config")
+        gains = None if gains is None else _as_config(gains, PolicyConfig, "gains")
+        gym.utils.RecordConstructorArgs.__init__(
+            self,
+            config=dataclasses.asdict(config),
+            gains=None if gains is None else dataclasses.asdict(gains),
+            normalize_observation=bool(normalize_observation),
+        )
         super().__init__(env)
-        self.config = config or ResidualConfig()
-        self.normalize_observation = normalize_observation
+        self.config = config
+        self.normalize_observation = bool(normalize_observation)
         base = env.unwrapped
         self.tmm = TMMPolicy(robot=getattr(base, "robot", None), strategy=getattr(base, "strategy", None), gains=gains)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
@@ -118,10 +169,39 @@ class TMMResidualWrapper(gym.Wrapper):
         residual = np.asarray(action, dtype=np.float64).reshape(2)
         if not np.all(np.isfinite(residual)):
             raise ValueError(f"residual action must be finite, got {residual}")
-        residual = np.clip(residual, -1.0, 1.0)
+        clipped = np.clip(residual, -1.0, 1.0)
         tmm_action = self._tmm_action.copy()
-        base_action = residual_to_action(residual, tmm_action, self.config)
+        base_action = residual_to_action(clipped, tmm_action, self.config)
         observation, reward, terminated, truncated, info = self.env.step(base_action.astype(np.float32))
         info = dict(info, tmm_stiffness=float(tmm_action[0]), tmm_touchdown_angle=float(tmm_action[1]),
-                    residual=residual.copy())
+                    residual=clipped, residual_clipped=bool(np.any(clipped != residual)))
         return self._observe(observation), reward, terminated, truncated, info
+
+
+def make_residual_env(
+    render_mode: str | None = None,
+    *,
+    residual: ResidualConfig | Mapping[str, Any] | None = None,
+    gains: PolicyConfig | Mapping[str, Any] | None = None,
+    normalize_observation: bool = True,
+    config_path: str | Path | None = None,
+    **overrides: Any,
+) -> TMMResidualWrapper:
+    """The entry point of ``SlipHopperResidual-v0``: :class:`TMMResidualWrapper` on a ``SlipHopperEnv``.
+
+    ``residual`` (e.g. ``{"stiffness_scale": 0.3, "angle_scale_deg": 3.0}``), ``gains`` and
+    ``normalize_observation`` go to the wrapper; ``render_mode``, ``config_path`` and ``overrides`` (the
+    keys of :class:`slip_env.hopper.SlipHopperEnv`, e.g. ``max_hops``) to the base env. The base env
+    takes SI actions (the residual is the normalised action), so ``normalize_actions=True`` raises
+    ``ValueError``.
+    """
+    from slip_env.hopper import SlipHopperEnv
+
+    if overrides.get("normalize_actions"):
+        raise ValueError(
+            "normalize_actions must not be set for SlipHopperResidual-v0: its action, the residual, is "
+            "already in [-1, 1]^2 and the base env it corrects TMM on takes SI actions"
+        )
+    overrides.pop("normalize_actions", None)
+    base = SlipHopperEnv(render_mode=render_mode, config_path=config_path, **overrides)
+    return TMMResidualWrapper(base, residual, gains, normalize_observation)

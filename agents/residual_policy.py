@@ -14,7 +14,7 @@ import numpy as np
 
 from agents.residual import ResidualConfig, residual_observation, residual_to_action
 from baselines.config import ConfigError, load_section
-from baselines.policies import PolicyConfig, TMMPolicy, unbatch_observation
+from baselines.policies import PolicyConfig, TMMPolicy, require_si_actions, unbatch_observation
 
 PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 
@@ -63,10 +63,13 @@ def load_residual_policy(
 ) -> ResidualPolicy:
     """Load a trained residual model (default: the shipped one) with the residual config saved beside it.
 
-    The config is read from the ``residual`` section of ``<model stem>.yaml`` next to the zip.
+    The config is read from the ``residual`` section of ``<model stem>.yaml`` next to the zip. The
+    policy commands SI actions: an ``env`` with another action space raises ``ValueError``.
     """
     from stable_baselines3 import PPO
 
+    if env is not None:
+        require_si_actions(env, "the PPO residual policy")
     path = Path(model_path) if model_path is not None else shipped_model_path()
     if not path.is_file():
         raise ConfigError(

@@ -348,6 +348,25 @@ POLICIES: dict[str, type[AnalyticPolicy]] = {
 }
 
 
+def require_si_actions(env: Any, who: str) -> None:
+    """Raise ``ValueError`` unless ``env`` takes the SI action ``[stiffness N/m, touchdown angle rad]``.
+
+    An env takes SI actions when its action space is its base env's ``si_action_space`` (the
+    default of ``SlipHopper-v0``); ``normalize_actions=True``, the residual wrapper or a rescaling
+    wrapper change it. Why refuse instead of converting: an analytic action fed to a normalised space
+    would be clipped to [-1, 1] and run the hopper on nonsense without any error. ``who`` names the caller.
+    """
+    base = getattr(env, "unwrapped", env)
+    si_space = getattr(base, "si_action_space", None)
+    if si_space is None or getattr(env, "action_space", None) == si_space:
+        return
+    raise ValueError(
+        f"env must take SI actions [stiffness N/m, touchdown angle rad] for {who}, but its action space is "
+        f"{env.action_space}; make it with normalize_actions=False (the default), or convert each SI action "
+        "with env.unwrapped.action_from_si(action)"
+    )
+
+
 def make_policy(
     name: str,
     env: Any = None,
@@ -357,10 +376,14 @@ def make_policy(
     """Build the analytic policy called ``name`` (one of :data:`POLICIES`).
 
     With ``env`` given, the robot parameters come from the env (its ``robot`` attribute, a
-    :class:`RobotConfig`) so the policy plans for the body it drives.
+    :class:`RobotConfig`) so the policy plans for the body it drives. Analytic policies command SI
+    actions: an ``env`` whose action space is not SI (``normalize_actions=True``, the residual env)
+    raises ``ValueError`` (:func:`require_si_actions`).
     """
     if name not in POLICIES:
         raise ConfigError(f"unknown policy {name!r}; known analytic policies: {', '.join(POLICIES)}")
+    if env is not None:
+        require_si_actions(env, f"the analytic policy {name!r}")
     robot = getattr(getattr(env, "unwrapped", env), "robot", None) if env is not None else None
     strategy = getattr(getattr(env, "unwrapped", env), "strategy", None) if env is not None else None
     return POLICIES[name](robot=robot, strategy=strategy, gains=gains)

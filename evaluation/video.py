@@ -1,8 +1,9 @@
 """``slip-bench video``: run a policy on ``SlipHopper-v0`` and save the run as a GIF (or MP4).
 
-Frames are the env's per-hop frames (:meth:`SlipHopperEnv.render_hop_frames`, ``render_fps`` of
-simulated time), so the video plays in real time. Policies: ``constant`` (the neutral-point angle
-and the HMM stiffness for the target speed, fixed), ``random`` (uniform actions), or any name
+Frames are the env's ``rgb_array_list`` frames (every hop's motion at ``render_fps`` of simulated
+time, on one clock across hops), written at ``render_fps``, so the video plays in real time.
+Policies: ``constant`` (the neutral-point angle and the HMM stiffness for the target speed, fixed),
+``random`` (uniform actions), or any name
 :func:`evaluation.registry.make_policy` knows (the analytic baselines and ``ppo-residual``).
 The file is written whole or not at all.
 """
@@ -68,26 +69,29 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--height", type=int, default=360)
 
 
-def record(policy_name: str, hops: int, target_speed: float, seed: int, width: int, height: int) -> list[np.ndarray]:
-    """Frames of ``hops`` hops of ``policy_name``; a terminated episode is reset and continued."""
+def record(
+    policy_name: str, hops: int, target_speed: float, seed: int, width: int, height: int
+) -> tuple[list[np.ndarray], int]:
+    """Frames of ``hops`` hops of ``policy_name`` and their rate (frames per simulated second); a
+    terminated episode is reset and continued."""
     import gymnasium as gym
 
     import slip_env  # noqa: F401  (registers SlipHopper-v0)
 
-    env = gym.make("SlipHopper-v0", render_mode="rgb_array", render_width=width, render_height=height)
+    env = gym.make("SlipHopper-v0", render_mode="rgb_array_list", render_width=width, render_height=height)
     try:
         obs, _ = env.reset(seed=seed, options={"target_speed": target_speed})
         policy = make_video_policy(policy_name, env, target_speed, seed)
-        frames = [env.render()]
+        frames: list[np.ndarray] = []
         for _ in range(hops):
             action, _ = policy.predict(obs, deterministic=True)
             obs, _, terminated, truncated, _ = env.step(action)
-            frames.extend(env.unwrapped.render_hop_frames())
+            frames.extend(env.render())  # the reset's apex frame (first time) and this hop's motion
             if terminated or truncated:
                 obs, _ = env.reset(options={"target_speed": target_speed})
                 if hasattr(policy, "reset"):
                     policy.reset()
-        return frames
+        return frames, int(env.metadata["render_fps"])
     finally:
         env.close()
 
@@ -119,8 +123,7 @@ def run(args: argparse.Namespace) -> int:
 
     check_args(args)
     suffix = args.out.suffix.lower()
-    frames = record(args.policy, args.hops, args.target_speed, args.seed, args.width, args.height)
-    fps = 30
+    frames, fps = record(args.policy, args.hops, args.target_speed, args.seed, args.width, args.height)
     with atomic_file(args.out) as partial:
         if suffix == ".gif":
             imageio.mimsave(partial, frames, duration=1000.0 / fps, loop=0)

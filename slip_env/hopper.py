@@ -22,6 +22,22 @@ from slip_env.profiles import ConstantProfile, SpeedProfile, checked_profile
 from slip_env.simulation import HopMeasurement, HopSimulator
 
 ACTION_NAMES = ("stiffness", "touchdown_angle")
+RENDER_MODES = ("human", "rgb_array", "rgb_array_list")
+#: The modes that need frames during a hop (``rgb_array`` renders only when :meth:`SlipHopperEnv.render` is called).
+IN_HOP_RENDER_MODES = ("human", "rgb_array_list")
+#: How often (s of simulated time) the hop simulator offers the env a frame in a mode of
+#: :data:`IN_HOP_RENDER_MODES`; the env renders one whenever its own ``1 / render_fps`` clock is due, so the
+#: frame clock runs on across hops and an episode of ``S`` simulated seconds gets ``1 + floor(S * render_fps)``
+#: frames (to within one physics step), whatever the hop durations.
+FRAME_CLOCK_TICK_S = 1e-3
+#: Messages of the Gymnasium and SB3 env checkers that this env earns on purpose (see "Checker warnings" in
+#: :class:`SlipHopperEnv`); the first two only in the default SI action mode.
+DELIBERATE_CHECKER_WARNINGS = (
+    "we recommend using a symmetric and normalized space",
+    "We recommend you to use a symmetric and normalized Box action space",
+    "A Box observation space minimum value is -infinity",
+    "A Box observation space maximum value is infinity",
+)
 RESET_OPTIONS = ("target_speed", "speed_profile", "initial_speed")
 TERMINATIONS = ("fall_height", "fall_pitch", "foot_slip", "unstable", "no_apex")
 
@@ -44,9 +60,24 @@ class SlipHopperEnv(gym.Env):
     :mod:`baselines.stance` by ``tests/test_env_physics.py``.
 
     ## Action Space
-    ``Box(float32, (2,))``. Out-of-bounds values are clipped (and ``info["action_clipped"]`` is
-    True); a non-finite value, a wrong shape or a non-real dtype (bool, complex, string, object) raises
-    :class:`slip_env.validation.InvalidInputError` (a ``ValueError``) naming the element.
+    ``Box(float32, (2,))`` in SI units by default (the table below), which is what the analytic
+    policies of :mod:`baselines.policies` speak. With ``normalize_actions=True`` it is
+    ``Box(-1, 1, (2,), float32)`` instead, mapped affinely onto the same SI bounds (``-1`` -> the
+    minimum, ``+1`` -> the maximum, as :class:`gymnasium.wrappers.RescaleAction` would map it), for
+    learners whose Gaussian policy assumes a unit-scale action (PPO, A2C); ``info`` reports SI values
+    in either mode (``stiffness``, ``commanded_touchdown_angle``). :meth:`action_to_si` and
+    :meth:`action_from_si` convert. A non-finite value, a wrong shape or a non-real dtype (bool,
+    complex, string, object) raises :class:`slip_env.validation.InvalidInputError` (a ``ValueError``)
+    naming the element.
+
+    Out-of-bounds values are clipped to the action space and ``info["action_clipped"]`` is True. It
+    sees only the clipping this env does: an action already clipped upstream reaches the env in
+    bounds and reads False. That includes stable-baselines3's on-policy algorithms (PPO and A2C clip
+    their Gaussian samples to the action space before ``step``), SAC/TD3 (squashed, never outside),
+    Gymnasium's ``ClipAction`` wrapper (CleanRL's stack) and the residual wrapper's own clip of the
+    residual to [-1, 1] (it reports that as ``info["residual_clipped"]``; ``action_clipped`` then tells
+    whether TMM plus the residual left the SI bounds). The evaluation counts the clipped hops of a run
+    (``action_clipped_hops`` in ``metrics.json``).
 
     | Num | Action          | Control min | Control max | Unit | Meaning                                         |
     |-----|-----------------|-------------|-------------|------|-------------------------------------------------|
@@ -118,19 +149,45 @@ class SlipHopperEnv(gym.Env):
     just made), ``touchdown_vertical_speed`` (m/s, measured), ``max_compression`` (m),
     ``peak_leg_force`` (N, spring + thrust), ``thrust_force`` (N, >= 0), ``foot_slip`` (m, sliding
     at the contact, rolling excluded), ``contact_dropouts`` (stance physics steps without a foot-floor contact),
-    ``stiffness`` (N/m, applied), ``commanded_touchdown_angle`` (rad, the action after clipping), ``action_clipped``,
+    ``stiffness`` (N/m, applied), ``commanded_touchdown_angle`` (rad, the action after clipping, in SI
+    whatever the action mode), ``action_clipped`` (this env clipped the action: see Action Space),
     ``termination``, ``reward_speed``, ``reward_sweep``, ``reward_height``, ``reward_alive``,
     ``reward_termination``, ``x_position`` (m), ``body_pitch`` (rad).
 
     ## Rendering
-    ``render_mode="rgb_array"`` or ``"human"`` through Gymnasium's ``MujocoRenderer``, from the
-    model's ``side_track`` camera (tracks the body's centre of mass). Since a step is a whole hop,
-    in ``rgb_array`` mode every step also records frames at ``render_fps`` of simulated time:
-    :meth:`render_hop_frames` returns those of the last hop (``render()`` gives the apex frame);
-    in ``human`` mode the window is refreshed at that rate during the hop.
+    Through Gymnasium's ``MujocoRenderer``, from the model's ``side_track`` camera (tracks the body's
+    centre of mass), ``render_width`` x ``render_height`` pixels. Since a step is a whole hop:
+
+    - ``"rgb_array"``: ``render()`` gives the frame of the present state (an apex); nothing is
+      rendered during a hop, so the mode costs nothing until ``render()`` is called.
+    - ``"rgb_array_list"``: frames are recorded at ``render_fps`` of simulated time, the reset's apex
+      first, on one clock that runs on across hops; ``render()`` returns every frame since the last
+      ``render()`` (or reset) and forgets them (the convention of Gymnasium's ``RenderCollection``):
+      called after each step it gives that hop's motion, called at the end of an episode the whole
+      episode, e.g. for ``gymnasium.utils.save_video.save_video(env.render(), folder,
+      fps=env.metadata["render_fps"])``. Call it at least once per episode: the frames are kept
+      until then. Gymnasium's ``RecordVideo`` keeps only the last frame of each step's list (one
+      frame per hop); :class:`slip_env.wrappers.RecordHopVideo` records them all.
+    - ``"human"``: the window is refreshed at ``render_fps`` of simulated time during the hop.
+
+    Rendering never changes the simulation: the physics steps are the same in every mode.
+
+    ## Checker warnings
+    ``gymnasium.utils.env_checker.check_env`` and ``stable_baselines3.common.env_checker.check_env``
+    pass with these warnings only, all deliberate (:data:`DELIBERATE_CHECKER_WARNINGS`): the
+    observation bounds are infinite ("A Box observation space minimum value is -infinity", "A Box
+    observation space maximum value is infinity"), because the observations are physical quantities
+    with no hard bound; and, in the default SI action mode only, the action space is not normalised
+    ("we recommend using a symmetric and normalized space", "We recommend you to use a symmetric and
+    normalized Box action space"), because N/m and rad are what the analytic policies command
+    (``normalize_actions=True`` or ``SlipHopperResidual-v0`` give a normalised one). The render check
+    opens a window for ``"human"``; the tests run Gymnasium's passive render checker on the off-screen
+    modes instead.
 
     ## Arguments
-    ``SlipHopperEnv(render_mode=None, config_path=None, **overrides)``: ``config_path`` is a YAML
+    ``SlipHopperEnv(render_mode=None, config_path=None, normalize_actions=False, **overrides)``:
+    ``render_mode`` one of :data:`RENDER_MODES` or None; ``normalize_actions`` a bool (see Action
+    Space; anything else raises ``ValueError``); ``config_path`` is a YAML
     file with sections ``hopper``, ``controller``, ``env`` (default ``configs/hopper.yaml``);
     ``overrides`` are keys of :class:`~slip_env.config.HopperConfig` (e.g. ``mass_kg``,
     ``leg_rest_length_m``, ``friction_coefficient``, ``timestep_s``),
@@ -139,27 +196,48 @@ class SlipHopperEnv(gym.Env):
     :class:`baselines.config.ConfigError` naming it.
 
     ## Version History
-    - v0: initial version.
+    - v0: initial version; ``normalize_actions`` and ``render_mode="rgb_array_list"`` added without
+      changing the defaults.
     """
 
-    metadata = {"render_modes": ["human", "rgb_array"], "render_fps": 30}
+    metadata = {"render_modes": list(RENDER_MODES), "render_fps": 30}
 
-    def __init__(self, render_mode: str | None = None, config_path: str | Path | None = None, **overrides: Any) -> None:
+    def __init__(
+        self,
+        render_mode: str | None = None,
+        config_path: str | Path | None = None,
+        normalize_actions: bool = False,
+        **overrides: Any,
+    ) -> None:
+        if not isinstance(normalize_actions, (bool, np.bool_)):
+            raise ValueError(
+                f"normalize_actions must be True or False, got {normalize_actions!r} "
+                f"({type(normalize_actions).__name__})"
+            )
         self.config = load_hopper_config(config_path, overrides)
         env_cfg = self.config.env
         self.metadata = {**type(self).metadata, "render_fps": env_cfg.render_fps}
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
         self.render_mode = render_mode
+        self.normalize_actions = bool(normalize_actions)
         self.sim = HopSimulator(self.config.hopper, self.config.controller, env_cfg)
-        self.action_space = spaces.Box(
+        #: The SI action bounds [stiffness N/m, touchdown angle rad] (float32 values, as the SI space holds them).
+        self.si_action_space = spaces.Box(
             low=np.array([env_cfg.stiffness_min_n_per_m, env_cfg.touchdown_angle_min_rad], dtype=np.float32),
             high=np.array([env_cfg.stiffness_max_n_per_m, env_cfg.touchdown_angle_max_rad], dtype=np.float32),
             dtype=np.float32,
         )
+        self._si_low = self.si_action_space.low.astype(np.float64)
+        self._si_high = self.si_action_space.high.astype(np.float64)
+        if self.normalize_actions:
+            self.action_space = spaces.Box(-1.0, 1.0, shape=(len(ACTION_NAMES),), dtype=np.float32)
+        else:
+            self.action_space = spaces.Box(self.si_action_space.low, self.si_action_space.high, dtype=np.float32)
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(obs_layout.OBSERVATION_SIZE,), dtype=np.float32)
         self.mujoco_renderer = self._make_renderer()
-        self._hop_frames: list[np.ndarray] = []
+        self._frames: list[np.ndarray] = []
+        self._next_frame_time = math.inf
         self._profile: SpeedProfile = ConstantProfile(env_cfg.target_speed_min_m_per_s)
         self._hop = 0
         self._last = HopMeasurement()
@@ -223,9 +301,10 @@ class SlipHopperEnv(gym.Env):
             touchdown_vertical_speed=vy,
         )
         self._observation = self._observe()
-        self._hop_frames = []
-        if self.render_mode == "human":
-            self.render()
+        self._frames = []
+        if self.render_mode in IN_HOP_RENDER_MODES:
+            self._next_frame_time = float(self.sim.data.time)
+            self._on_frame_tick()  # the reset's apex is the first frame
         return self._observation.copy(), {"target_speed": target, "initial_speed": initial_speed}
 
     def step(self, action):
@@ -233,20 +312,17 @@ class SlipHopperEnv(gym.Env):
         # A custom profile's values for this hop and the next are checked before the hop is simulated.
         self._profile.target_speed(self._hop)
         self._profile.target_speed(self._hop + 1)
-        low = self.action_space.low.astype(np.float64)
-        high = self.action_space.high.astype(np.float64)
-        applied = np.clip(raw, low, high)
-        action_clipped = bool(np.any(applied != raw))
+        inside = np.clip(raw, self.action_space.low.astype(np.float64), self.action_space.high.astype(np.float64))
+        action_clipped = bool(np.any(inside != raw))
+        applied = self.action_to_si(inside)
         stiffness, touchdown_angle = float(applied[0]), float(applied[1])
 
         cfg = self.config.env
         target = self._profile.target_speed(self._hop)
         apex_height = float(self._observation[obs_layout.APEX_HEIGHT])
-        self._hop_frames = []
         frame_period, on_frame = None, None
-        if self.render_mode is not None:
-            frame_period = 1.0 / cfg.render_fps
-            on_frame = self._capture_frame
+        if self.render_mode in IN_HOP_RENDER_MODES:
+            frame_period, on_frame = min(FRAME_CLOCK_TICK_S, 1.0 / cfg.render_fps), self._on_frame_tick
         hop = self.sim.run_hop(
             stiffness, touchdown_angle, cfg.apex_height_target_m - apex_height, frame_period, on_frame
         )
@@ -266,15 +342,35 @@ class SlipHopperEnv(gym.Env):
             self.render()
         return self._observation.copy(), float(sum(rewards.values())), terminated, truncated, info
 
-    def render(self):
+    def render(self) -> np.ndarray | list[np.ndarray] | None:
+        """``rgb_array``: the present frame; ``rgb_array_list``: the frames since the last call (then
+        forgotten); ``human``: refresh the window (None). See the class docstring, Rendering."""
         if self.render_mode is None:
-            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'.")
+            gym.logger.warn(
+                "render() called without a render_mode; pass render_mode='rgb_array', 'rgb_array_list' or 'human'."
+            )
             return None
+        if self.render_mode == "rgb_array_list":
+            frames, self._frames = self._frames, []
+            return frames
         return self.mujoco_renderer.render(self.render_mode)
 
-    def render_hop_frames(self) -> list[np.ndarray]:
-        """The ``rgb_array`` frames of the last hop, one every 1/``render_fps`` s of simulated time."""
-        return list(self._hop_frames)
+    def action_to_si(self, action: np.ndarray) -> np.ndarray:
+        """An action of this env's action space -> the SI action ``[stiffness N/m, touchdown angle rad]``
+        (float64, within the SI bounds); the identity in the SI mode. Out-of-space values are clipped first."""
+        array = np.asarray(action, dtype=np.float64).reshape(len(ACTION_NAMES))
+        if not self.normalize_actions:
+            return np.clip(array, self._si_low, self._si_high)
+        unit = np.clip(array, -1.0, 1.0)
+        return np.clip(self._si_low + (unit + 1.0) * 0.5 * (self._si_high - self._si_low), self._si_low, self._si_high)
+
+    def action_from_si(self, si_action: np.ndarray) -> np.ndarray:
+        """The inverse of :meth:`action_to_si`: an SI action (clipped to the SI bounds) -> this env's action
+        (float32)."""
+        array = np.clip(np.asarray(si_action, dtype=np.float64).reshape(len(ACTION_NAMES)), self._si_low, self._si_high)
+        if self.normalize_actions:
+            array = np.clip(2.0 * (array - self._si_low) / (self._si_high - self._si_low) - 1.0, -1.0, 1.0)
+        return array.astype(np.float32)
 
     def close(self) -> None:
         if self.mujoco_renderer is not None:
@@ -284,7 +380,7 @@ class SlipHopperEnv(gym.Env):
     def __getstate__(self) -> dict[str, Any]:
         state = self.__dict__.copy()
         state["mujoco_renderer"] = None
-        state["_hop_frames"] = []
+        state["_frames"] = []
         return state
 
     def __setstate__(self, state: dict[str, Any]) -> None:
@@ -329,10 +425,20 @@ class SlipHopperEnv(gym.Env):
             self.sim.model, self.sim.data, None, cfg.render_width, cfg.render_height, camera_name="side_track"
         )
 
-    def _capture_frame(self) -> None:
-        frame = self.mujoco_renderer.render(self.render_mode)
-        if self.render_mode == "rgb_array":
-            self._hop_frames.append(frame)
+    def _on_frame_tick(self) -> None:
+        """Render whenever the ``1 / render_fps`` frame clock is due (called by the hop simulator and reset)."""
+        period, due = 1.0 / self.config.env.render_fps, 0
+        while self.sim.data.time >= self._next_frame_time:
+            self._next_frame_time += period
+            due += 1
+        if due == 0:
+            return
+        if self.render_mode == "rgb_array_list":
+            # Frames the ticks came too late for repeat this one, so the video keeps simulated time.
+            frame = self.mujoco_renderer.render("rgb_array")
+            self._frames.extend([frame] * due)
+        else:
+            self.mujoco_renderer.render(self.render_mode)
 
     def _observe(self) -> np.ndarray:
         d, ids, robot = self.sim.data, self.sim.ids, self.config.hopper

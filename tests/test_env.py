@@ -11,7 +11,7 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import slip_env
 from slip_env import observation as obs_layout
-from slip_env.hopper import TERMINATIONS, SlipHopperEnv
+from slip_env.hopper import DELIBERATE_CHECKER_WARNINGS, TERMINATIONS, SlipHopperEnv
 from slip_env.profiles import ConstantProfile, MultistepProfile
 
 INFO_KEYS = {
@@ -32,34 +32,46 @@ def test_gym_make_and_registration() -> None:
     env.close()
 
 
-#: Checker warnings the env earns on purpose: actions are in physical units (N/m, rad) as the paper's
-#: controller states them (the residual wrapper gives the agent a normalised space), and observations
-#: are physical quantities without a hard bound.
-DELIBERATE_WARNINGS = (
-    "For Box action spaces, we recommend using a symmetric and normalized space",
-    "We recommend you to use a symmetric and normalized Box action space",
-    "A Box observation space minimum value is -infinity",
-    "A Box observation space maximum value is infinity",
+def _checker_messages(check) -> list[str]:
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        check()
+    return [str(w.message) for w in caught]
+
+
+def _fragments_of(messages: list[str]) -> list[str]:
+    """The deliberate fragment each message contains; a message with none fails the test by name."""
+    found = []
+    for message in messages:
+        matches = [f for f in DELIBERATE_CHECKER_WARNINGS if f in message]
+        assert matches, f"undocumented checker warning: {message}"
+        found.extend(matches)
+    return found
+
+
+def test_checker_warnings_are_documented_in_the_env_docstring() -> None:
+    docstring = " ".join(SlipHopperEnv.__doc__.split())
+    for fragment in DELIBERATE_CHECKER_WARNINGS:
+        assert fragment in docstring
+
+
+@pytest.mark.parametrize(
+    ("normalize_actions", "expected"),
+    [(False, [0, 2, 3]), (True, [2, 3])],
+    ids=["si", "normalized"],
 )
+def test_gymnasium_checker(normalize_actions: bool, expected: list[int]) -> None:
+    # The render check would open a window for "human" mode; test_env_video.py checks the off-screen modes.
+    env = gym.make("SlipHopper-v0", normalize_actions=normalize_actions).unwrapped
+    messages = _checker_messages(lambda: check_env(env, skip_render_check=True))
+    assert _fragments_of(messages) == [DELIBERATE_CHECKER_WARNINGS[i] for i in expected]
 
 
-def _undocumented_warnings(caught: list[warnings.WarningMessage]) -> list[str]:
-    return [str(w.message) for w in caught if not any(d in str(w.message) for d in DELIBERATE_WARNINGS)]
-
-
-def test_gymnasium_checker() -> None:
-    # The render check would open a window for "human" mode; rendering has its own test.
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        check_env(gym.make("SlipHopper-v0").unwrapped, skip_render_check=True)
-    assert _undocumented_warnings(caught) == []
-
-
-def test_sb3_checker() -> None:
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        sb3_check_env(SlipHopperEnv(), warn=True)
-    assert _undocumented_warnings(caught) == []
+@pytest.mark.parametrize(("normalize_actions", "expected"), [(False, [1]), (True, [])], ids=["si", "normalized"])
+def test_sb3_checker(normalize_actions: bool, expected: list[int]) -> None:
+    env = SlipHopperEnv(normalize_actions=normalize_actions)
+    messages = _checker_messages(lambda: sb3_check_env(env, warn=True))
+    assert _fragments_of(messages) == [DELIBERATE_CHECKER_WARNINGS[i] for i in expected]
 
 
 def _rollout(env: gym.Env, actions: np.ndarray, seed: int) -> list[np.ndarray]:
@@ -210,15 +222,18 @@ def test_termination_is_named() -> None:
     assert info["termination"] in TERMINATIONS
 
 
-def test_rgb_array_render_and_hop_frames() -> None:
+def test_rgb_array_renders_the_present_frame_and_nothing_during_a_hop() -> None:
     env = SlipHopperEnv(render_mode="rgb_array", render_width=64, render_height=48)
     env.reset(options={"target_speed": 2.0})
     frame = env.render()
-    assert frame.shape == (48, 64, 3)
+    assert frame.shape == (48, 64, 3) and frame.dtype == np.uint8
+    calls = []
+    render = env.mujoco_renderer.render
+    env.mujoco_renderer.render = lambda *args, **kwargs: calls.append(args) or render(*args, **kwargs)
     env.step(GOOD_ACTION)
-    frames = env.render_hop_frames()
-    assert len(frames) >= 5
-    assert all(f.shape == (48, 64, 3) for f in frames)
+    assert calls == [], "rgb_array mode must not render during a hop"
+    assert not np.array_equal(env.render(), frame), "the frame after a hop shows the hopper somewhere else"
+    assert len(calls) == 1
     env.close()
 
 
