@@ -11,6 +11,8 @@ A log holds one row per hop (apex to apex). The columns the metrics read:
   for (a symmetric stance, ``2 L0 sin(theta) / u``).
 - ``touchdown_angle`` and ``commanded_touchdown_angle`` (rad): landed, and asked for.
 - ``contact_dropouts``: stance physics steps without a foot-floor contact.
+- ``action_clipped`` (0 or 1): the env clipped the hop's action to its action space (what it can and
+  cannot see: the Action Space section of :class:`slip_env.hopper.SlipHopperEnv`).
 
 Every metric is a plain function of numpy arrays, so it can be checked against hand-made logs.
 """
@@ -36,6 +38,7 @@ METRIC_NAMES: tuple[str, ...] = (
     "touchdown_angle_error",
     "touchdown_angle_error_max",
     "contact_dropouts",
+    "action_clipped_hops",
     "falls",
 )
 
@@ -188,9 +191,14 @@ def episode_metrics(
 ) -> dict[str, float]:
     """Every metric of :data:`METRIC_NAMES` for one episode's log; ``falls`` is 1.0 or 0.0.
 
-    Hops without measurements (the NaN row of a hop that ended in a fall) are left out.
+    Hops without measurements (the NaN row of a hop that ended in a fall) are left out, except from
+    ``action_clipped_hops``, the number of hops whose action the env clipped: the clip happened
+    before the hop, whatever the hop did (NaN for a log without the column).
     """
     settings = settings or MetricSettings()
+    clipped_hops = (
+        float(np.sum(np.asarray(log["action_clipped"], float) > 0)) if "action_clipped" in log else float("nan")
+    )
     # A hop that ended in a fall has no apex: its measurements are NaN and it counts only as a fall.
     measured = np.isfinite(np.asarray(log["forward_speed"], float)) & np.isfinite(np.asarray(log["stance_time"], float))
     log = {name: np.asarray(values, float)[measured] for name, values in log.items()}
@@ -213,6 +221,7 @@ def episode_metrics(
         "touchdown_angle_error": landed_median,
         "touchdown_angle_error_max": landed_max,
         "contact_dropouts": float(np.sum(log["contact_dropouts"])) if "contact_dropouts" in log else float("nan"),
+        "action_clipped_hops": clipped_hops,
         "falls": 1.0 if fell else 0.0,
     }
 
@@ -230,4 +239,5 @@ def aggregate(per_seed: list[dict[str, float]]) -> dict[str, dict[str, float]]:
     maxima = [m["touchdown_angle_error_max"] for m in per_seed if np.isfinite(m["touchdown_angle_error_max"])]
     result["touchdown_angle_error_max"]["max"] = float(max(maxima)) if maxima else float("nan")
     result["contact_dropouts"]["total"] = float(np.nansum([m["contact_dropouts"] for m in per_seed]))
+    result["action_clipped_hops"]["total"] = float(np.nansum([m["action_clipped_hops"] for m in per_seed]))
     return result

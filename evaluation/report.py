@@ -2,8 +2,9 @@
 
 ``metrics.json`` maps policy name -> metric name -> ``{"mean": .., "std": ..}`` over seeds, with the
 metric names of :data:`evaluation.metrics.METRIC_NAMES`. Units: speeds and speed errors m/s, angles
-rad, ``sweep_utilisation`` and ``stance_time_error`` dimensionless, ``falls`` the fall rate per
-run (its ``total`` is the count).
+rad, ``sweep_utilisation`` and ``stance_time_error`` dimensionless, ``contact_dropouts`` physics steps
+and ``action_clipped_hops`` hops per run (each with a ``total`` over the seeds), ``falls`` the fall
+rate per run (its ``total`` is the count).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ TABLE_FORMAT: dict[str, tuple[str, float, int]] = {
     "touchdown_angle_error": ("landed-angle err, median (deg)", 180.0 / math.pi, 2),
     "touchdown_angle_error_max": ("landed-angle err, max (deg)", 180.0 / math.pi, 2),
     "contact_dropouts": ("contact dropouts (steps)", 1.0, 1),
+    "action_clipped_hops": ("clipped actions (hops)", 1.0, 1),
     "falls": ("falls", 1.0, 2),
 }
 

@@ -89,3 +89,34 @@ def test_shipped_model_joins_the_main_job() -> None:
 
     assert shipped_model_path().is_file()
     assert available_policies(("tmm", "hmm")) == ("tmm", "hmm", "ppo-residual")
+
+
+def test_clipped_actions_of_a_run_are_counted_in_its_metrics() -> None:
+    """A policy that asks for a too-stiff leg on hop 1 of 3: the env clips it, the log and metrics count one."""
+    from evaluation.metrics import episode_metrics
+    from slip_env.profiles import ConstantProfile
+
+    env = gym.make("SlipHopper-v0", max_hops=3)
+    tmm = make_policy("tmm", env)
+
+    class TooStiffOnce:
+        hop = 0
+
+        def reset(self) -> None:
+            tmm.reset()
+
+        @property
+        def last_decision(self):
+            return tmm.last_decision
+
+        def predict(self, observation, deterministic=True):
+            action, _ = tmm.predict(observation)
+            self.hop += 1
+            if self.hop == 2:
+                action[0] = 10 * env.unwrapped.config.env.stiffness_max_n_per_m
+            return action, None
+
+    columns, termination = run_episode(env, TooStiffOnce(), ConstantProfile(2.0), seed=0)
+    np.testing.assert_array_equal(columns["action_clipped"], [0.0, 1.0, 0.0])
+    assert columns["stiffness"][1] == pytest.approx(env.unwrapped.config.env.stiffness_max_n_per_m)
+    assert episode_metrics(columns, termination is not None)["action_clipped_hops"] == 1.0

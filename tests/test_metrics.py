@@ -133,3 +133,21 @@ def test_unmeasured_falling_hop_is_left_out() -> None:
     assert result["stance_time_error"] == pytest.approx(0.1)
     assert result["asymmetry"] == pytest.approx(0.01)
     assert result["falls"] == 1.0
+
+
+def test_action_clipped_hops_counts_every_clipped_hop_including_a_falling_one() -> None:
+    log = {
+        "forward_speed": np.array([1.0, 1.2, 1.1, np.nan]),
+        "target_speed": np.ones(4),
+        "sweep_angle": np.array([0.2, 0.2, 0.2, np.nan]),
+        "theta_max": np.full(4, 0.2),
+        "asymmetry": np.zeros(4),
+        "stance_time": np.array([0.2, 0.2, 0.2, np.nan]),
+        "desired_stance_time": np.full(4, 0.2),
+        "action_clipped": np.array([0.0, 1.0, 0.0, 1.0]),  # the falling hop's action was clipped too
+    }
+    assert episode_metrics(log, fell=True)["action_clipped_hops"] == 2.0
+    assert math.isnan(episode_metrics({k: v for k, v in log.items() if k != "action_clipped"}, True)[
+        "action_clipped_hops"])
+    runs = [episode_metrics(log, fell=True), episode_metrics(dict(log, action_clipped=np.zeros(4)), fell=True)]
+    assert aggregate(runs)["action_clipped_hops"] == {"mean": 1.0, "std": 1.0, "total": 2.0}

@@ -26,6 +26,7 @@ def fake_log(policy: str, seed: int, speed_offset: float, termination: str | Non
 
 
 LOGS = [fake_log("tmm", 0, 0.1), fake_log("tmm", 1, 0.3), fake_log("hmm", 0, 0.5, "fall_height")]
+LOGS[1].columns["action_clipped"][[2, 5, 7]] = 1.0  # the env clipped three of this run's actions
 
 
 def test_report_contents(tmp_path: Path) -> None:
@@ -38,8 +39,11 @@ def test_report_contents(tmp_path: Path) -> None:
     assert metrics["tmm"]["speed_rmse"]["std"] == pytest.approx(0.1)
     assert metrics["hmm"]["falls"]["mean"] == 1.0
     assert metrics["tmm"]["sweep_utilisation"]["mean"] == pytest.approx(0.5)
+    assert metrics["tmm"]["action_clipped_hops"] == {"mean": 1.5, "std": 1.5, "total": 3.0}
+    assert metrics["hmm"]["action_clipped_hops"]["total"] == 0.0
     report = (out / "report.md").read_text()
     assert "| tmm |" in report and "| hmm |" in report
+    assert "clipped actions (hops)" in report and "1.5 ± 1.5" in report
     for name in ("speed_tracking.png", "sweep_angle.png", "stance_time.png", "stiffness.png"):
         assert (out / name).stat().st_size > 1000
     assert sorted(p.name for p in (out / "logs").iterdir()) == sorted(f"{log.spec.key}.csv" for log in LOGS)
