@@ -1,4 +1,4 @@
-"""Fuzz ``SlipHopper-v0`` with random and malformed actions, resets and constructor keywords.
+"""Fuzz ``SlipHopper-v0`` (and ``SlipHopperResidual-v0``) with random and malformed actions, resets and keywords.
 
     MUJOCO_GL=egl python benchmarks/fuzz_env.py N [--seed S] [--hang-s T]
 
@@ -37,7 +37,7 @@ INTEGER_KEYS = {"max_hops", "render_fps", "render_width", "render_height"}
 #: Words one of which a named error's message must contain (the input it is about).
 NAMES = re.compile("|".join([*BOUNDS, "integrator", "action", "seed", "options", "speed_profile", *RESET_OPTIONS,
                              "stiffness", "touchdown_angle", "thigh_length_m", "leg_", "contact_timeconst_s",
-                             "SlipHopperEnv option"]))
+                             "SlipHopperEnv option", "normalize_actions"]))
 
 MALFORMED = [
     None, "1e4", "nan", b"x", True, False, np.bool_(True), 1 + 2j, np.complex128(1j), float("nan"), float("inf"),
@@ -72,6 +72,11 @@ def random_kwargs(rng: np.random.Generator) -> dict[str, Any]:
         kwargs["stifness_max"] = 1.0  # an unknown key
     if rng.random() < 0.05:
         kwargs["integrator"] = str(rng.choice(["Euler", "RK4", "implicitfast", "leapfrog", ""]))
+    roll = rng.random()
+    if roll < 0.25:
+        kwargs["normalize_actions"] = True
+    elif roll < 0.28:
+        kwargs["normalize_actions"] = MALFORMED[int(rng.integers(len(MALFORMED)))]
     return kwargs
 
 
@@ -113,9 +118,14 @@ def random_reset(rng: np.random.Generator) -> dict[str, Any]:
     return {"seed": seed, "options": options if options or rng.random() < 0.5 else None}
 
 
-def random_action(rng: np.random.Generator) -> Any:
-    """Mostly a sane action, often out of bounds, sometimes malformed (types, shapes, non-finite)."""
+def random_action(rng: np.random.Generator, normalized: bool) -> Any:
+    """Mostly a sane action, often out of bounds, sometimes malformed (types, shapes, non-finite).
+
+    ``normalized``: the env takes [-1, 1]^2 actions (``normalize_actions=True`` or the residual env).
+    """
     roll = rng.random()
+    if roll < 0.6 and normalized:
+        return rng.uniform(-1.2, 1.2, size=2).astype(np.float32)
     if roll < 0.6:
         return np.array([rng.uniform(3e3, 3e4), rng.uniform(0.1, 0.5)], dtype=np.float32)
     if roll < 0.85:
@@ -159,15 +169,17 @@ def main(argv: list[str] | None = None) -> int:
         roll = rng.random()
         if env is None or roll < 0.04:
             what, call = "make", random_kwargs(rng)
+            env_id = "SlipHopperResidual-v0" if rng.random() < 0.15 else "SlipHopper-v0"
         elif needs_reset or roll < 0.08:
             what, call = "reset", random_reset(rng)
         else:
-            what, call = "step", random_action(rng)
+            normalized = env is not None and bool(np.all(env.action_space.high <= 1.0))
+            what, call = "step", random_action(rng, normalized)
         op_started = time.perf_counter()
         signal.setitimer(signal.ITIMER_REAL, 10 * args.hang_s)
         try:
             if what == "make":
-                candidate = gym.make("SlipHopper-v0", **call)
+                candidate = gym.make(env_id, **call)
                 if env is not None:
                     env.close()
                 env, needs_reset = candidate, True
