@@ -377,6 +377,9 @@ def train(
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
+    # One thread for a 64x64 MLP: the env workers own the cores, and a second torch thread only
+    # competes with them (the update of a few hundred samples gains nothing from it).
+    torch.set_num_threads(1)
     state = None
     if resume is not None:
         resume = Path(resume)
