@@ -21,7 +21,7 @@ import signal
 import threading
 from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, TypeVar
 
 import gymnasium as gym
 import numpy as np
@@ -31,6 +31,9 @@ from baselines.atomic_io import REPORT_MARKER, OutputError, atomic_write_text, w
 from baselines.strategy import theta_max
 from baselines.touchdown import nominal_stance_time
 from slip_env.observation import FORWARD_SPEED
+
+TaskT = TypeVar("TaskT")
+ResultT = TypeVar("ResultT")
 
 #: The per-hop columns of a log, in CSV order. Angles in rad, times in s, speeds in m/s.
 LOG_COLUMNS: tuple[str, ...] = (
@@ -106,38 +109,49 @@ def _package_version() -> str:
         return "unknown"
 
 
-def run_fingerprint(spec: RunSpec) -> str:
-    """SHA-256 of everything that determines a run, so a changed input never reuses a cached run.
+def fingerprint_parts(policy: str, policy_config_path: str | None = None, model_path: str | None = None) -> dict:
+    """What a run's outcome depends on besides its env, profile and seed (for cache fingerprints).
 
-    Covers the policy name and its resolved gains, the model file (and the residual config beside it)
-    for a learned policy, the resolved env config (YAML plus overrides), the profile's values, the
-    seed, the log columns, the package version and a digest of the project's source code.
+    The policy name and its resolved gains, the model file (and the residual config beside it) for a
+    learned policy, the package version and a digest of the project's source code.
     """
     from baselines.policies import load_policy_config
     from evaluation.registry import LEARNED_POLICIES
-    from slip_env.config import load_hopper_config
-    from slip_env.profiles import make_profile
 
     model: dict[str, str] | None = None
-    if spec.policy in LEARNED_POLICIES:
+    if policy in LEARNED_POLICIES:
         from agents.residual_policy import shipped_model_path
 
-        path = Path(spec.model_path) if spec.model_path else shipped_model_path()
+        path = Path(model_path) if model_path else shipped_model_path()
         sidecar = path.with_suffix(".yaml")
         model = {
             "zip": _file_digest(path) if path.is_file() else "missing",
             "yaml": _file_digest(sidecar) if sidecar.is_file() else "none",
         }
-    parts = {
-        "policy": spec.policy,
-        "policy_config": dataclasses.asdict(load_policy_config(spec.policy_config_path)),
+    return {
+        "policy": policy,
+        "policy_config": dataclasses.asdict(load_policy_config(policy_config_path)),
         "model": model,
+        "version": _package_version(),
+        "code": _code_digest(),
+    }
+
+
+def run_fingerprint(spec: RunSpec) -> str:
+    """SHA-256 of everything that determines a run, so a changed input never reuses a cached run.
+
+    Covers :func:`fingerprint_parts` (policy, gains, model, version, code), the resolved env config
+    (YAML plus overrides), the profile's values, the seed and the log columns.
+    """
+    from slip_env.config import load_hopper_config
+    from slip_env.profiles import make_profile
+
+    parts = {
+        **fingerprint_parts(spec.policy, spec.policy_config_path, spec.model_path),
         "env_config": dataclasses.asdict(load_hopper_config(None, dict(spec.env_kwargs))),
         "profile": [spec.profile, dataclasses.asdict(make_profile(spec.profile))],
         "seed": spec.seed,
         "columns": LOG_COLUMNS,
-        "version": _package_version(),
-        "code": _code_digest(),
     }
     return hashlib.sha256(json.dumps(parts, sort_keys=True, default=repr).encode()).hexdigest()
 
@@ -314,23 +328,27 @@ def run_all(
             for spec in pending:
                 finish(execute(spec))
         else:
-            _run_in_pool(pending, execute, finish, min(workers, len(pending)))
+            run_in_pool(pending, execute, finish, min(workers, len(pending)))
     finally:
         bar.close()
     return [results[spec.key] for spec in specs]
 
 
-def _run_in_pool(
-    pending: Sequence[RunSpec], execute: Callable[[RunSpec], RunLog], finish: Callable[[RunLog], None], workers: int
+def run_in_pool(
+    pending: Sequence[TaskT], execute: Callable[[TaskT], ResultT], finish: Callable[[ResultT], None], workers: int
 ) -> None:
-    """Run ``pending`` on ``workers`` processes; ``finish`` saves each log the moment it arrives."""
+    """Run ``execute`` on every item of ``pending`` on ``workers`` processes (any picklable tasks).
+
+    ``finish`` runs in this process as each result arrives (a run log, a sweep cell); an exception in
+    ``execute`` or ``finish``, or Ctrl-C, terminates every worker at once and propagates.
+    """
     done = threading.Event()
     errors: list[BaseException] = []
     remaining = [len(pending)]
 
-    def on_result(log: RunLog) -> None:  # runs in the pool's result thread, as each run arrives
+    def on_result(result: ResultT) -> None:  # runs in the pool's result thread, as each result arrives
         try:
-            finish(log)
+            finish(result)
         except BaseException as exc:  # a failed save must stop the evaluation, not vanish in a thread
             errors.append(exc)
         remaining[0] -= 1
@@ -343,8 +361,8 @@ def _run_in_pool(
 
     pool = multiprocessing.get_context().Pool(workers, initializer=_ignore_sigint)
     try:
-        for spec in pending:
-            pool.apply_async(execute, (spec,), callback=on_result, error_callback=on_error)
+        for task in pending:
+            pool.apply_async(execute, (task,), callback=on_result, error_callback=on_error)
         while not done.wait(0.2):  # a timed wait so that Ctrl-C reaches this thread at once
             pass
         if errors:

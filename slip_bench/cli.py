@@ -21,6 +21,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "stiffness": ("baselines.study", "the paper's numerical stiffness study (Figures 5 and 6)"),
     "build-table": ("baselines.table", "rebuild the tabulated exact stiffness (baselines/data/stiffness_table.npz)"),
     "evaluate": ("evaluation.commands", "run policies on speed profiles and write a report"),
+    "sweep": ("evaluation.sweep", "robustness maps: policies x speeds x robot parameters, local or on Ray"),
     "run": ("evaluation.run_all", "the main job: stiffness study + evaluation into one report"),
     "train": ("agents.train", "train the PPO residual policy on top of TMM"),
     "video": ("evaluation.video", "save a video or GIF of a policy running the hopper"),

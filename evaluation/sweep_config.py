@@ -1,0 +1,221 @@
+"""The sections of ``configs/sweep.yaml``: what ``slip-bench sweep`` maps, strictly validated.
+
+Three top-level sections: ``sweep`` (:class:`SweepConfig`: the grid and how to run it), ``policy``
+(the analytic policies' gains, :class:`baselines.policies.PolicyConfig`, as in ``evaluation.yaml``) and
+``env`` (``SlipHopperEnv`` keyword overrides applied to every cell; they define the *nominal* robot).
+Every bad key or value raises :class:`baselines.config.ConfigError` naming the file, the key and what
+is allowed, before any cell runs.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import itertools
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
+
+from baselines.config import ConfigError, check_sections, load_section, load_yaml, require
+from baselines.policies import load_policy_config
+from slip_env.config import HOPPER_BOUNDS, SlipHopperConfig, load_hopper_config
+from slip_env.validation import MAX_SPEED_M_PER_S
+
+#: The top-level sections a sweep YAML may hold.
+SECTIONS = ("sweep", "policy", "env")
+GRIDS = ("cross", "full")
+BACKENDS = ("local", "ray")
+#: Largest hops per cell: a cell is one episode on one core, and its wall time must stay bounded.
+MAX_HOPS_PER_CELL = 10_000
+
+
+def _increasing(values: tuple[float, ...], name: str, low: float, high: float, unit: str) -> None:
+    require(len(values) >= 1, f"{name} must list at least one value")
+    increasing = all(b > a for a, b in itertools.pairwise(values))
+    require(increasing, f"{name} must be strictly increasing, got {list(values)}")
+    bad = [v for v in values if not low <= v <= high]
+    require(not bad, f"{name} values must be in [{low:g}, {high:g}] {unit}, got {bad}")
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepConfig:
+    """The grid of a robustness sweep and how to run it (section ``sweep``; defaults = configs/sweep.yaml).
+
+    A *cell* is one policy at one constant target speed on one robot with one seed: ``hops`` hops from
+    ``reset(seed)`` (the start speed is the target plus the env's seeded noise), or fewer if it falls.
+    The *robot points*: with ``grid: cross`` each listed leg rest length at the nominal mass and each
+    listed mass at the nominal leg (one parameter varied at a time through the nominal robot, the env
+    section's values); with ``grid: full`` every (leg length, mass) pair. A leg of rest length ``L`` has
+    every length in ``scale_with_leg`` scaled by ``L / L_nominal`` (a geometrically similar leg and hop:
+    a 0.45 m leg cannot keep a 0.3 m thigh and 0.25 m of travel), which must give a valid hopper.
+
+    ``settle_hops``: hops at the start of a cell left out of the settled speed RMSE. ``workers``: local
+    processes, or CPUs of a Ray instance started here; ``ray_address``: a running Ray cluster to use
+    instead (``backend: ray``), e.g. ``auto`` or ``ray://head:10001``.
+    """
+
+    policies: tuple[str, ...] = ("tmm", "hmm", "numerical", "table", "ppo-residual")
+    speeds_m_per_s: tuple[float, ...] = (1.0, 3.0, 5.0, 7.0, 9.0, 11.0, 13.0, 15.0)
+    leg_rest_lengths_m: tuple[float, ...] = (0.45, 0.6, 0.75, 0.9)
+    masses_kg: tuple[float, ...] = (15.0, 30.0, 45.0, 60.0, 75.0)
+    grid: str = "cross"
+    seeds: int = 1
+    first_seed: int = 0
+    hops: int = 20
+    settle_hops: int = 6
+    scale_with_leg: tuple[str, ...] = ("thigh_length_m", "leg_compression_max_m", "apex_height_target_m",
+                                       "fall_height_m")
+    backend: str = "local"
+    ray_address: str | None = None
+    workers: int = 2
+
+    def __post_init__(self) -> None:
+        from evaluation.registry import known_policies
+
+        require(len(self.policies) >= 1, "policies must name at least one policy")
+        unknown = [p for p in self.policies if p not in known_policies()]
+        require(not unknown, f"policies: unknown policy name(s) {unknown}; known: {', '.join(known_policies())}")
+        require(len(set(self.policies)) == len(self.policies), f"policies must not repeat, got {list(self.policies)}")
+        _increasing(self.speeds_m_per_s, "speeds_m_per_s", 0.0, MAX_SPEED_M_PER_S, "m/s")
+        _increasing(self.leg_rest_lengths_m, "leg_rest_lengths_m", *HOPPER_BOUNDS["leg_rest_length_m"][:2], "m")
+        _increasing(self.masses_kg, "masses_kg", *HOPPER_BOUNDS["mass_kg"][:2], "kg")
+        require(self.grid in GRIDS, f"grid must be one of {', '.join(GRIDS)}, got {self.grid!r}")
+        require(self.seeds >= 1, f"seeds must be >= 1, got {self.seeds}")
+        require(self.first_seed >= 0, f"first_seed must be >= 0, got {self.first_seed}")
+        require(1 <= self.hops <= MAX_HOPS_PER_CELL, f"hops must be in [1, {MAX_HOPS_PER_CELL}], got {self.hops}")
+        require(0 <= self.settle_hops < self.hops, f"settle_hops must be in [0, hops - 1], got {self.settle_hops}")
+        lengths = scalable_lengths()
+        bad = [k for k in self.scale_with_leg if k not in lengths]
+        require(not bad, f"scale_with_leg: {bad} are not scalable lengths; allowed: {', '.join(lengths)}")
+        require(self.backend in BACKENDS, f"backend must be one of {', '.join(BACKENDS)}, got {self.backend!r}")
+        require(self.ray_address is None or self.ray_address.strip() != "", "ray_address must not be empty")
+        require(self.workers >= 1, f"workers must be >= 1, got {self.workers}")
+
+    @property
+    def seed_values(self) -> range:
+        return range(self.first_seed, self.first_seed + self.seeds)
+
+
+def scalable_lengths() -> tuple[str, ...]:
+    """The SlipHopperEnv options that are lengths (m) and may scale with the leg (not the leg itself).
+
+    By the units convention of the config names: ``*_m`` is metres, ``*_per_m`` and ``*_n_m`` are not.
+    """
+    default = SlipHopperConfig()
+    return tuple(
+        f.name
+        for section in (default.hopper, default.controller, default.env)
+        for f in dataclasses.fields(section)
+        if f.name.endswith("_m") and not f.name.endswith(("_per_m", "_n_m")) and f.name != "leg_rest_length_m"
+    )
+
+
+@dataclasses.dataclass(frozen=True)
+class SweepFile:
+    """A loaded sweep YAML: the grid, the path its ``policy`` gains come from, the nominal env overrides."""
+
+    sweep: SweepConfig
+    env: tuple[tuple[str, Any], ...]
+    path: Path | None
+
+    @property
+    def env_overrides(self) -> dict[str, Any]:
+        return dict(self.env)
+
+    @property
+    def policy_config_path(self) -> str | None:
+        return None if self.path is None else str(self.path)
+
+
+def load_sweep_file(path: str | Path | None) -> SweepFile:
+    """Load and check a sweep YAML (None: the defaults, which equal ``configs/sweep.yaml``).
+
+    Raises :class:`ConfigError` naming the file and the key on an unknown section or key, a bad value,
+    a bad ``env`` override, or a grid point that gives no valid hopper.
+    """
+    if path is None:
+        config = SweepFile(SweepConfig(), (), None)
+    else:
+        path = Path(path)
+        check_sections(path, SECTIONS)
+        sweep = _named(path, lambda: load_section(SweepConfig, path, "sweep"), "sweep")
+        _named(path, lambda: load_policy_config(path), "policy")
+        env = load_yaml(path).get("env") or {}
+        if not isinstance(env, Mapping):
+            raise ConfigError(f"{path}: env: expected a mapping of SlipHopperEnv options, got {env!r}")
+        _named(path, lambda: load_hopper_config(None, env), "env")
+        config = SweepFile(sweep, tuple(sorted((str(k), v) for k, v in env.items())), path)
+    check_robot_points(config)
+    return config
+
+
+def with_overrides(config: SweepFile, **overrides: Any) -> SweepFile:
+    """``config`` with command-line values for ``sweep`` keys, checked like the file (errors name the flag)."""
+    given = {k: v for k, v in overrides.items() if v is not None}
+    if not given:
+        return config
+    try:
+        sweep = dataclasses.replace(config.sweep, **given)
+    except ConfigError as exc:
+        raise ConfigError(f"command line: {exc}") from exc
+    config = dataclasses.replace(config, sweep=sweep)
+    check_robot_points(config)
+    return config
+
+
+def _named(path: Path, load: Any, section: str) -> Any:
+    """Run ``load``; a ConfigError that does not name the file gets ``path: section:`` in front."""
+    try:
+        return load()
+    except ConfigError as exc:
+        message = str(exc)
+        if str(path) not in message:
+            message = f"{path}: {section}: {message}"
+        raise ConfigError(message) from exc
+
+
+def nominal_config(config: SweepFile) -> SlipHopperConfig:
+    """The env config of the nominal robot (the YAML env defaults plus the ``env`` section)."""
+    return load_hopper_config(None, config.env_overrides)
+
+
+def robot_points(config: SweepFile) -> list[tuple[float, float]]:
+    """``(leg_rest_length_m, mass_kg)`` of every robot of the grid, leg-major, ascending, without repeats."""
+    sweep, nominal = config.sweep, nominal_config(config).hopper
+    if sweep.grid == "full":
+        points = set(itertools.product(sweep.leg_rest_lengths_m, sweep.masses_kg))
+    else:
+        points = {(leg, nominal.mass_kg) for leg in sweep.leg_rest_lengths_m}
+        points |= {(nominal.leg_rest_length_m, mass) for mass in sweep.masses_kg}
+    return sorted(points)
+
+
+def robot_overrides(config: SweepFile, leg_rest_length_m: float, mass_kg: float) -> dict[str, Any]:
+    """The SlipHopperEnv keywords of one robot point: the ``env`` section, the leg and mass, scaled lengths."""
+    nominal = nominal_config(config)
+    overrides = config.env_overrides
+    overrides["leg_rest_length_m"] = float(leg_rest_length_m)
+    overrides["mass_kg"] = float(mass_kg)
+    for key in config.sweep.scale_with_leg:
+        section = next(s for s in (nominal.hopper, nominal.controller, nominal.env) if hasattr(s, key))
+        overrides[key] = getattr(section, key) * leg_rest_length_m / nominal.hopper.leg_rest_length_m
+    return overrides
+
+
+def check_robot_points(config: SweepFile) -> None:
+    """Every robot point must give a valid hopper; the error names the file, the key and the value."""
+    where = f"{config.path}: sweep" if config.path is not None else "sweep (defaults)"
+    max_hops = nominal_config(config).env.max_hops
+    require(config.sweep.hops <= max_hops, f"{where}.hops: must be <= the env's max_hops ({max_hops}), "
+            f"got {config.sweep.hops}")
+    for leg, mass in robot_points(config):
+        try:
+            load_hopper_config(None, robot_overrides(config, leg, mass))
+        except ConfigError as exc:
+            key = "leg_rest_lengths_m" if not math.isclose(leg, nominal_config(config).hopper.leg_rest_length_m) \
+                else "masses_kg"
+            raise ConfigError(
+                f"{where}.{key}: the robot with leg_rest_length_m={leg:g}, mass_kg={mass:g} "
+                f"(lengths {', '.join(config.sweep.scale_with_leg) or 'none'} scaled with the leg) is no valid "
+                f"hopper: {exc}"
+            ) from exc
