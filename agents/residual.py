@@ -36,6 +36,10 @@ import numpy as np
 from baselines.config import from_mapping, require
 from baselines.policies import PolicyConfig, TMMPolicy, require_si_actions
 from slip_env.observation import OBSERVATION_NAMES, OBSERVATION_SIZE
+from slip_env.validation import action_vector
+
+#: The residual action's elements (named in errors about a malformed action).
+RESIDUAL_NAMES = ("stiffness_residual", "touchdown_angle_residual")
 
 #: Reference scale of each element of the residual observation (base observation, then TMM's action).
 OBSERVATION_SCALES: dict[str, float] = {
@@ -166,9 +170,8 @@ class TMMResidualWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         return self._observe(observation), info
 
     def step(self, action: np.ndarray):
-        residual = np.asarray(action, dtype=np.float64).reshape(2)
-        if not np.all(np.isfinite(residual)):
-            raise ValueError(f"residual action must be finite, got {residual}")
+        # The base env's check: a named ValueError for any malformed action (type, shape, NaN).
+        residual = action_vector(action, RESIDUAL_NAMES)
         clipped = np.clip(residual, -1.0, 1.0)
         tmm_action = self._tmm_action.copy()
         base_action = residual_to_action(clipped, tmm_action, self.config)
@@ -197,7 +200,7 @@ def make_residual_env(
     """
     from slip_env.hopper import SlipHopperEnv
 
-    if overrides.get("normalize_actions"):
+    if "normalize_actions" in overrides and overrides["normalize_actions"] is not False:
         raise ValueError(
             "normalize_actions must not be set for SlipHopperResidual-v0: its action, the residual, is "
             "already in [-1, 1]^2 and the base env it corrects TMM on takes SI actions"

@@ -7,7 +7,7 @@ Output folder (default ``runs/ppo_residual``):
 ``checkpoints/ppo_residual_<steps>_steps.zip`` each with its ``.json`` run state, ``best/best_model.zip``
 and ``best/best_score.json`` (by the evaluation callback), ``final_model.zip`` and ``final_model.yaml``
 (the config it was trained with; the residual section is what
-:func:`agents.residual_policy.load_residual_policy` reads), ``tensorboard/``, ``eval/history.json``.
+:func:`agents.residual_policy.load_residual_policy` reads), ``tensorboard/``, ``eval/history.json``, ``training_curve.png`` (the rollout and evaluation returns from the TensorBoard logs).
 Every model, checkpoint and state file is written to a temporary file and renamed into place.
 
 ``--resume CKPT`` continues the same run: the config recorded with the checkpoint (only
@@ -38,6 +38,7 @@ from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback,
 
 from agents.config import ResidualTrainingConfig, TrainingConfig, dump_training_config, load_training_config
 from agents.residual import TMMResidualWrapper
+from agents.training_curve import plot_training_curve
 from baselines.atomic_io import OutputError, atomic_file, atomic_write_text, claim_output_dir
 from baselines.config import ConfigError, default_config_path, from_mapping
 from slip_env.profiles import MultistepProfile, make_profile
@@ -477,6 +478,8 @@ def train(
     _save_model_atomically(model, final)
     atomic_write_text(out_dir / "training_time.txt",
                       f"{elapsed:.1f} s of learning, {model.num_timesteps} timesteps in total\n")
+    with atomic_file(out_dir / "training_curve.png") as partial:
+        plot_training_curve(out_dir / "tensorboard", partial)
     return final
 
 

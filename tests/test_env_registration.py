@@ -176,3 +176,21 @@ def test_cleanrl_env_id_string_steps_through_cleanrl_wrapper_stack() -> None:
         assert all(1 <= length <= max_hops and np.isfinite(ret) for length, ret in episodes)
     finally:
         envs.close()
+
+
+@pytest.mark.parametrize(
+    "action", [[0.1], [0.1, 0.2, 0.3], None, {"k": 1}, [0.1, 0.3 + 0j], "action", [float("nan"), 0.0], np.zeros((2, 1))]
+)
+def test_a_malformed_residual_action_is_a_named_error(action) -> None:
+    # Found by benchmarks/fuzz_env.py: the residual env reshaped the action before checking it
+    # (TypeError on a dict or a complex entry, an unnamed reshape ValueError on a wrong length).
+    env = gym.make("SlipHopperResidual-v0", max_hops=3)
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=r"^action"):
+        env.step(action)
+
+
+def test_normalize_actions_on_the_residual_env_is_refused_by_name() -> None:
+    for value in (True, np.array([1.0, 2.0]), "yes"):
+        with pytest.raises(ValueError, match="normalize_actions"):
+            gym.make("SlipHopperResidual-v0", normalize_actions=value)

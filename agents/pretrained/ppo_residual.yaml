@@ -1,15 +1,13 @@
-# PPO residual on top of TMM (slip-bench train). Every hyperparameter lives here.
 residual:
-  stiffness_scale: 0.3        # stiffness = k_TMM * (1 + 0.3 a_k),  a_k in [-1, 1]
-  angle_scale_deg: 3.0        # angle = theta_TMM + 3 deg * a_theta
-
+  stiffness_scale: 0.3
+  angle_scale_deg: 3.0
 ppo:
-  total_timesteps: 60000      # hops
-  n_envs: 2                   # one per core (SubprocVecEnv)
+  total_timesteps: 100000
+  n_envs: 2
   n_steps: 256
   batch_size: 128
   n_epochs: 10
-  learning_rate: 3.0e-4
+  learning_rate: 0.0003
   gamma: 0.9
   gae_lambda: 0.9
   clip_range: 0.2
@@ -17,20 +15,23 @@ ppo:
   vf_coef: 0.5
   max_grad_norm: 0.5
   log_std_init: -1.0
-  net_arch: [64, 64]
-  seed: 1000                  # evaluation seeds are 0, 1, 2: training never sees them
-
+  net_arch:
+  - 64
+  - 64
+  seed: 1000
 training:
-  target_speed_range_m_per_s: [1.0, 8.0]
+  target_speed_range_m_per_s:
+  - 1.0
+  - 15.0
   speed_step_m_per_s: 1.0
   hops_per_step: 15
   hops_per_episode: 90
   randomize_mass_fraction: 0.0
   randomize_friction_fraction: 0.0
   randomize_leg_length_fraction: 0.0
-  checkpoint_every_steps: 5000
-  eval_every_steps: 5000
+  checkpoint_every_steps: 4000
+  eval_every_steps: 4000
   eval_episodes: 1
-  eval_profile: validation       # 1.5..7.5 m/s: model selection never sees the paper profile
+  eval_profile: validation
   eval_seed: 10000
-  max_wall_time_s: 1140.0        # stop learning after 19 min, whatever total_timesteps says
+  max_wall_time_s: 540.0
