@@ -7,7 +7,8 @@ Output folder (default ``runs/ppo_residual``):
 ``checkpoints/ppo_residual_<steps>_steps.zip`` each with its ``.json`` run state, ``best/best_model.zip``
 and ``best/best_score.json`` (by the evaluation callback), ``final_model.zip`` and ``final_model.yaml``
 (the config it was trained with; the residual section is what
-:func:`agents.residual_policy.load_residual_policy` reads), ``tensorboard/``, ``eval/history.json``, ``training_curve.png`` (the rollout and evaluation returns from the TensorBoard logs).
+:func:`agents.residual_policy.load_residual_policy` reads), ``tensorboard/``, ``eval/history.json``,
+``training_curve.png`` (the rollout and evaluation returns read from the TensorBoard logs).
 Every model, checkpoint and state file is written to a temporary file and renamed into place.
 
 ``--resume CKPT`` continues the same run: the config recorded with the checkpoint (only
