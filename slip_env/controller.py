@@ -22,7 +22,9 @@ updates) and at the hop's events:
   passes rest length at touchdown already shortening at the hip's approach speed
   (:meth:`ThreePartController.update_landing`), so that the 0.75 kg shank lands at rest instead of
   hitting the floor. Just above the floor the servo lets go: in stance only the MuJoCo joint spring
-  (``jnt_stiffness``), the joint damping and the thrust act on the leg.
+  (``jnt_stiffness``), the joint damping and the thrust act on the leg, and the spring only pushes:
+  a touchdown with the leg still beyond rest length has the actuator cancel the spring's pull until
+  the leg is back at rest length (:meth:`ThreePartController.on_touchdown`).
 * **Stance, attitude.** A small hip torque holds the body level *on average over the hop*:
 
       tau = Kp_pitch * (pitch - pitch_0) + Kd_pitch * H / I_body,   pitch_0 = -(I_leg / I_body) phi

@@ -33,7 +33,7 @@ from slip_env.physics_check import (
     mujoco_stance,
     physics_check_cases,
 )
-from slip_env.profiles import ConstantProfile
+from slip_env.profiles import ConstantProfile, make_profile
 
 MASS_KG = CHECK_MASS_KG
 LEG_M = CHECK_LEG_M
@@ -96,3 +96,17 @@ def test_a_contact_loss_on_a_loaded_leg_is_no_liftoff() -> None:
     # Back near rest length, the same absence is a liftoff once it has lasted the debounce time.
     near_rest = [detector.update(False, max_compression, 1.0, data, 0.0) for _ in range(detector.debounce_steps)]
     assert near_rest[-1] and not any(near_rest[:-1])
+
+
+@pytest.mark.parametrize("seed", [0, 2, 3, 4])
+def test_the_first_landing_from_a_top_speed_reset_keeps_the_floor(seed: int) -> None:
+    # HMM at 15 m/s asks for a spring at the action bound (1e5 N/m); the first landing from the reset
+    # apex comes ~0.3 ms early, the leg still ~3 mm beyond rest length. A spring that pulled there
+    # threw the foot off the floor for 4-8 stance steps (these seeds of the braking profile, before the fix).
+    env = SlipHopperEnv()
+    policy = make_policy("hmm", env)
+    obs, _ = env.reset(seed=seed, options={"speed_profile": make_profile("braking")})
+    action, _ = policy.predict(obs)
+    _, _, terminated, _, info = env.step(action)
+    assert not terminated, info["termination"]
+    assert info["contact_dropouts"] == 0
