@@ -63,15 +63,18 @@ class RandomTrainingEpisodes(gym.Wrapper):
 
     Mass and friction are written into the compiled MuJoCo model (``body_mass``, ``body_inertia``,
     ``geom_friction``) from their nominal values, so no randomisation accumulates across episodes.
-    A random leg length changes the geometry, so the base env is rebuilt with it (``make_env``
-    takes the env's keyword overrides). The policies keep planning for the nominal robot: the
-    agent has to cope with the mismatch, as on a real machine.
+    A random leg length changes the geometry (thigh and leg travel scale with it), so the base env
+    is rebuilt with it (``make_env`` takes the env's keyword overrides). The policies keep planning
+    for the nominal robot: the agent has to cope with the mismatch, as on a real machine.
     """
 
     def __init__(self, make_env: Callable[..., gym.Env], training: TrainingConfig) -> None:
         self._make_env = make_env
         super().__init__(make_env())
-        self._nominal_leg_length_m = float(self.env.unwrapped.config.hopper.leg_rest_length_m)
+        hopper = self.env.unwrapped.config.hopper
+        self._nominal_leg_length_m = float(hopper.leg_rest_length_m)
+        self._nominal_thigh_length_m = float(hopper.thigh_length_m)
+        self._nominal_leg_compression_max_m = float(hopper.leg_compression_max_m)
         self.training = training
         self._rng = np.random.default_rng()
         self._skip_next_seed = False
@@ -109,7 +112,13 @@ class RandomTrainingEpisodes(gym.Wrapper):
             scale = 1.0 + training.randomize_leg_length_fraction * float(rng.uniform(-1, 1))
             np_random = self.env.unwrapped.np_random  # the rebuilt env continues this stream, not a fresh one
             self.env.close()
-            self.env = self._make_env(leg_rest_length_m=self._nominal_leg_length_m * scale)
+            # A geometrically similar leg: the thigh and the leg travel scale with it (a shorter leg
+            # with the nominal 0.25 m travel has no valid shank, and the rebuild would fail).
+            self.env = self._make_env(
+                leg_rest_length_m=self._nominal_leg_length_m * scale,
+                thigh_length_m=self._nominal_thigh_length_m * scale,
+                leg_compression_max_m=self._nominal_leg_compression_max_m * scale,
+            )
             self.env.unwrapped.np_random = np_random
             self._capture_nominal()
         model = self.env.unwrapped.model

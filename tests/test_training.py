@@ -9,7 +9,7 @@ import pytest
 
 from agents.config import load_training_config
 from agents.residual_policy import load_residual_policy
-from agents.train import random_multistep_speeds, train
+from agents.train import RandomTrainingEpisodes, _make_hopper, random_multistep_speeds, train
 from baselines.config import ConfigError
 from slip_env.observation import OBSERVATION_SIZE
 
@@ -192,3 +192,18 @@ def test_randomised_episodes_change_physics_from_nominal() -> None:
         assert 0.54 <= base.config.hopper.leg_rest_length_m <= 0.66
         assert base.profile.num_hops is not None
     assert len(masses) == 4 and len(legs) == 4
+
+
+def test_randomised_leg_lengths_always_give_a_valid_robot(configs_dir: Path) -> None:
+    # A -10 % leg with the nominal thigh and 0.25 m travel had no valid shank: the env rebuild raised
+    # ConfigError inside a SubprocVecEnv worker, and the training hung in SubprocVecEnv.close.
+    config = dataclasses.replace(tiny_config(configs_dir, 64).training, randomize_leg_length_fraction=0.1)
+    env = RandomTrainingEpisodes(_make_hopper, config)
+    lengths = []
+    for seed in range(40):
+        env.reset(seed=seed)
+        hopper = env.unwrapped.config.hopper
+        lengths.append(hopper.leg_rest_length_m)
+        assert hopper.leg_compression_max_m < hopper.leg_rest_length_m - hopper.thigh_length_m
+    assert min(lengths) < 0.55  # a leg the nominal 0.3 m thigh and 0.25 m travel do not fit
+    env.close()
