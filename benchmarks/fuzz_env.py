@@ -156,6 +156,7 @@ def main(argv: list[str] | None = None) -> int:
     counts: collections.Counter[str] = collections.Counter()
     examples: dict[str, list[str]] = collections.defaultdict(list)
     env: gym.Env | None = None
+    made: tuple[str, dict[str, Any]] | None = None
     needs_reset = True
     hops, hop_time, slowest = 0, 0.0, 0.0
     started = time.perf_counter()
@@ -183,6 +184,7 @@ def main(argv: list[str] | None = None) -> int:
                 if env is not None:
                     env.close()
                 env, needs_reset = candidate, True
+                made = (env_id, call)  # named in a hang's report, so that it replays without the seed
                 record("ok", what, "")
             elif what == "reset":
                 observation, _ = env.reset(**call)
@@ -201,7 +203,7 @@ def main(argv: list[str] | None = None) -> int:
                 else:
                     record("ok", what, "")
         except HangError:
-            record("hang", what, f"{call!r} interrupted after {10 * args.hang_s:g} s")
+            record("hang", what, f"{call!r} interrupted after {10 * args.hang_s:g} s on {made!r}")
             needs_reset = True
         except Exception as exc:  # the point of a fuzzer: count every kind of failure
             kind = classify(exc)
@@ -214,7 +216,7 @@ def main(argv: list[str] | None = None) -> int:
         elapsed = time.perf_counter() - op_started
         slowest = max(slowest, elapsed)
         if elapsed > args.hang_s:
-            record("hang", what, f"{call!r} took {elapsed:.1f} s")
+            record("hang", what, f"{call!r} took {elapsed:.1f} s on {made!r}")
 
     wall = time.perf_counter() - started
     totals = collections.Counter()
