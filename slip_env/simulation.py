@@ -180,7 +180,6 @@ class HopSimulator:
                 # steps between two control updates run in this inner loop (the hot path).
                 if current_dt != stance_dt:
                     opt.timestep = current_dt = stance_dt
-                stiffness = ctrl.stiffness_n_per_m
                 while True:
                     step(m, d)
                     self.physics_steps += 1
@@ -193,7 +192,7 @@ class HopSimulator:
                         max_compression = compression
                         if ctrl.spring_slack and compression >= 0.0:
                             ctrl.take_up_slack()
-                    force = stiffness * compression + (ctrl.thrust_force_n if ctrl.thrust_on else 0.0)
+                    force = ctrl.leg_force_n()
                     if force > peak_force:
                         peak_force = force
                     if not in_contact:
