@@ -6,7 +6,7 @@ import dataclasses
 from pathlib import Path
 
 from agents.residual import ResidualConfig
-from baselines.config import ConfigError, from_mapping, load_yaml, require
+from slip_common.config import ConfigError, from_mapping, load_yaml, require
 
 
 @dataclasses.dataclass(frozen=True)

@@ -1,7 +1,7 @@
 """A residual action space on top of TMM: the agent corrects the analytic policy, it does not replace it.
 
 ``TMMResidualWrapper`` turns ``SlipHopper-v0`` into an env whose action is a normalised residual
-``a = [a_k, a_theta]`` in ``[-1, 1]^2`` applied to the action :class:`baselines.policies.TMMPolicy`
+``a = [a_k, a_theta]`` in ``[-1, 1]^2`` applied to the action :class:`baselines.policies.ClosedFormPolicy` ``"tmm"``
 would take in the same state:
 
     stiffness       = k_TMM * (1 + stiffness_scale * a_k)        (multiplicative)
@@ -11,7 +11,7 @@ so a zero residual gives exactly TMM's action. A residual outside [-1, 1] is cli
 (``info["residual_clipped"]``); the resulting action is clipped to the base env's SI bounds (the
 base env flags that in ``info["action_clipped"]``).
 
-Observation: the base observation (:mod:`slip_env.observation`, SI units) followed by TMM's action
+Observation: the base observation (:mod:`slip_model.observation`, SI units) followed by TMM's action
 ``[k_TMM (N/m), theta_TMM (rad)]`` for this state. With ``normalize_observation=True`` (what training
 uses) every element is divided by a fixed reference scale (:data:`OBSERVATION_SCALES`), so the
 network sees values of order one without running statistics that would have to ship with a model.
@@ -33,10 +33,11 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from baselines.config import from_mapping, require
-from baselines.policies import PolicyConfig, TMMPolicy, require_si_actions
-from slip_env.observation import OBSERVATION_NAMES, OBSERVATION_SIZE
+from baselines.policies import ClosedFormPolicy, PolicyConfig
+from baselines.protocol import env_robot_and_strategy, require_si_actions
+from slip_common.config import from_mapping, require
 from slip_env.validation import action_vector
+from slip_model.observation import OBSERVATION_NAMES, OBSERVATION_SIZE
 
 #: The residual action's elements (named in errors about a malformed action).
 RESIDUAL_NAMES = ("stiffness_residual", "touchdown_angle_residual")
@@ -114,7 +115,7 @@ def _as_config(value: Any, cls: type, key: str) -> Any:
 
 
 class TMMResidualWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
-    """``SlipHopper-v0`` with a residual action on top of :class:`TMMPolicy` (see the module docstring).
+    """``SlipHopper-v0`` with a residual action on top of TMM (:class:`ClosedFormPolicy`) (see the module docstring).
 
     Action space: ``Box(-1, 1, (2,), float32)``. Observation space: ``Box(-inf, inf, (12,), float32)``.
     Reward, termination and truncation are the base env's.
@@ -155,7 +156,8 @@ class TMMResidualWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         self.config = config
         self.normalize_observation = bool(normalize_observation)
         base = env.unwrapped
-        self.tmm = TMMPolicy(robot=getattr(base, "robot", None), strategy=getattr(base, "strategy", None), gains=gains)
+        robot, strategy = env_robot_and_strategy(base)
+        self.tmm = ClosedFormPolicy("tmm", robot=robot, strategy=strategy, gains=gains)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
         self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(OBSERVATION_SIZE + 2,), dtype=np.float32)
         self._tmm_action = np.zeros(2)

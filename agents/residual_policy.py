@@ -13,8 +13,9 @@ from typing import Any
 import numpy as np
 
 from agents.residual import ResidualConfig, residual_observation, residual_to_action
-from baselines.config import ConfigError, load_section
-from baselines.policies import PolicyConfig, TMMPolicy, require_si_actions, unbatch_observation
+from baselines.policies import ClosedFormPolicy, PolicyConfig
+from baselines.protocol import env_robot_and_strategy, require_si_actions, unbatch_observation
+from slip_common.config import ConfigError, load_section
 
 PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 
@@ -29,7 +30,7 @@ class ResidualPolicy:
 
     name = "ppo-residual"
 
-    def __init__(self, model: Any, config: ResidualConfig, tmm: TMMPolicy, normalize_observation: bool = True):
+    def __init__(self, model: Any, config: ResidualConfig, tmm: ClosedFormPolicy, normalize_observation: bool = True):
         self.model = model
         self.config = config
         self.tmm = tmm
@@ -77,7 +78,7 @@ def load_residual_policy(
         )
     config_path = path.with_suffix(".yaml")
     config = load_section(ResidualConfig, config_path, "residual") if config_path.is_file() else ResidualConfig()
-    base = getattr(env, "unwrapped", env)
-    tmm = TMMPolicy(robot=getattr(base, "robot", None), strategy=getattr(base, "strategy", None), gains=gains)
+    robot, strategy = env_robot_and_strategy(env)
+    tmm = ClosedFormPolicy("tmm", robot=robot, strategy=strategy, gains=gains)
     model = PPO.load(path, device="cpu")
     return ResidualPolicy(model, config, tmm)

@@ -40,8 +40,8 @@ from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback,
 from agents.config import ResidualTrainingConfig, TrainingConfig, dump_training_config, load_training_config
 from agents.residual import TMMResidualWrapper
 from agents.training_curve import plot_training_curve
-from baselines.atomic_io import OutputError, atomic_file, atomic_write_text, claim_output_dir
-from baselines.config import ConfigError, default_config_path, from_mapping
+from slip_common.atomic_io import OutputError, atomic_file, atomic_write_text, claim_output_dir
+from slip_common.config import ConfigError, default_config_path, from_mapping
 from slip_env.profiles import MultistepProfile, make_profile
 
 DEFAULT_CONFIG = default_config_path("ppo_residual.yaml")

@@ -2,7 +2,7 @@
 
 All of them follow the paper's strategy (Figure 2 and the co-simulation section):
 
-1. **Plan** from the target speed ``v`` (:func:`baselines.strategy.touchdown_plan`): the stance
+1. **Plan** from the target speed ``v`` (:func:`slip_model.strategy.touchdown_plan`): the stance
    time to aim for, ``Ts_plan`` (``Ts_specify`` = 0.2 s at low speed; ``2 L0 sin(theta_max) / v``
    once the angle limit binds, and never floored where the minimum stance time cannot be met).
 2. **Stiffness** from a stance model asked for a symmetric stance at the apex speed ``u`` and at
@@ -13,7 +13,7 @@ All of them follow the paper's strategy (Figure 2 and the co-simulation section)
    (the angle at which a stance of ``Ts_plan`` is symmetric at this speed, kept a braking margin
    below the cap so that the foot placement below can always land further forward to brake), and
    for the touchdown vertical speed the coming fall will give
-   (:func:`slip_env.observation.touchdown_vertical_speed` from the apex height). The spring is thus
+   (:func:`slip_model.observation.touchdown_vertical_speed` from the apex height). The spring is thus
    always sized for an angle the foot can actually land at. The models: TMM (the paper's closed
    form), TMM-implicit, HMM (``m (pi / Ts)^2``), the numerical Newton solve (accurate, slow) and
    Raibert's constant stiffness.
@@ -39,6 +39,7 @@ deterministic=True)`` interface and keeps the PID state itself; call :meth:`rese
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 from collections.abc import Callable
 from pathlib import Path
@@ -46,12 +47,14 @@ from typing import Any
 
 import numpy as np
 
-from baselines.config import ConfigError, PaperConfig, RobotConfig, StrategyConfig, load_section, require
-from baselines.stance import NoStanceSolutionError, numerical_stiffness
-from baselines.stiffness import hmm_stiffness, tmm_implicit_stiffness, tmm_stiffness
-from baselines.strategy import theta_max, touchdown_plan
-from slip_env import observation as obs_index
-from slip_env.observation import touchdown_vertical_speed
+from baselines.protocol import Decision, unbatch_observation
+from slip_common.config import ConfigError, load_section, require
+from slip_model import observation as obs_index
+from slip_model.observation import touchdown_vertical_speed
+from slip_model.params import RobotConfig, StrategyConfig
+from slip_model.stance import NoStanceSolutionError, numerical_stiffness
+from slip_model.stiffness import hmm_stiffness, tmm_implicit_stiffness, tmm_stiffness
+from slip_model.strategy import theta_max, touchdown_plan
 
 
 @dataclasses.dataclass(frozen=True)
@@ -98,35 +101,6 @@ def load_policy_config(path: str | Path | None = None) -> PolicyConfig:
 StiffnessModel = Callable[[float, float, float, float, float, float], float]
 
 
-@dataclasses.dataclass(frozen=True)
-class Decision:
-    """What a policy decided for one hop, for logs and plots (SI units)."""
-
-    stiffness_n_per_m: float
-    touchdown_angle_rad: float
-    desired_stance_time_s: float
-    touchdown_vertical_speed_m_per_s: float
-    speed_error_m_per_s: float
-
-
-def unbatch_observation(observation: np.ndarray, episode_start: Any, policy: Any) -> tuple[np.ndarray, bool]:
-    """SB3-style input -> (one 1-D observation, whether it came as a batch of one).
-
-    Stateful policies (PID, the residual's TMM) run one env at a time, so a larger batch is refused.
-    ``episode_start`` (if given and true) calls ``policy.reset()`` first.
-    """
-    observation = np.asarray(observation)
-    batched = observation.ndim == 2
-    if batched and observation.shape[0] != 1:
-        raise ValueError(
-            f"{type(policy).__name__} keeps per-episode state and runs one env at a time; "
-            f"got a batch of {observation.shape[0]} observations"
-        )
-    if episode_start is not None and bool(np.asarray(episode_start).reshape(-1)[0]):
-        policy.reset()
-    return (observation[0] if batched else observation), batched
-
-
 class AnalyticPolicy:
     """Neutral-point foot placement with PID, and a stiffness model for a symmetric stance.
 
@@ -141,9 +115,8 @@ class AnalyticPolicy:
         strategy: StrategyConfig | None = None,
         gains: PolicyConfig | None = None,
     ) -> None:
-        paper = PaperConfig()
-        self.robot = robot or paper.robot
-        self.strategy = strategy or paper.strategy
+        self.robot = robot or RobotConfig()
+        self.strategy = strategy or StrategyConfig()
         self.gains = gains or PolicyConfig()
         self.last_decision: Decision | None = None
         self.reset()
@@ -244,34 +217,36 @@ class AnalyticPolicy:
         return (robot.mass_kg, robot.leg_rest_length_m, touchdown_angle_rad, forward_speed, min(vertical_speed, 0.0))
 
 
-class TMMPolicy(AnalyticPolicy):
-    """Stiffness from the paper's triangle-motion-model closed form (:func:`tmm_stiffness`)."""
+#: The closed-form stiffness models a :class:`ClosedFormPolicy` can use, by policy name.
+CLOSED_FORMS: dict[str, Callable[..., Any]] = {
+    "tmm": tmm_stiffness,  # the paper's triangle-motion-model closed form
+    "tmm-implicit": tmm_implicit_stiffness,  # TMM's symmetry equation without the triple-angle truncation
+    "hmm": hmm_stiffness,  # the harmonic motion model: half a vertical oscillation, m (pi / Ts)^2
+}
 
-    name = "tmm"
+
+class ClosedFormPolicy(AnalyticPolicy):
+    """Stiffness from one closed-form stance model of :data:`CLOSED_FORMS`, named by ``model``.
+
+    Why one class: the closed-form policies differ only in the function they call.
+    """
+
+    def __init__(
+        self,
+        model: str = "tmm",
+        robot: RobotConfig | None = None,
+        strategy: StrategyConfig | None = None,
+        gains: PolicyConfig | None = None,
+    ) -> None:
+        if model not in CLOSED_FORMS:
+            raise ConfigError(f"unknown closed-form model {model!r}; known: {', '.join(CLOSED_FORMS)}")
+        self.name = model
+        self._stiffness_model = CLOSED_FORMS[model]
+        super().__init__(robot=robot, strategy=strategy, gains=gains)
 
     def stiffness(self, touchdown_angle_rad: float, forward_speed: float, vertical_speed: float) -> float:
         args = self._model_args(touchdown_angle_rad, forward_speed, vertical_speed)
-        return float(tmm_stiffness(*args, gravity=self.robot.gravity_m_per_s2))
-
-
-class TMMImplicitPolicy(AnalyticPolicy):
-    """Stiffness from TMM's implicit symmetry equation solved without the triple-angle truncation."""
-
-    name = "tmm-implicit"
-
-    def stiffness(self, touchdown_angle_rad: float, forward_speed: float, vertical_speed: float) -> float:
-        args = self._model_args(touchdown_angle_rad, forward_speed, vertical_speed)
-        return float(tmm_implicit_stiffness(*args, gravity=self.robot.gravity_m_per_s2))
-
-
-class HMMPolicy(AnalyticPolicy):
-    """Stiffness from the harmonic motion model: half a vertical oscillation, ``m (pi / Ts)^2``."""
-
-    name = "hmm"
-
-    def stiffness(self, touchdown_angle_rad: float, forward_speed: float, vertical_speed: float) -> float:
-        args = self._model_args(touchdown_angle_rad, forward_speed, vertical_speed)
-        return float(hmm_stiffness(*args, gravity=self.robot.gravity_m_per_s2))
+        return float(self._stiffness_model(*args, gravity=self.robot.gravity_m_per_s2))
 
 
 class ExactPolicy(AnalyticPolicy):
@@ -301,7 +276,7 @@ class ExactPolicy(AnalyticPolicy):
 class NumericalPolicy(ExactPolicy):
     """Stiffness from a full solve around the exact stance integrator, every hop.
 
-    The accurate reference (:func:`baselines.stance.numerical_stiffness`, compiled). The search
+    The accurate reference (:func:`slip_model.stance.numerical_stiffness`, compiled). The search
     starts from TMM. No solution: for example a touchdown so slow that the mass bounces back.
     """
 
@@ -317,7 +292,7 @@ class NumericalPolicy(ExactPolicy):
 
 
 class TablePolicy(ExactPolicy):
-    """Stiffness from the tabulated exact solution (:func:`baselines.table.table_stiffness`), every hop.
+    """Stiffness from the tabulated exact solution (:func:`slip_model.table.table_stiffness`), every hop.
 
     The numerical policy's answer at a closed form's cost; no value where the table has none (no
     stance solution, or outside its grid).
@@ -326,7 +301,7 @@ class TablePolicy(ExactPolicy):
     name = "table"
 
     def exact_stiffness(self, args: tuple, gravity: float) -> float:
-        from baselines.table import table_stiffness  # local: loads the table file only when used
+        from slip_model.table import table_stiffness  # local: loads the table file only when used
 
         try:
             return float(table_stiffness(*args, gravity=gravity, criterion=self.gains.numerical_criterion))
@@ -343,47 +318,10 @@ class RaibertPolicy(AnalyticPolicy):
         return self.gains.raibert_stiffness_n_per_m
 
 
-POLICIES: dict[str, type[AnalyticPolicy]] = {
-    cls.name: cls for cls in (TMMPolicy, TMMImplicitPolicy, HMMPolicy, NumericalPolicy, TablePolicy, RaibertPolicy)
+#: The analytic policies by name: each a factory taking ``robot=``, ``strategy=``, ``gains=`` keywords.
+POLICIES: dict[str, Callable[..., AnalyticPolicy]] = {
+    **{name: functools.partial(ClosedFormPolicy, name) for name in CLOSED_FORMS},
+    "numerical": NumericalPolicy,
+    "table": TablePolicy,
+    "raibert": RaibertPolicy,
 }
-
-
-def require_si_actions(env: Any, who: str) -> None:
-    """Raise ``ValueError`` unless ``env`` takes the SI action ``[stiffness N/m, touchdown angle rad]``.
-
-    An env takes SI actions when its action space is its base env's ``si_action_space`` (the
-    default of ``SlipHopper-v0``); ``normalize_actions=True``, the residual wrapper or a rescaling
-    wrapper change it. Why refuse instead of converting: an analytic action fed to a normalised space
-    would be clipped to [-1, 1] and run the hopper on nonsense without any error. ``who`` names the caller.
-    """
-    base = getattr(env, "unwrapped", env)
-    si_space = getattr(base, "si_action_space", None)
-    if si_space is None or getattr(env, "action_space", None) == si_space:
-        return
-    raise ValueError(
-        f"env must take SI actions [stiffness N/m, touchdown angle rad] for {who}, but its action space is "
-        f"{env.action_space}; make it with normalize_actions=False (the default), or convert each SI action "
-        "with env.unwrapped.action_from_si(action)"
-    )
-
-
-def make_policy(
-    name: str,
-    env: Any = None,
-    *,
-    gains: PolicyConfig | None = None,
-) -> AnalyticPolicy:
-    """Build the analytic policy called ``name`` (one of :data:`POLICIES`).
-
-    With ``env`` given, the robot parameters come from the env (its ``robot`` attribute, a
-    :class:`RobotConfig`) so the policy plans for the body it drives. Analytic policies command SI
-    actions: an ``env`` whose action space is not SI (``normalize_actions=True``, the residual env)
-    raises ``ValueError`` (:func:`require_si_actions`).
-    """
-    if name not in POLICIES:
-        raise ConfigError(f"unknown policy {name!r}; known analytic policies: {', '.join(POLICIES)}")
-    if env is not None:
-        require_si_actions(env, f"the analytic policy {name!r}")
-    robot = getattr(getattr(env, "unwrapped", env), "robot", None) if env is not None else None
-    strategy = getattr(getattr(env, "unwrapped", env), "strategy", None) if env is not None else None
-    return POLICIES[name](robot=robot, strategy=strategy, gains=gains)

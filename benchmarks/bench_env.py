@@ -26,7 +26,7 @@ from gymnasium.utils.performance import benchmark_step
 
 # Run as a script from a checkout: import this worktree's packages, not an installed copy.
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from baselines.policies import make_policy  # noqa: E402
+from baselines.registry import make_policy  # noqa: E402
 from slip_env.hopper import SlipHopperEnv  # noqa: E402
 from slip_env.profiles import ConstantProfile  # noqa: E402
 

@@ -25,10 +25,10 @@ import numpy as np
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from baselines.stance import numerical_stiffness  # noqa: E402
-from baselines.stance_batch import numerical_stiffness_batch  # noqa: E402
-from baselines.stiffness import hmm_stiffness, tmm_implicit_stiffness, tmm_stiffness  # noqa: E402
-from baselines.table import DOMAIN, table_stiffness  # noqa: E402
+from slip_model.stance import numerical_stiffness  # noqa: E402
+from slip_model.stance_batch import numerical_stiffness_batch  # noqa: E402
+from slip_model.stiffness import hmm_stiffness, tmm_implicit_stiffness, tmm_stiffness  # noqa: E402
+from slip_model.table import DOMAIN, table_stiffness  # noqa: E402
 
 MASS, LEG, ANGLE, SPEED, VY = 30.0, 0.6, math.radians(30.0), 10.0, -1.0
 VECTOR_POINTS = 100_000
@@ -39,10 +39,10 @@ REPEATS = 7
 _FIRST_CALL = """
 import math, time
 t0 = time.perf_counter()
-from baselines.stance import numerical_stiffness
-from baselines.stance_batch import numerical_stiffness_batch
-from baselines.stiffness import tmm_implicit_stiffness
-from baselines.table import table_stiffness
+from slip_model.stance import numerical_stiffness
+from slip_model.stance_batch import numerical_stiffness_batch
+from slip_model.stiffness import tmm_implicit_stiffness
+from slip_model.table import table_stiffness
 t1 = time.perf_counter()
 numerical_stiffness(30.0, 0.6, math.radians(30.0), 10.0, -1.0)
 numerical_stiffness_batch(30.0, 0.6, math.radians(30.0), 10.0, -1.0)

@@ -20,7 +20,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
-from baselines.policies import make_policy  # noqa: E402
+from baselines.registry import make_policy  # noqa: E402
 from slip_env.config import HopperConfig  # noqa: E402
 from slip_env.hopper import SlipHopperEnv  # noqa: E402
 from slip_env.physics_check import check_against_exact, physics_check_cases  # noqa: E402

@@ -27,7 +27,7 @@ CASES: tuple[tuple[str, str, int], ...] = (
 
 def record(profile: str, policy_name: str, hops: int) -> list[list[Any]]:
     """Per hop: the observation, the reward and a few info values, as exact Python floats/ints."""
-    from evaluation.registry import make_policy
+    from baselines.registry import make_policy
     from slip_env.hopper import SlipHopperEnv
     from slip_env.profiles import make_profile
 

@@ -14,12 +14,12 @@ import shutil
 import zipfile
 from pathlib import Path
 
-from baselines.atomic_io import REPORT_MARKER, OutputError, check_output_dir
-from baselines.config import ConfigError, default_config_path
+from baselines.registry import known_policies
 from evaluation.config import EvaluationConfig, load_evaluation_config
-from evaluation.registry import known_policies
 from evaluation.report import metrics_table, write_report
 from evaluation.runner import make_specs, prepare_cache_dir, run_all
+from slip_common.atomic_io import REPORT_MARKER, OutputError, check_output_dir
+from slip_common.config import ConfigError, default_config_path
 from slip_env.profiles import PROFILES
 
 DEFAULT_CONFIG = default_config_path("evaluation.yaml")
@@ -66,7 +66,7 @@ def evaluate(
 ) -> dict:
     """Run the evaluation of ``config`` and write its report into ``out_dir``; returns the metrics.
 
-    Raises :class:`baselines.atomic_io.OutputError` before any run if ``out_dir`` may not be written
+    Raises :class:`slip_common.atomic_io.OutputError` before any run if ``out_dir`` may not be written
     (see the module doc). On an error the run cache is kept only if it holds finished runs; on Ctrl-C
     it is kept for ``resume``.
     """

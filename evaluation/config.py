@@ -5,8 +5,8 @@ from __future__ import annotations
 import dataclasses
 from pathlib import Path
 
-from baselines.config import check_sections, load_section, require
 from evaluation.metrics import MetricSettings
+from slip_common.config import check_sections, load_section, require
 
 #: The top-level sections an evaluation YAML may hold (the policy gains and the evaluation itself).
 SECTIONS = ("policy", "evaluation")
@@ -45,7 +45,7 @@ class EvaluationConfig:
 def load_evaluation_config(path: str | Path | None = None) -> EvaluationConfig:
     """The ``evaluation`` section of ``path`` (default: the dataclass defaults = configs/evaluation.yaml).
 
-    Any top-level section other than :data:`SECTIONS` raises :class:`baselines.config.ConfigError`.
+    Any top-level section other than :data:`SECTIONS` raises :class:`slip_common.config.ConfigError`.
     """
     if path is None:
         return EvaluationConfig()

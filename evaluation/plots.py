@@ -5,21 +5,20 @@ from __future__ import annotations
 from collections.abc import Callable
 from pathlib import Path
 
-import matplotlib
+import numpy as np
+from matplotlib.axes import Axes
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from evaluation.runner import RunLog  # noqa: E402
+from evaluation.runner import RunLog
 
 
 def _per_hop_panels(
-    logs: list[RunLog], path: Path, ylabel: str, draw: Callable[[plt.Axes, dict[str, np.ndarray]], None],
+    logs: list[RunLog], path: Path, ylabel: str, draw: Callable[[Axes, dict[str, np.ndarray]], None],
     legend_loc: str = "upper left",
 ) -> None:
     """One panel per run, hop on the x axis; ``draw`` plots a run's columns into its panel."""
-    fig, axes = plt.subplots(len(logs), 1, figsize=(9, 2.6 * len(logs)), sharex=True, squeeze=False)
+    fig = Figure(figsize=(9, 2.6 * len(logs)))
+    axes = fig.subplots(len(logs), 1, sharex=True, squeeze=False)
     for ax, log in zip(axes[:, 0], logs, strict=True):
         draw(ax, log.columns)
         ax.set_ylabel(ylabel)
@@ -29,13 +28,12 @@ def _per_hop_panels(
     axes[-1, 0].set_xlabel("hop")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def plot_speed_tracking(logs: list[RunLog], path: Path) -> None:
     """Forward speed at each apex against the target (the paper's Figure 7)."""
 
-    def draw(ax: plt.Axes, c: dict[str, np.ndarray]) -> None:
+    def draw(ax: Axes, c: dict[str, np.ndarray]) -> None:
         ax.step(c["hop"], c["target_speed"], where="post", color="k", lw=1, label="target")
         ax.plot(c["hop"], c["forward_speed"], ".-", ms=3, lw=0.8, label="measured")
 
@@ -45,7 +43,7 @@ def plot_speed_tracking(logs: list[RunLog], path: Path) -> None:
 def plot_sweep_angle(logs: list[RunLog], path: Path) -> None:
     """Sweep angle per hop and the allowed maximum 2 theta_max (the paper's Figures 8a and 9b)."""
 
-    def draw(ax: plt.Axes, c: dict[str, np.ndarray]) -> None:
+    def draw(ax: Axes, c: dict[str, np.ndarray]) -> None:
         ax.plot(c["hop"], np.degrees(c["sweep_angle"]), ".-", ms=3, lw=0.8, label="sweep")
         ax.plot(c["hop"], np.degrees(2 * c["theta_max"]), "k--", lw=1, label="2 theta_max")
         ax.plot(c["hop"], np.degrees(c["asymmetry"]), ".", ms=2, label="asymmetry")
@@ -56,7 +54,7 @@ def plot_sweep_angle(logs: list[RunLog], path: Path) -> None:
 def plot_stance_time(logs: list[RunLog], path: Path) -> None:
     """Measured stance time against the desired one (the paper's Figure 8c, d)."""
 
-    def draw(ax: plt.Axes, c: dict[str, np.ndarray]) -> None:
+    def draw(ax: Axes, c: dict[str, np.ndarray]) -> None:
         ax.plot(c["hop"], 1e3 * c["desired_stance_time"], "k-", lw=1, label="desired")
         ax.plot(c["hop"], 1e3 * c["stance_time"], ".-", ms=3, lw=0.8, label="measured")
 
@@ -65,7 +63,8 @@ def plot_stance_time(logs: list[RunLog], path: Path) -> None:
 
 def plot_stiffness(logs: list[RunLog], path: Path) -> None:
     """Stiffness applied against the speed at the apex before the hop (the paper's Figure 9a)."""
-    fig, ax = plt.subplots(figsize=(7, 4.5))
+    fig = Figure(figsize=(7, 4.5))
+    ax = fig.subplots()
     for log in logs:
         c = log.columns
         apex_speed = np.concatenate(([c["target_speed"][0]], c["forward_speed"][:-1])) if log.hops else []
@@ -76,7 +75,6 @@ def plot_stiffness(logs: list[RunLog], path: Path) -> None:
     ax.legend()
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 PLOTS = {

@@ -14,10 +14,10 @@ import math
 from collections.abc import Callable
 from pathlib import Path
 
-from baselines.atomic_io import atomic_directory
 from evaluation.metrics import METRIC_NAMES, MetricSettings, aggregate, episode_metrics
 from evaluation.plots import write_plots
 from evaluation.runner import RunLog, write_run_csv
+from slip_common.atomic_io import atomic_directory
 
 #: How each metric is shown in the markdown table: (column header, scale, decimals).
 TABLE_FORMAT: dict[str, tuple[str, float, int]] = {
@@ -76,7 +76,7 @@ def write_report(
     """Write ``report.md``, ``metrics.json``, ``logs/*.csv`` and the plots into ``out_dir``, whole or not at all.
 
     ``out_dir`` must be new or empty, or (with ``force``) a previous slip-bench report; anything else
-    raises :class:`baselines.atomic_io.OutputError` untouched (see :func:`baselines.atomic_io.atomic_directory`).
+    raises :class:`slip_common.atomic_io.OutputError` untouched (see :func:`slip_common.atomic_io.atomic_directory`).
     """
     metrics = compute_metrics(logs, settings)
     with atomic_directory(out_dir, force=force) as staging:

@@ -17,11 +17,11 @@ import dataclasses
 import time
 from pathlib import Path
 
-from baselines.atomic_io import atomic_write_text, claim_output_dir
-from baselines.config import default_config_path
 from evaluation.commands import DEFAULT_CONFIG, evaluate
 from evaluation.config import load_evaluation_config
 from evaluation.report import metrics_table
+from slip_common.atomic_io import atomic_write_text, claim_output_dir
+from slip_common.config import default_config_path
 
 PROFILES = ("paper", "ultra", "braking")
 
@@ -47,7 +47,7 @@ def available_policies(requested: tuple[str, ...]) -> tuple[str, ...]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from baselines.study import run_study
+    from evaluation.study import run_study
 
     force = bool(args.force or args.resume)
     out = claim_output_dir(args.out, force=force, kind="run")

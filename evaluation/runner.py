@@ -27,10 +27,10 @@ import gymnasium as gym
 import numpy as np
 from tqdm import tqdm
 
-from baselines.atomic_io import REPORT_MARKER, OutputError, atomic_write_text, write_marker
-from baselines.strategy import theta_max
-from baselines.touchdown import nominal_stance_time
-from slip_env.observation import FORWARD_SPEED
+from slip_common.atomic_io import REPORT_MARKER, OutputError, atomic_write_text, write_marker
+from slip_model.observation import FORWARD_SPEED
+from slip_model.strategy import theta_max
+from slip_model.touchdown import nominal_stance_time
 
 TaskT = TypeVar("TaskT")
 ResultT = TypeVar("ResultT")
@@ -93,7 +93,7 @@ def _code_digest() -> str:
     """Digest of the project's source and assets: a code change must never reuse an old run."""
     root = Path(__file__).resolve().parent.parent
     digest = hashlib.sha256()
-    for package in ("slip_env", "baselines", "evaluation", "agents"):
+    for package in ("slip_common", "slip_model", "slip_env", "baselines", "agents", "evaluation"):
         for path in sorted((root / package).rglob("*")):
             if path.is_file() and path.suffix in (".py", ".xml", ".yaml") and "__pycache__" not in path.parts:
                 digest.update(str(path.relative_to(root)).encode() + b"\0" + path.read_bytes())
@@ -116,7 +116,7 @@ def fingerprint_parts(policy: str, policy_config_path: str | None = None, model_
     learned policy, the package version and a digest of the project's source code.
     """
     from baselines.policies import load_policy_config
-    from evaluation.registry import LEARNED_POLICIES
+    from baselines.registry import LEARNED_POLICIES
 
     model: dict[str, str] | None = None
     if policy in LEARNED_POLICIES:
@@ -253,7 +253,7 @@ def _execute(spec: RunSpec) -> RunLog:
     # Imported here so that worker processes register the env and build their own policy.
     import slip_env  # noqa: F401
     from baselines.policies import load_policy_config
-    from evaluation.registry import make_policy
+    from baselines.registry import make_policy
     from slip_env.profiles import make_profile
 
     env = gym.make("SlipHopper-v0", **dict(spec.env_kwargs))

@@ -36,10 +36,10 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from baselines.atomic_io import atomic_write_text, check_output_dir, is_report
-from baselines.config import default_config_path
 from baselines.policies import PolicyConfig, load_policy_config
 from evaluation.sweep_config import SweepFile, load_sweep_file, robot_overrides, robot_points, with_overrides
+from slip_common.atomic_io import atomic_write_text, check_output_dir, is_report
+from slip_common.config import default_config_path
 
 DEFAULT_CONFIG = default_config_path("sweep.yaml")
 
@@ -151,7 +151,7 @@ def execute_cell(cell: Cell) -> Row:
     import gymnasium as gym
 
     import slip_env  # noqa: F401  (registers the env in a fresh worker)
-    from evaluation.registry import LEARNED_POLICIES, make_policy
+    from baselines.registry import LEARNED_POLICIES, make_policy
     from evaluation.runner import run_episode
     from slip_env.profiles import ConstantProfile
 
@@ -289,7 +289,7 @@ def run_sweep(
 ) -> SweepOutcome:
     """Run the sweep of ``config`` on its backend and write its report into ``out_dir``.
 
-    Raises :class:`baselines.atomic_io.OutputError` before any cell if ``out_dir`` may not be written.
+    Raises :class:`slip_common.atomic_io.OutputError` before any cell if ``out_dir`` may not be written.
     With ``resume`` the cells of the journal (and of a previous report at ``out_dir``, which ``force``
     then replaces) whose fingerprint matches are reused; without it the sweep starts afresh.
     ``on_cell(row)`` is called after each new row is saved (for progress hooks; an exception from it,

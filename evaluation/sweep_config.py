@@ -3,7 +3,7 @@
 Three top-level sections: ``sweep`` (:class:`SweepConfig`: the grid and how to run it), ``policy``
 (the analytic policies' gains, :class:`baselines.policies.PolicyConfig`, as in ``evaluation.yaml``) and
 ``env`` (``SlipHopperEnv`` keyword overrides applied to every cell; they define the *nominal* robot).
-Every bad key or value raises :class:`baselines.config.ConfigError` naming the file, the key and what
+Every bad key or value raises :class:`slip_common.config.ConfigError` naming the file, the key and what
 is allowed, before any cell runs.
 """
 
@@ -16,8 +16,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from baselines.config import ConfigError, check_sections, load_section, load_yaml, require
 from baselines.policies import load_policy_config
+from slip_common.config import ConfigError, check_sections, load_section, load_yaml, require
 from slip_env.config import HOPPER_BOUNDS, SlipHopperConfig, load_hopper_config
 from slip_env.validation import MAX_SPEED_M_PER_S
 
@@ -70,7 +70,7 @@ class SweepConfig:
     workers: int = 2
 
     def __post_init__(self) -> None:
-        from evaluation.registry import known_policies
+        from baselines.registry import known_policies
 
         require(len(self.policies) >= 1, "policies must name at least one policy")
         unknown = [p for p in self.policies if p not in known_policies()]

@@ -13,14 +13,11 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from baselines.atomic_io import atomic_directory  # noqa: E402
-from evaluation.sweep_config import SweepFile, nominal_config  # noqa: E402
+from evaluation.sweep_config import SweepFile, nominal_config
+from slip_common.atomic_io import atomic_directory
 
 if TYPE_CHECKING:
     from evaluation.sweep import Row, SweepOutcome
@@ -71,8 +68,8 @@ def plot_heatmaps(rows: Sequence[Row], policy: str, config: SweepFile, path: Pat
     speeds = sweep.speeds_m_per_s
     heights = [len(getattr(sweep, AXES[a][1])) for a in AXES]
     size = (3.0 + 0.7 * len(speeds), 1.2 + 0.4 * sum(heights) + 1.0 * len(AXES))
-    fig, axes = plt.subplots(len(AXES), 1, figsize=size, gridspec_kw={"height_ratios": heights}, squeeze=False,
-                             layout="constrained")
+    fig = Figure(figsize=size, layout="constrained")
+    axes = fig.subplots(len(AXES), 1, gridspec_kw={"height_ratios": heights}, squeeze=False)
     image = None
     for ax, axis in zip(axes[:, 0], AXES, strict=True):
         grid, note = heatmap_grid(rows, policy, axis, config)
@@ -90,7 +87,6 @@ def plot_heatmaps(rows: Sequence[Row], policy: str, config: SweepFile, path: Pat
     fig.suptitle(f"{policy}: hops survived of {sweep.hops} (green: never fell)", fontsize=10)
     fig.colorbar(image, ax=axes[:, 0].tolist(), label="share of hops survived")
     fig.savefig(path, dpi=110)
-    plt.close(fig)
 
 
 def _robot_label(leg: float, mass: float, config: SweepFile) -> str:

@@ -4,7 +4,7 @@ Frames are the env's ``rgb_array_list`` frames (every hop's motion at ``render_f
 time, on one clock across hops), written at ``render_fps``, so the video plays in real time.
 Policies: ``constant`` (the neutral-point angle and the HMM stiffness for the target speed, fixed),
 ``random`` (uniform actions), or any name
-:func:`evaluation.registry.make_policy` knows (the analytic baselines and ``ppo-residual``).
+:func:`baselines.registry.make_policy` knows (the analytic baselines and ``ppo-residual``).
 The file is written whole or not at all.
 """
 
@@ -18,7 +18,7 @@ from typing import Any
 
 import numpy as np
 
-from baselines.config import ConfigError
+from slip_common.config import ConfigError
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -48,12 +48,12 @@ class _RandomPolicy:
 
 
 def make_video_policy(name: str, env: Any, target_speed: float, seed: int) -> Any:
-    """``constant``, ``random``, or a named policy of :mod:`evaluation.registry`."""
+    """``constant``, ``random``, or a named policy of :mod:`baselines.registry`."""
     if name == "constant":
         return _ConstantPolicy(env, target_speed)
     if name == "random":
         return _RandomPolicy(env, seed)
-    from evaluation.registry import make_policy
+    from baselines.registry import make_policy
 
     return make_policy(name, env)
 
@@ -119,7 +119,7 @@ def check_args(args: argparse.Namespace) -> None:
 def run(args: argparse.Namespace) -> int:
     import imageio.v2 as imageio
 
-    from baselines.atomic_io import atomic_file
+    from slip_common.atomic_io import atomic_file
 
     check_args(args)
     suffix = args.out.suffix.lower()

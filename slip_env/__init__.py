@@ -1,16 +1,19 @@
 """``SlipHopper-v0``: the MuJoCo SLIP hopper Gymnasium environment, and ``SlipHopperResidual-v0``, the
 same env with a residual action on top of TMM (both registered on import).
 
-``SlipHopperResidual-v0`` is registered by an entry-point string (``agents.residual:make_residual_env``),
-so importing this package imports neither :mod:`agents` nor torch or stable-baselines3; ``gym.make``
-imports the entry point when the env is made. ``gym.make("slip_env:SlipHopperResidual-v0")`` imports
-this package first, for tools that take an env id only (CleanRL's ``--env-id``).
+Both are registered by entry-point strings (``slip_env.hopper:SlipHopperEnv``,
+``agents.residual:make_residual_env``), so importing this package imports neither mujoco nor
+:mod:`agents`, torch or stable-baselines3; ``gym.make`` imports the entry point when the env is made.
+``gym.make("slip_env:SlipHopperResidual-v0")`` imports this package first, for tools that take an env
+id only (CleanRL's ``--env-id``). The names below are imported on first access.
 """
 
-from gymnasium.envs.registration import register, registry
+from __future__ import annotations
 
-from slip_env.hopper import SlipHopperEnv
-from slip_env.profiles import ConstantProfile, MultistepProfile, paper_multistep, ultra_multistep
+import importlib
+from typing import Any
+
+from gymnasium.envs.registration import register, registry
 
 ENV_ID = "SlipHopper-v0"
 RESIDUAL_ENV_ID = "SlipHopperResidual-v0"
@@ -26,6 +29,26 @@ if RESIDUAL_ENV_ID not in registry:
         max_episode_steps=None,
         disable_env_checker=True,
     )
+
+#: Public name -> the module that defines it (imported lazily: the env class needs mujoco).
+_LAZY = {
+    "SlipHopperEnv": "slip_env.hopper",
+    "ConstantProfile": "slip_env.profiles",
+    "MultistepProfile": "slip_env.profiles",
+    "paper_multistep": "slip_env.profiles",
+    "ultra_multistep": "slip_env.profiles",
+}
+
+
+def __getattr__(name: str) -> Any:
+    if name in _LAZY:
+        return getattr(importlib.import_module(_LAZY[name]), name)
+    raise AttributeError(f"module 'slip_env' has no attribute {name!r}")
+
+
+def __dir__() -> list[str]:
+    return sorted([*globals(), *_LAZY])
+
 
 __all__ = [
     "ENV_ID",

@@ -12,7 +12,7 @@ SI value is the property :attr:`HopperConfig.hip_damping_n_m_s_per_rad`.
 
 Every numeric key has a physical range (:data:`HOPPER_BOUNDS`, :data:`CONTROLLER_BOUNDS`,
 :data:`ENV_BOUNDS`); a value outside it, from YAML or as an env keyword, raises
-:class:`baselines.config.ConfigError` naming the key and the range.
+:class:`slip_common.config.ConfigError` naming the key and the range.
 """
 
 from __future__ import annotations
@@ -25,15 +25,8 @@ from typing import Any
 
 import numpy as np
 
-from baselines.config import (
-    CONFIG_DIR,
-    ConfigError,
-    RobotConfig,
-    StrategyConfig,
-    from_mapping,
-    load_yaml,
-    require,
-)
+from slip_common.config import CONFIG_DIR, ConfigError, from_mapping, load_yaml, require
+from slip_model.params import RobotConfig, StrategyConfig
 
 #: The env's default YAML file (present in a source checkout; the dataclass defaults equal it).
 DEFAULT_CONFIG_PATH = CONFIG_DIR / "hopper.yaml"
@@ -302,7 +295,7 @@ class EnvConfig:
     """Settings of ``SlipHopper-v0``: action bounds, targets, reward, termination, rendering.
 
     The reward weights and the sweep-use reference (``theta_max`` from
-    :class:`baselines.config.StrategyConfig`) are described term by term in
+    :class:`slip_common.config.StrategyConfig`) are described term by term in
     :class:`slip_env.hopper.SlipHopperEnv`.
     """
 

@@ -14,12 +14,12 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
 
-from baselines.config import RobotConfig, StrategyConfig
-from slip_env import observation as obs_layout
 from slip_env import validation
 from slip_env.config import load_hopper_config
 from slip_env.profiles import ConstantProfile, SpeedProfile, checked_profile
 from slip_env.simulation import HopMeasurement, HopSimulator
+from slip_model import observation as obs_layout
+from slip_model.params import RobotConfig, StrategyConfig
 
 ACTION_NAMES = ("stiffness", "touchdown_angle")
 RENDER_MODES = ("human", "rgb_array", "rgb_array_list")
@@ -57,7 +57,7 @@ class SlipHopperEnv(gym.Env):
     body pitch in stance with a hip torque, pushes along the leg while it rebounds to give back the
     energy lost (holding the apex height at ``apex_height_target_m``), and the step returns at the
     next apex. The spring-mass stance is checked against the exact SLIP integrator of
-    :mod:`baselines.stance` by ``tests/test_env_physics.py``.
+    :mod:`slip_model.stance` by ``tests/test_env_physics.py``.
 
     ## Action Space
     ``Box(float32, (2,))`` in SI units by default (the table below), which is what the analytic
@@ -88,7 +88,7 @@ class SlipHopperEnv(gym.Env):
     .. ``touchdown_angle_max_rad``; the HMM asks ~6e4 N/m at 8 m/s with a 70 ms stance.)
 
     ## Observation Space
-    ``Box(float32, (10,))``, taken at the apex; the layout is :mod:`slip_env.observation`:
+    ``Box(float32, (10,))``, taken at the apex; the layout is :mod:`slip_model.observation`:
 
     | Num | Observation                   | Unit  |
     |-----|-------------------------------|-------|
@@ -193,7 +193,7 @@ class SlipHopperEnv(gym.Env):
     ``leg_rest_length_m``, ``friction_coefficient``, ``timestep_s``),
     :class:`~slip_env.config.ControllerConfig` or :class:`~slip_env.config.EnvConfig` (e.g.
     ``max_hops``, ``apex_height_target_m``, ``stiffness_max_n_per_m``); an unknown key raises
-    :class:`baselines.config.ConfigError` naming it.
+    :class:`slip_common.config.ConfigError` naming it.
 
     ## Version History
     - v0: initial version; ``normalize_actions`` and ``render_mode="rgb_array_list"`` added without

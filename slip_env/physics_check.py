@@ -7,8 +7,8 @@ body the velocity ``(forward_speed, vertical_speed)`` and the leg joints the rat
 foot still, and steps MuJoCo until the foot-floor contact disappears. No hip torque and no thrust
 act; with the hip at the body's centre of mass and a massless leg the pitch stays put by itself.
 
-The result has the fields of :class:`baselines.stance.StanceResult` that a stance measures, so a
-test can compare it with :func:`baselines.stance.simulate_stance` field by field.
+The result has the fields of :class:`slip_model.stance.StanceResult` that a stance measures, so a
+test can compare it with :func:`slip_model.stance.simulate_stance` field by field.
 """
 
 from __future__ import annotations
@@ -19,10 +19,10 @@ import math
 import mujoco
 import numpy as np
 
-from baselines.stance import NoStanceSolutionError, numerical_stiffness, simulate_stance
 from slip_env.config import EnvConfig, HopperConfig
 from slip_env.controller import LiftoffDetector, hip_extension_rate
 from slip_env.model import HopperIndices, build_model
+from slip_model.stance import NoStanceSolutionError, numerical_stiffness, simulate_stance
 
 #: Body : leg mass ratio that makes the leg's inertia negligible in the check.
 NEGLIGIBLE_LEG_MASS_RATIO = 1000

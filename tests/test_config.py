@@ -4,15 +4,9 @@ from pathlib import Path
 
 import pytest
 
-from baselines.config import (
-    ConfigError,
-    PaperConfig,
-    RobotConfig,
-    StrategyConfig,
-    from_mapping,
-    load_paper_config,
-    replace_checked,
-)
+from evaluation.study_config import load_paper_config
+from slip_common.config import ConfigError, from_mapping, replace_checked
+from slip_model.params import PaperConfig, RobotConfig, StrategyConfig
 
 
 def test_paper_yaml_equals_dataclass_defaults(configs_dir: Path) -> None:

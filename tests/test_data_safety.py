@@ -8,10 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from baselines import atomic_io
-from baselines.atomic_io import REPORT_MARKER, OutputError, atomic_directory, is_report
 from evaluation.runner import LOG_COLUMNS, RunLog, make_specs, read_run_csv, run_all
 from slip_bench.cli import main
+from slip_common import atomic_io
+from slip_common.atomic_io import REPORT_MARKER, OutputError, atomic_directory, is_report
 
 EVALUATE = ["evaluate", "--policies", "raibert", "--profile", "low", "--seeds", "1", "--workers", "1",
             "--no-progress"]

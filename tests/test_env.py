@@ -10,9 +10,9 @@ from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import slip_env
-from slip_env import observation as obs_layout
 from slip_env.hopper import DELIBERATE_CHECKER_WARNINGS, TERMINATIONS, SlipHopperEnv
 from slip_env.profiles import ConstantProfile, MultistepProfile
+from slip_model import observation as obs_layout
 
 INFO_KEYS = {
     "hop", "time", "stance_time", "touchdown_angle", "liftoff_angle", "sweep_angle", "asymmetry", "apex_height",
@@ -260,8 +260,8 @@ def test_video_never_replaces_a_file_without_force(tmp_path, capsys: pytest.Capt
 
 
 def test_video_unknown_policy_is_a_clear_error() -> None:
-    from baselines.config import ConfigError
     from evaluation.video import make_video_policy
+    from slip_common.config import ConfigError
 
     with pytest.raises(ConfigError, match="unknown policy 'pid'"):
         make_video_policy("pid", SlipHopperEnv(), 2.0, 0)

@@ -7,7 +7,7 @@ from gymnasium.wrappers import RescaleAction
 
 import slip_env  # noqa: F401  (registers the envs)
 from agents.residual import TMMResidualWrapper
-from baselines.policies import make_policy
+from baselines.registry import make_policy
 from slip_env.hopper import SlipHopperEnv
 
 SI_ACTION = np.array([7402.0, 0.34], dtype=np.float32)

@@ -5,7 +5,7 @@ from pathlib import Path
 
 import pytest
 
-from baselines.config import ConfigError
+from slip_common.config import ConfigError
 from slip_env.config import HopperConfig, SlipHopperConfig, load_hopper_config
 from slip_env.hopper import SlipHopperEnv
 

@@ -7,7 +7,7 @@ theta_max, plus a PI correction on the speed error; stiffness from the HMM, ``m 
 The integral is needed, not decoration: Raibert's neutral point assumes the body crosses the
 stance at its apex speed, but a compliant leg slows it in the first half, so ``u Ts / 2``
 overestimates the symmetric foot placement. On this leg (7402 N/m, 31.5 kg, apex 0.7 m) the exact
-SLIP stance (:func:`baselines.stance.simulate_stance`) is symmetric at 0.47 rad at 3 m/s where the
+SLIP stance (:func:`slip_model.stance.simulate_stance`) is symmetric at 0.47 rad at 3 m/s where the
 formula says 0.52, at 0.41 rad at 2.5 m/s where it says 0.45; a P-only loop turns that 0.05 rad
 bias into a steady speed error of bias / gain = 0.5 m/s (it settles at 2.5 m/s for a 3 m/s target,
 as the exact SLIP predicts).
@@ -18,8 +18,8 @@ import math
 import numpy as np
 import pytest
 
-from slip_env import observation as obs_layout
 from slip_env.hopper import TERMINATIONS, SlipHopperEnv
+from slip_model import observation as obs_layout
 
 SPEED_GAIN_RAD_PER_M_PER_S = 0.1
 INTEGRAL_GAIN_RAD_PER_M_PER_S = 0.02  # per hop

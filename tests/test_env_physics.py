@@ -1,6 +1,6 @@
 """The MuJoCo hopper does what the SLIP model and the action say.
 
-1. A passive stance matches the exact integrator of ``baselines.stance``: with the leg mass
+1. A passive stance matches the exact integrator of ``slip_model.stance``: with the leg mass
    negligible, damping and thrust off and the pitch held (hip at the centre of mass, massless leg:
    no pitch torque), a stance started from a touchdown state reproduces the exact model's stance
    time within 1 % and its liftoff angle within 0.5 deg, over 1-15 m/s and 10-35 deg. Each case's
@@ -20,8 +20,7 @@ import mujoco
 import numpy as np
 import pytest
 
-from baselines.policies import make_policy
-from baselines.stance import numerical_stiffness, simulate_stance
+from baselines.registry import make_policy
 from slip_env.controller import LIFTOFF_COMPRESSION_FRACTION, LiftoffDetector
 from slip_env.hopper import SlipHopperEnv
 from slip_env.physics_check import (
@@ -34,6 +33,7 @@ from slip_env.physics_check import (
     physics_check_cases,
 )
 from slip_env.profiles import ConstantProfile, make_profile
+from slip_model.stance import numerical_stiffness, simulate_stance
 
 MASS_KG = CHECK_MASS_KG
 LEG_M = CHECK_LEG_M

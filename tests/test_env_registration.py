@@ -13,8 +13,8 @@ from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import slip_env
 from agents.residual import DELIBERATE_CHECKER_WARNINGS, ResidualConfig, TMMResidualWrapper
-from baselines.policies import TMMPolicy
-from slip_env.observation import OBSERVATION_SIZE
+from baselines.policies import ClosedFormPolicy
+from slip_model.observation import OBSERVATION_SIZE
 
 ZERO = np.zeros(2, dtype=np.float32)
 
@@ -52,7 +52,7 @@ def test_registered_residual_env_at_zero_residual_is_tmm_exactly() -> None:
     assert env.action_space == gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
     assert env.observation_space.shape == (OBSERVATION_SIZE + 2,)
     base = gym.make("SlipHopper-v0")
-    tmm = TMMPolicy(robot=base.unwrapped.robot, strategy=base.unwrapped.strategy)
+    tmm = ClosedFormPolicy("tmm", robot=base.unwrapped.robot, strategy=base.unwrapped.strategy)
     obs_r, _ = env.reset(seed=7, options={"target_speed": 3.0})
     obs_b, _ = base.reset(seed=7, options={"target_speed": 3.0})
     for _ in range(3):

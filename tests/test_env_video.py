@@ -13,7 +13,7 @@ from gymnasium.utils.passive_env_checker import env_render_passive_checker
 from gymnasium.wrappers import RecordVideo
 
 import slip_env  # noqa: F401  (registers the envs)
-from baselines.policies import make_policy
+from baselines.registry import make_policy
 from slip_env.hopper import SlipHopperEnv
 from slip_env.wrappers import RecordHopVideo
 

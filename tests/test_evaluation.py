@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 
 import slip_env  # noqa: F401
-from baselines.config import ConfigError
 from baselines.policies import POLICIES
+from baselines.registry import make_policy
 from evaluation.metrics import METRIC_NAMES
-from evaluation.registry import make_policy
 from evaluation.runner import LOG_COLUMNS, RunLog, make_specs, run_all, run_episode
 from slip_bench.cli import main
+from slip_common.config import ConfigError
 from slip_env.profiles import make_profile
 
 

@@ -5,10 +5,11 @@ import math
 import numpy as np
 import pytest
 
-from baselines.config import PaperConfig
-from baselines.policies import POLICIES, HMMPolicy, PolicyConfig, RaibertPolicy, TMMPolicy, make_policy
-from baselines.stiffness import hmm_stiffness, tmm_stiffness
-from slip_env import observation as obs
+from baselines.policies import POLICIES, ClosedFormPolicy, PolicyConfig, RaibertPolicy
+from baselines.registry import make_policy
+from slip_model import observation as obs
+from slip_model.params import PaperConfig
+from slip_model.stiffness import hmm_stiffness, tmm_stiffness
 
 ROBOT = PaperConfig().robot
 
@@ -24,9 +25,9 @@ def apex_observation(forward_speed: float, target_speed: float, apex_height: flo
 
 
 @pytest.mark.parametrize("speed", [1.0, 2.5, 5.0, 8.0])
-@pytest.mark.parametrize(("policy_cls", "model"), [(TMMPolicy, tmm_stiffness), (HMMPolicy, hmm_stiffness)])
-def test_stiffness_equals_direct_closed_form(policy_cls, model, speed: float) -> None:
-    policy = policy_cls()
+@pytest.mark.parametrize(("policy_name", "model"), [("tmm", tmm_stiffness), ("hmm", hmm_stiffness)])
+def test_stiffness_equals_direct_closed_form(policy_name: str, model, speed: float) -> None:
+    policy = ClosedFormPolicy(policy_name)
     observation = apex_observation(speed, speed, last_stance_time=0.1)
     action, state = policy.predict(observation, deterministic=True)
     assert state is None and action.dtype == np.float32 and action.shape == (2,)
@@ -47,13 +48,13 @@ def test_stiffness_equals_direct_closed_form(policy_cls, model, speed: float) ->
 
 def test_foot_placement_is_the_neutral_point_at_target_speed() -> None:
     # at the target speed with no history, the foot goes to u Ts / 2 (Raibert's neutral point)
-    policy = TMMPolicy(gains=PolicyConfig(ki_m_per_m_per_s=0.0))
+    policy = ClosedFormPolicy("tmm", gains=PolicyConfig(ki_m_per_m_per_s=0.0))
     action, _ = policy.predict(apex_observation(2.0, 2.0, last_stance_time=0.2))
     assert float(action[1]) == pytest.approx(math.asin(2.0 * 0.2 / 2 / 0.6), rel=1e-6)
 
 
 def test_too_fast_places_the_foot_further_forward_and_angle_is_capped() -> None:
-    policy = TMMPolicy()
+    policy = ClosedFormPolicy("tmm")
     at_target = float(policy.predict(apex_observation(2.0, 2.0))[0][1])
     policy.reset()
     too_fast = float(policy.predict(apex_observation(2.5, 2.0))[0][1])
@@ -64,7 +65,7 @@ def test_too_fast_places_the_foot_further_forward_and_angle_is_capped() -> None:
 
 
 def test_integral_state_resets() -> None:
-    policy = TMMPolicy()
+    policy = ClosedFormPolicy("tmm")
     first = policy.predict(apex_observation(2.1, 2.0))[0]
     second = policy.predict(apex_observation(2.1, 2.0))[0]
     assert second[1] > first[1]  # integral of a persistent error grows
@@ -79,7 +80,7 @@ def test_raibert_stiffness_is_constant() -> None:
 
 
 def test_batched_observation_and_bad_input() -> None:
-    policy = TMMPolicy()
+    policy = ClosedFormPolicy("tmm")
     action, _ = policy.predict(apex_observation(2.0, 2.0)[None, :])
     assert action.shape == (1, 2)
     with pytest.raises(ValueError, match="batch of 2"):

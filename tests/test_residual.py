@@ -8,8 +8,8 @@ import pytest
 
 import slip_env  # noqa: F401
 from agents.residual import ResidualConfig, TMMResidualWrapper, residual_to_action
-from baselines.policies import TMMPolicy
-from slip_env.observation import OBSERVATION_SIZE
+from baselines.policies import ClosedFormPolicy
+from slip_model.observation import OBSERVATION_SIZE
 
 
 def make_env(**kwargs) -> TMMResidualWrapper:
@@ -33,7 +33,7 @@ def test_residual_arithmetic_by_hand() -> None:
 def test_zero_residual_follows_tmm_exactly() -> None:
     wrapped = make_env(normalize_observation=False)
     base = gym.make("SlipHopper-v0")
-    tmm = TMMPolicy(robot=base.unwrapped.robot, strategy=base.unwrapped.strategy)
+    tmm = ClosedFormPolicy("tmm", robot=base.unwrapped.robot, strategy=base.unwrapped.strategy)
     obs_w, _ = wrapped.reset(seed=3, options={"target_speed": 1.5})
     obs_b, _ = base.reset(seed=3, options={"target_speed": 1.5})
     for _ in range(6):
@@ -61,7 +61,7 @@ def test_spaces_and_bad_actions() -> None:
 
 
 def test_config_bounds_are_checked() -> None:
-    from baselines.config import ConfigError, from_mapping
+    from slip_common.config import ConfigError, from_mapping
 
     with pytest.raises(ConfigError, match="stiffness_scale"):
         from_mapping(ResidualConfig, {"stiffness_scale": 1.5}, "residual")

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from baselines.stance import (
+from slip_model.stance import (
     NoStanceSolutionError,
     StanceOutcome,
     StiffnessConvergenceError,
@@ -14,7 +14,7 @@ from baselines.stance import (
     stance_energy,
     vertical_stiffness_of_stance,
 )
-from baselines.stiffness import hmm_stiffness, tmm_stiffness
+from slip_model.stiffness import hmm_stiffness, tmm_stiffness
 
 MASS, LEG, ANGLE, VY = 30.0, 1.0, math.radians(30.0), -1.0
 

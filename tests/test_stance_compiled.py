@@ -6,9 +6,9 @@ import warnings
 import numpy as np
 import pytest
 
-from baselines.stance import NoStanceSolutionError, StanceOutcome, numerical_stiffness
-from baselines.stance_batch import numerical_stiffness_batch
-from baselines.stiffness import hmm_stiffness, tmm_implicit_stiffness, tmm_stiffness
+from slip_model.stance import NoStanceSolutionError, StanceOutcome, numerical_stiffness
+from slip_model.stance_batch import numerical_stiffness_batch
+from slip_model.stiffness import hmm_stiffness, tmm_implicit_stiffness, tmm_stiffness
 
 MASS, LEG, ANGLE, VY = 30.0, 1.0, math.radians(30.0), -1.0
 

@@ -7,7 +7,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from baselines.stiffness import hmm_stiffness, tmm_coefficients, tmm_implicit_stiffness, tmm_stiffness
+from slip_model.stiffness import hmm_stiffness, tmm_coefficients, tmm_implicit_stiffness, tmm_stiffness
 
 MASS, LEG, ANGLE, SPEED, VY, G = 30.0, 1.0, math.radians(30.0), 10.0, -1.0, 9.81
 FUNCTIONS = (tmm_stiffness, tmm_implicit_stiffness, hmm_stiffness)

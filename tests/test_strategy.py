@@ -4,8 +4,8 @@ import math
 
 import pytest
 
-from baselines.config import RobotConfig, StrategyConfig
-from baselines.strategy import floor_speed, theta_max, touchdown_plan
+from slip_model.params import RobotConfig, StrategyConfig
+from slip_model.strategy import floor_speed, theta_max, touchdown_plan
 
 ROBOT, STRATEGY = RobotConfig(), StrategyConfig()  # L0 = 0.6 m, Ts = 0.2 s, 15 -> 30 deg over 1 -> 3 m/s
 

@@ -5,12 +5,12 @@ from pathlib import Path
 
 import pytest
 
-from baselines import study as study_module
-from baselines.atomic_io import REPORT_MARKER
-from baselines.config import ConfigError, from_mapping, load_section
-from baselines.study import run_study, study_touchdowns
-from baselines.study_config import StudyConfig, StudyInputs, load_study_inputs
+from evaluation import study as study_module
+from evaluation.study import run_study, study_touchdowns
+from evaluation.study_config import StudyConfig, StudyInputs, load_study_inputs
 from slip_bench.cli import main
+from slip_common.atomic_io import REPORT_MARKER
+from slip_common.config import ConfigError, from_mapping, load_section
 
 SMALL = {
     "forward_speed_range_m_per_s": [1.0, 10.0],

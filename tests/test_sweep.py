@@ -20,8 +20,7 @@ import pytest
 import stable_baselines3  # noqa: F401  (imported once here, torch is inherited by every forked pool worker)
 
 import slip_env  # noqa: F401
-from baselines.atomic_io import is_report
-from evaluation.registry import make_policy
+from baselines.registry import make_policy
 from evaluation.sweep import (
     DETERMINISTIC_COLUMNS,
     SWEEP_COLUMNS,
@@ -34,6 +33,7 @@ from evaluation.sweep import (
 from evaluation.sweep_config import SweepConfig, load_sweep_file, robot_points, with_overrides
 from evaluation.sweep_report import heatmap_grid, where_it_falls
 from slip_bench.cli import main
+from slip_common.atomic_io import is_report
 from slip_env.profiles import ConstantProfile
 
 REPO_ROOT = Path(__file__).resolve().parent.parent

@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from baselines.stance import numerical_stiffness
-from baselines.stance_batch import numerical_stiffness_batch
-from baselines.table import DEFAULT_TABLE_PATH, DOMAIN, build_table, load_table, table_stiffness
 from slip_bench.cli import SUBCOMMANDS
+from slip_model.stance import numerical_stiffness
+from slip_model.stance_batch import numerical_stiffness_batch
+from slip_model.table import DEFAULT_TABLE_PATH, DOMAIN, build_table, load_table, table_stiffness
 
 GRAVITIES = (9.81, 3.71, 1.62)
 
@@ -108,4 +108,4 @@ def test_build_table_round_trip(tmp_path: Path) -> None:
     assert np.array_equal(np.isfinite(table.q["symmetric"]), table.feasible["symmetric"])
     shipped = load_table(DEFAULT_TABLE_PATH)
     assert shipped.grid.theta_range == pytest.approx(table.grid.theta_range)
-    assert SUBCOMMANDS["build-table"][0] == "baselines.table"
+    assert SUBCOMMANDS["build-table"][0] == "slip_model.table"

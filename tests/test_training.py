@@ -10,8 +10,8 @@ import pytest
 from agents.config import load_training_config
 from agents.residual_policy import load_residual_policy
 from agents.train import RandomTrainingEpisodes, _make_hopper, random_multistep_speeds, train
-from baselines.config import ConfigError
-from slip_env.observation import OBSERVATION_SIZE
+from slip_common.config import ConfigError
+from slip_model.observation import OBSERVATION_SIZE
 
 
 def tiny_config(configs_dir: Path, total_timesteps: int):
@@ -127,7 +127,7 @@ def test_resumed_training_envs_continue_their_random_stream() -> None:
 
 
 def test_a_training_folder_of_the_user_is_refused(tmp_path: Path, configs_dir: Path) -> None:
-    from baselines.atomic_io import OutputError
+    from slip_common.atomic_io import OutputError
 
     (tmp_path / "mine.txt").write_text("keep")
     with pytest.raises(OutputError, match="did not write"):

@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from baselines.study_config import StudyInputs
-from baselines.study_points import REFERENCES, TABLE_ESTIMATES, StudyPoint
+from evaluation.study_config import StudyInputs
+from evaluation.study_points import REFERENCES, TABLE_ESTIMATES, StudyPoint
 
 ESTIMATE_LABELS = {"tmm": "TMM", "tmm_implicit": "TMM-implicit", "hmm": "HMM", "table": "table"}
 REFERENCE_LABELS = {"time": "K_time", "symmetric": "K_sym"}
@@ -75,7 +75,7 @@ def errors_markdown(points: Sequence[StudyPoint], inputs: StudyInputs) -> str:
         f"{study.newton_rtol:g} (relative residual).",
         "Error = (K_estimate - K_numerical) / K_numerical. K_time: exact stance lasts Ts0 = 2 L0 sin(theta0) / u; "
         "K_sym: exact stance lifts off at +theta0. Speed bands are inclusive, in m/s; n = points with both values. "
-        "table: the tabulated exact stiffness (baselines/data/stiffness_table.npz), its K_time table against "
+        "table: the tabulated exact stiffness (slip_model/data/stiffness_table.npz), its K_time table against "
         "K_time and its K_sym table against K_sym.",
         "",
     ]

@@ -1,6 +1,6 @@
 """The exact SLIP stance and the stiffness search, compiled with numba (the fast path of spec section 1).
 
-Same equations, events and outcomes as :mod:`baselines.stance` (which integrates with scipy's DOP853 and
+Same equations, events and outcomes as :mod:`slip_model.stance` (which integrates with scipy's DOP853 and
 stays the reference), but a fixed-step classical RK4 in machine code: the step is a fixed fraction of
 the fastest time scale of the stance (``1/omega``, ``L0/u``, ``sqrt(L0/g)``), and an event is located
 inside the step where its sign changed by a regula-falsi search over the length of one RK4 sub-step,
@@ -10,7 +10,7 @@ stiffness affordable in sweeps, tables and controllers.
 
 The search works on ``w = omega^2 = k/m`` (1/s^2), so mass only scales the answer. It is a bracketed
 secant search on ``log w``: every stance narrows a bracket (too soft / too stiff, as in
-:func:`baselines.stance.numerical_stiffness`), a secant step through the last two liftoff residuals is
+:func:`slip_model.stance.numerical_stiffness`), a secant step through the last two liftoff residuals is
 taken when it falls inside the bracket, and a geometric bisection (or a factor-8 expansion while the
 bracket is open) replaces it otherwise.
 
@@ -32,7 +32,7 @@ FALL_HEIGHT_FRACTION = 0.01
 #: Regula-falsi iterations that locate an event inside one step.
 _EVENT_ITERATIONS = 60
 
-# Outcome codes of the stance kernel (the order of baselines.stance.StanceOutcome).
+# Outcome codes of the stance kernel (the order of slip_model.stance.StanceOutcome).
 LIFTOFF, FALL, BOUNCE_BACK, TIMEOUT = 0, 1, 2, 3
 # Status codes of the search kernel.
 CONVERGED, NO_SOLUTION, OUT_OF_RANGE, NOT_CONVERGED = 0, 1, 2, 3

@@ -5,7 +5,7 @@ vertical_speed)`` positionally and ``gravity`` by keyword: SI units (kg, m, rad,
 angle a positive magnitude behind the vertical, the vertical speed negative downward. Arguments
 broadcast like numpy arrays; a scalar input returns a ``float``, an array input an ``ndarray`` of
 stiffness in N/m. Out-of-domain input raises ``ValueError`` naming the argument
-(see :func:`baselines.touchdown.validate_touchdown`).
+(see :func:`slip_model.touchdown.validate_touchdown`).
 
 All three aim at a symmetric stance of the nominal duration ``Ts0 = 2 L0 sin(theta0) / u``.
 
@@ -25,7 +25,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.touchdown import extreme_argument, nominal_stance_time, scalar_or_array, validate_touchdown
+from slip_model.touchdown import extreme_argument, nominal_stance_time, scalar_or_array, validate_touchdown
 
 _NAMES = ("mass", "leg_length", "touchdown_angle", "forward_speed", "vertical_speed", "gravity")
 _FAST_TYPES = (float, int, np.float64)

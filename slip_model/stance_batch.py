@@ -1,4 +1,4 @@
-"""Exact leg stiffness for many touchdowns at once: the compiled search of :mod:`baselines.stance_compiled`
+"""Exact leg stiffness for many touchdowns at once: the compiled search of :mod:`slip_model.stance_compiled`
 run in parallel over array elements (numba ``prange``).
 
 Why: sweeps, the stiffness study and the table build need thousands of exact solves; one Python call per
@@ -12,9 +12,9 @@ import dataclasses
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines import stance_compiled
-from baselines.stance import MAX_ITERATIONS_LIMIT, StiffnessCriterion
-from baselines.touchdown import validate_touchdown
+from slip_model import stance_compiled
+from slip_model.stance import MAX_ITERATIONS_LIMIT, StiffnessCriterion
+from slip_model.touchdown import validate_touchdown
 
 #: ``status`` values of :class:`BatchStiffness`, by code.
 STATUS_NAMES = {
@@ -59,7 +59,7 @@ def numerical_stiffness_batch(
     rtol: float = 1e-10,
     max_iterations: int = 100,
 ) -> BatchStiffness:
-    """:func:`baselines.stance.numerical_stiffness` (compiled method) element by element, in parallel.
+    """:func:`slip_model.stance.numerical_stiffness` (compiled method) element by element, in parallel.
 
     Args:
         mass: kg. leg_length: L0 in m. touchdown_angle: theta0 in rad. forward_speed: u in m/s.

@@ -20,13 +20,13 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from baselines.atomic_io import atomic_directory, check_output_dir
-from baselines.config import default_config_path
-from baselines.strategy import touchdown_plan
-from baselines.study_config import StudyInputs, load_study_inputs
-from baselines.study_plots import plot_figure5, plot_figure6
-from baselines.study_points import StudyPoint, evaluate_point
-from baselines.study_report import errors_markdown, write_points_csv
+from evaluation.study_config import StudyInputs, load_study_inputs
+from evaluation.study_plots import plot_figure5, plot_figure6
+from evaluation.study_points import StudyPoint, evaluate_point
+from evaluation.study_report import errors_markdown, write_points_csv
+from slip_common.atomic_io import atomic_directory, check_output_dir
+from slip_common.config import default_config_path
+from slip_model.strategy import touchdown_plan
 
 DEFAULT_OUT_DIR = Path("reports/stiffness")
 

@@ -10,8 +10,8 @@ from __future__ import annotations
 import dataclasses
 import math
 
-from baselines.config import RobotConfig
-from baselines.stance import (
+from slip_model.params import RobotConfig
+from slip_model.stance import (
     NoStanceSolutionError,
     StiffnessConvergenceError,
     StiffnessSolution,
@@ -19,8 +19,8 @@ from baselines.stance import (
     simulate_stance,
     vertical_stiffness_of_stance,
 )
-from baselines.stiffness import hmm_stiffness, tmm_implicit_stiffness, tmm_stiffness
-from baselines.table import table_stiffness
+from slip_model.stiffness import hmm_stiffness, tmm_implicit_stiffness, tmm_stiffness
+from slip_model.table import table_stiffness
 
 NAN = math.nan
 #: The closed-form estimates compared, by name.

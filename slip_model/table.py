@@ -12,9 +12,9 @@ trilinear where only the cell's 8 corners do. Where any corner of the cell has n
 feasibility boundary, stored as a mask per criterion), or the groups fall outside the table, the result
 is NaN and the reason is reported (:func:`table_stiffness` with ``return_reason=True``), never a number.
 
-The table ships as ``baselines/data/stiffness_table.npz`` with its grid and a SHA-256 content hash that
+The table ships as ``slip_model/data/stiffness_table.npz`` with its grid and a SHA-256 content hash that
 is checked at load; :func:`build_table` (``slip-bench build-table``) rebuilds it from
-:func:`baselines.stance_batch.numerical_stiffness_batch`.
+:func:`slip_model.stance_batch.numerical_stiffness_batch`.
 
 Declared domain (what the shipped grid covers, with a small margin): u 1-15 m/s, theta0 10-35 deg,
 vy0 -3..-0.25 m/s, L0 0.3-1.5 m, g 1.62-9.81 m/s^2 (Moon, Mars, Earth); any mass (k scales with m).
@@ -35,9 +35,9 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from baselines.stance import StiffnessCriterion
-from baselines.stiffness import fast_scalar_touchdown
-from baselines.touchdown import validate_touchdown
+from slip_model.stance import StiffnessCriterion
+from slip_model.stiffness import fast_scalar_touchdown
+from slip_model.touchdown import validate_touchdown
 
 DEFAULT_TABLE_PATH = Path(__file__).resolve().parent / "data" / "stiffness_table.npz"
 TABLE_FORMAT_VERSION = 1
@@ -131,7 +131,7 @@ def build_table(
     Returns:
         The path written. Why a function: the shipped table must be reproducible from the solver alone.
     """
-    from baselines.stance_batch import numerical_stiffness_batch  # local: only the build needs the solver
+    from slip_model.stance_batch import numerical_stiffness_batch  # local: only the build needs the solver
 
     grid = default_grid(tuple(int(n) for n in shape))
     theta, gravity, vertical = _dimensionless_nodes(grid)
@@ -334,7 +334,7 @@ def table_stiffness(
 ):
     """The exact stiffness ``K_time`` or ``K_sym`` (N/m) interpolated from the precomputed table.
 
-    Within 1 % of :func:`baselines.stance.numerical_stiffness` over the declared domain (see the module
+    Within 1 % of :func:`slip_model.stance.numerical_stiffness` over the declared domain (see the module
     docstring) at a fraction of a microsecond per element; why: a controller or a sweep can then use the
     exact reference instead of a closed form.
 
@@ -394,7 +394,7 @@ def table_stiffness(
 def configure_parser(parser: argparse.ArgumentParser) -> None:
     """Add the ``build-table`` subcommand's options."""
     parser.add_argument("--out", type=Path, default=DEFAULT_TABLE_PATH,
-                        help="output .npz (default: the package's baselines/data/stiffness_table.npz)")
+                        help="output .npz (default: the package's slip_model/data/stiffness_table.npz)")
 
 
 def run(args: argparse.Namespace) -> int:

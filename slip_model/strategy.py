@@ -18,8 +18,8 @@ import math
 
 import numpy as np
 
-from baselines.config import RobotConfig, StrategyConfig
-from baselines.touchdown import positive_scalar
+from slip_model.params import RobotConfig, StrategyConfig
+from slip_model.touchdown import positive_scalar
 
 
 @dataclasses.dataclass(frozen=True)

@@ -8,7 +8,8 @@ from pathlib import Path
 
 import numpy as np
 
-from baselines.config import RobotConfig, StrategyConfig, check_sections, load_paper_config, load_section, require
+from slip_common.config import check_sections, load_section, require
+from slip_model.params import PaperConfig, RobotConfig, StrategyConfig
 
 
 @dataclasses.dataclass(frozen=True)
@@ -16,7 +17,7 @@ class StudyConfig:
     """Sweeps of the paper's Figures 5 and 6. SI units; keys ending in ``_deg`` are degrees.
 
     The speed sweep runs twice: with the strategy's touchdown angle per speed
-    (:func:`baselines.strategy.touchdown_plan`) and with ``fixed_touchdown_angle_deg``.
+    (:func:`slip_model.strategy.touchdown_plan`) and with ``fixed_touchdown_angle_deg``.
     ``error_bands_m_per_s`` are inclusive ``[low, high]`` speed bands of the error table.
     """
 
@@ -76,6 +77,16 @@ class StudyInputs:
     robot: RobotConfig = dataclasses.field(default_factory=RobotConfig)
     strategy: StrategyConfig = dataclasses.field(default_factory=StrategyConfig)
     study: StudyConfig = dataclasses.field(default_factory=StudyConfig)
+
+
+def load_paper_config(path: str | Path | None = None) -> PaperConfig:
+    """Load ``robot`` and ``strategy`` from ``path`` (default: the dataclass defaults, = paper.yaml)."""
+    if path is None:
+        return PaperConfig()
+    return PaperConfig(
+        robot=load_section(RobotConfig, path, "robot"),
+        strategy=load_section(StrategyConfig, path, "strategy"),
+    )
 
 
 def load_study_inputs(path: str | Path | None = None) -> StudyInputs:

@@ -1,4 +1,4 @@
-"""PNG figures of the numerical stiffness study (the paper's Figures 5 and 6), drawn with matplotlib Agg."""
+"""PNG figures of the numerical stiffness study (the paper's Figures 5 and 6), via matplotlib's object API."""
 
 from __future__ import annotations
 
@@ -6,13 +6,10 @@ from collections.abc import Sequence
 from pathlib import Path
 
 import matplotlib
+import numpy as np
+from matplotlib.figure import Figure
 
-matplotlib.use("Agg")  # headless: never needs a display
-
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-
-from baselines.study_points import StudyPoint  # noqa: E402
+from evaluation.study_points import StudyPoint
 
 _SERIES = (
     ("k_time", "numerical K_time", "tab:blue", "-"),
@@ -54,7 +51,8 @@ def plot_figure5(points: Sequence[StudyPoint], out_dir: Path, *, fixed_angle_deg
         selected = _select(points, "speed", curve)
         if not selected:
             continue
-        fig, (ax_all, ax_zoom) = plt.subplots(1, 2, figsize=(12, 4.5))
+        fig = Figure(figsize=(12, 4.5))
+        ax_all, ax_zoom = fig.subplots(1, 2)
         _stiffness_vs(ax_all, selected, "forward_speed_m_per_s", "forward speed u (m/s)", f"Fig. 5a: {title}")
         low = [p for p in selected if p.forward_speed_m_per_s <= 5.0]
         _stiffness_vs(ax_zoom, low, "forward_speed_m_per_s", "forward speed u (m/s)", "Fig. 5b: u <= 5 m/s")
@@ -62,9 +60,10 @@ def plot_figure5(points: Sequence[StudyPoint], out_dir: Path, *, fixed_angle_deg
 
     angle_points = _select(points, "angle")
     if angle_points:
-        fig, ax = plt.subplots(figsize=(7, 4.5))
+        fig = Figure(figsize=(7, 4.5))
+        ax = fig.subplots()
         speeds = sorted({p.forward_speed_m_per_s for p in angle_points})
-        colors = plt.cm.viridis(np.linspace(0, 0.9, len(speeds)))
+        colors = matplotlib.colormaps["viridis"](np.linspace(0, 0.9, len(speeds)))
         for speed, color in zip(speeds, colors, strict=True):
             row = [p for p in angle_points if p.forward_speed_m_per_s == speed]
             angles = _column(row, "touchdown_angle_deg")
@@ -80,7 +79,8 @@ def plot_figure5(points: Sequence[StudyPoint], out_dir: Path, *, fixed_angle_deg
 
     vertical_points = _select(points, "vertical")
     if vertical_points:
-        fig, ax = plt.subplots(figsize=(7, 4.5))
+        fig = Figure(figsize=(7, 4.5))
+        ax = fig.subplots()
         _stiffness_vs(ax, vertical_points, "vertical_speed_m_per_s", "touchdown vertical speed vy0 (m/s)",
                       f"Fig. 5d: u = {vertical_points[0].forward_speed_m_per_s:g} m/s")
         paths.append(_save(fig, out_dir / "fig5d_stiffness_vs_vertical_speed.png"))
@@ -93,7 +93,8 @@ def plot_figure6(points: Sequence[StudyPoint], out_dir: Path) -> list[Path]:
     if not selected:
         return []
     speed = _column(selected, "forward_speed_m_per_s")
-    fig, (ax_iter, ax_err) = plt.subplots(1, 2, figsize=(12, 4.5))
+    fig = Figure(figsize=(12, 4.5))
+    ax_iter, ax_err = fig.subplots(1, 2)
     width = 0.2
     bars = (
         ("iterations_time_from_tmm", "K_time from TMM", "tab:red", -1.5),
@@ -126,5 +127,4 @@ def plot_figure6(points: Sequence[StudyPoint], out_dir: Path) -> list[Path]:
 def _save(fig, path: Path) -> Path:
     fig.tight_layout()
     fig.savefig(path, dpi=110)
-    plt.close(fig)
     return path

@@ -16,7 +16,7 @@ the first terminal event:
 * ``timeout``: none of these within the time cap (a safety net; not expected for k > 0).
 
 :func:`numerical_stiffness` finds the stiffness that meets a stance criterion: by default a bracketed secant
-search around the compiled RK4 stance of :mod:`baselines.stance_compiled` (microseconds per stance), or with
+search around the compiled RK4 stance of :mod:`slip_model.stance_compiled` (microseconds per stance), or with
 ``method="scipy"`` the paper's safeguarded Newton search around this module's DOP853 integrator (the reference).
 """
 
@@ -30,8 +30,8 @@ from typing import Any
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from baselines import stance_compiled
-from baselines.touchdown import extreme_argument, positive_scalar, validate_touchdown
+from slip_model import stance_compiled
+from slip_model.touchdown import extreme_argument, positive_scalar, validate_touchdown
 
 #: Relative and absolute tolerances of the stance integration (DOP853): tight enough that the
 #: Newton search's finite-difference derivative (relative step 1e-6) stays clean.
@@ -88,7 +88,7 @@ class StanceResult:
 def _scalar_touchdown(
     mass: float, leg_length: float, touchdown_angle: float, forward_speed: float, vertical_speed: float, gravity: float
 ) -> tuple[float, float, float, float, float, float]:
-    from baselines.stiffness import fast_scalar_touchdown  # local: stiffness does not import stance
+    from slip_model.stiffness import fast_scalar_touchdown  # local: stiffness does not import stance
 
     raw = (mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
     fast = fast_scalar_touchdown(*raw)
@@ -345,7 +345,7 @@ def numerical_stiffness(
     k is too soft; a residual < 0 means too stiff; a bounce-back counts as too stiff when the spring
     throws the mass backwards, ``vx < 0``, and as too soft when the mass sinks back below the
     touchdown line still moving forward). ``method="compiled"`` (default) takes secant steps on ``log k``
-    through the last two liftoff residuals (:mod:`baselines.stance_compiled`); ``method="scipy"`` takes
+    through the last two liftoff residuals (:mod:`slip_model.stance_compiled`); ``method="scipy"`` takes
     the paper's Newton steps with a forward-difference derivative (relative step 1e-6) around
     :func:`simulate_stance`. A step that leaves the bracket, or that cannot be taken (no liftoff to
     linearise at), is replaced by a geometric bisection of the bracket, or by a factor-8 expansion while
@@ -356,7 +356,7 @@ def numerical_stiffness(
         mass: kg. leg_length: L0 in m. touchdown_angle: theta0 in rad, in (0, pi/2).
         forward_speed: u in m/s, > 0. vertical_speed: vy0 in m/s, <= 0. gravity: m/s^2.
         criterion: ``"time"`` (``K_time``) or ``"symmetric"`` (``K_sym``).
-        initial: starting stiffness in N/m (default: :func:`baselines.stiffness.tmm_stiffness`, or
+        initial: starting stiffness in N/m (default: :func:`slip_model.stiffness.tmm_stiffness`, or
             HMM where TMM has no root).
         rtol: tolerance on the relative residual, in (0, 0.1).
         max_iterations: largest number of updates of k, in [1, 1000].
@@ -373,7 +373,7 @@ def numerical_stiffness(
             changing sign, or k left the searched range); the message says which.
         StiffnessConvergenceError: ``max_iterations`` updates were not enough.
     """
-    from baselines.stiffness import hmm_stiffness, tmm_stiffness  # local: stiffness does not import stance
+    from slip_model.stiffness import hmm_stiffness, tmm_stiffness  # local: stiffness does not import stance
 
     try:
         criterion = StiffnessCriterion(criterion)

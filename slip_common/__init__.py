@@ -1,0 +1,1 @@
+"""Layer-free helpers shared by every package: the strict YAML config loader and atomic output writes."""
