@@ -7,27 +7,28 @@ from pathlib import Path
 
 from agents.residual import ResidualConfig
 from slip_common.config import ConfigError, from_mapping, load_yaml, require
+from slip_model.params import Integer, Real, Text, parameters
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class PPOConfig:
     """stable-baselines3 PPO hyperparameters (names as in ``stable_baselines3.PPO``)."""
 
-    total_timesteps: int = 100_000
-    n_envs: int = 2
-    n_steps: int = 256
-    batch_size: int = 128
-    n_epochs: int = 10
-    learning_rate: float = 3.0e-4
-    gamma: float = 0.9
-    gae_lambda: float = 0.9
-    clip_range: float = 0.2
-    ent_coef: float = 0.0
-    vf_coef: float = 0.5
-    max_grad_norm: float = 0.5
-    log_std_init: float = -1.0
-    net_arch: tuple[int, ...] = (64, 64)
-    seed: int = 1000
+    total_timesteps: Integer = 100_000
+    n_envs: Integer = 2
+    n_steps: Integer = 256
+    batch_size: Integer = 128
+    n_epochs: Integer = 10
+    learning_rate: Real = 3.0e-4
+    gamma: Real = 0.9
+    gae_lambda: Real = 0.9
+    clip_range: Real = 0.2
+    ent_coef: Real = 0.0
+    vf_coef: Real = 0.5
+    max_grad_norm: Real = 0.5
+    log_std_init: Real = -1.0
+    net_arch: tuple[Integer, ...] = (64, 64)
+    seed: Integer = 1000
 
     def __post_init__(self) -> None:
         require(self.total_timesteps >= 1, "total_timesteps must be >= 1")
@@ -42,7 +43,7 @@ class PPOConfig:
         require(all(w >= 1 for w in self.net_arch), "net_arch widths must be >= 1")
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class TrainingConfig:
     """What the training episodes look like and how often to checkpoint and evaluate.
 
@@ -56,19 +57,19 @@ class TrainingConfig:
     ``max_wall_time_s`` of learning, whichever comes first.
     """
 
-    target_speed_range_m_per_s: tuple[float, float] = (1.0, 15.0)
-    speed_step_m_per_s: float = 1.0
-    hops_per_step: int = 15
-    hops_per_episode: int = 90
-    randomize_mass_fraction: float = 0.0
-    randomize_friction_fraction: float = 0.0
-    randomize_leg_length_fraction: float = 0.0
-    checkpoint_every_steps: int = 4_000
-    eval_every_steps: int = 4_000
-    eval_episodes: int = 1
-    eval_profile: str = "validation"
-    eval_seed: int = 10_000
-    max_wall_time_s: float = 540.0
+    target_speed_range_m_per_s: tuple[Real, Real] = (1.0, 15.0)
+    speed_step_m_per_s: Real = 1.0
+    hops_per_step: Integer = 15
+    hops_per_episode: Integer = 90
+    randomize_mass_fraction: Real = 0.0
+    randomize_friction_fraction: Real = 0.0
+    randomize_leg_length_fraction: Real = 0.0
+    checkpoint_every_steps: Integer = 4_000
+    eval_every_steps: Integer = 4_000
+    eval_episodes: Integer = 1
+    eval_profile: Text = "validation"
+    eval_seed: Integer = 10_000
+    max_wall_time_s: Real = 540.0
 
     def __post_init__(self) -> None:
         low, high = self.target_speed_range_m_per_s
@@ -85,7 +86,7 @@ class TrainingConfig:
         require(self.max_wall_time_s > 0, "max_wall_time_s must be > 0")
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class ResidualTrainingConfig:
     """The whole of ``configs/ppo_residual.yaml``."""
 

@@ -38,6 +38,7 @@ from baselines.protocol import env_robot_and_strategy, require_si_actions
 from slip_common.config import from_mapping, require
 from slip_env.validation import action_vector
 from slip_model.observation import OBSERVATION_NAMES, OBSERVATION_SIZE
+from slip_model.params import Real, parameters
 
 #: The residual action's elements (named in errors about a malformed action).
 RESIDUAL_NAMES = ("stiffness_residual", "touchdown_angle_residual")
@@ -68,12 +69,12 @@ DELIBERATE_CHECKER_WARNINGS = (
 )
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class ResidualConfig:
     """Section ``residual`` of ``configs/ppo_residual.yaml``: how far the residual may move TMM's action."""
 
-    stiffness_scale: float = 0.3
-    angle_scale_deg: float = 3.0
+    stiffness_scale: Real = 0.3
+    angle_scale_deg: Real = 3.0
 
     def __post_init__(self) -> None:
         require(0 <= self.stiffness_scale < 1, "stiffness_scale must be in [0, 1) so the stiffness stays positive")

@@ -38,7 +38,6 @@ deterministic=True)`` interface and keeps the PID state itself; call :meth:`rese
 
 from __future__ import annotations
 
-import dataclasses
 import functools
 import math
 from collections.abc import Callable
@@ -51,13 +50,13 @@ from baselines.protocol import Decision, unbatch_observation
 from slip_common.config import ConfigError, load_section, require
 from slip_model import observation as obs_index
 from slip_model.observation import touchdown_vertical_speed
-from slip_model.params import RobotConfig, StrategyConfig
+from slip_model.params import Real, RobotConfig, StrategyConfig, Text, parameters
 from slip_model.stance import NoStanceSolutionError, numerical_stiffness
 from slip_model.stiffness import hmm_stiffness, tmm_implicit_stiffness, tmm_stiffness
 from slip_model.strategy import theta_max, touchdown_plan
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class PolicyConfig:
     """Gains shared by every analytic policy (section ``policy`` of ``configs/evaluation.yaml``).
 
@@ -67,15 +66,15 @@ class PolicyConfig:
     one the stiffness is sized for) that far below the angle cap.
     """
 
-    kp_m_per_m_per_s: float = 0.08
-    ki_m_per_m_per_s: float = 0.004
-    kd_m_per_m_per_s: float = 0.0
-    braking_margin_deg: float = 3.0
-    integral_limit_m: float = 0.05
-    speed_error_limit_m_per_s: float = 0.5
-    min_touchdown_angle_deg: float = 0.0
-    raibert_stiffness_n_per_m: float = 7402.0
-    numerical_criterion: str = "time"
+    kp_m_per_m_per_s: Real = 0.08
+    ki_m_per_m_per_s: Real = 0.004
+    kd_m_per_m_per_s: Real = 0.0
+    braking_margin_deg: Real = 3.0
+    integral_limit_m: Real = 0.05
+    speed_error_limit_m_per_s: Real = 0.5
+    min_touchdown_angle_deg: Real = 0.0
+    raibert_stiffness_n_per_m: Real = 7402.0
+    numerical_criterion: Text = "time"
 
     def __post_init__(self) -> None:
         require(self.kp_m_per_m_per_s >= 0, "kp_m_per_m_per_s must be >= 0")

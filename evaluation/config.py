@@ -2,31 +2,31 @@
 
 from __future__ import annotations
 
-import dataclasses
 from pathlib import Path
 
 from evaluation.metrics import MetricSettings
 from slip_common.config import check_sections, load_section, require
+from slip_model.params import Integer, Real, Text, parameters
 
 #: The top-level sections an evaluation YAML may hold (the policy gains and the evaluation itself).
 SECTIONS = ("policy", "evaluation")
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class EvaluationConfig:
     """What ``slip-bench evaluate`` runs by default.
 
     Seeds ``first_seed .. first_seed + seeds - 1`` are the evaluation seeds; training uses others.
     """
 
-    policies: tuple[str, ...] = ("tmm", "hmm", "numerical", "table", "raibert")
-    profile: str = "paper"
-    seeds: int = 3
-    first_seed: int = 0
-    workers: int = 2
-    settle_hops: int = 8
-    steady_window_hops: int = 5
-    top_speed_tolerance: float = 0.1
+    policies: tuple[Text, ...] = ("tmm", "hmm", "numerical", "table", "raibert")
+    profile: Text = "paper"
+    seeds: Integer = 3
+    first_seed: Integer = 0
+    workers: Integer = 2
+    settle_hops: Integer = 8
+    steady_window_hops: Integer = 5
+    top_speed_tolerance: Real = 0.1
 
     def __post_init__(self) -> None:
         require(len(self.policies) >= 1, "policies must name at least one policy")

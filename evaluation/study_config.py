@@ -9,10 +9,10 @@ from pathlib import Path
 import numpy as np
 
 from slip_common.config import check_sections, load_section, require
-from slip_model.params import PaperConfig, RobotConfig, StrategyConfig
+from slip_model.params import Integer, PaperConfig, Real, RobotConfig, StrategyConfig, parameters
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class StudyConfig:
     """Sweeps of the paper's Figures 5 and 6. SI units; keys ending in ``_deg`` are degrees.
 
@@ -21,19 +21,19 @@ class StudyConfig:
     ``error_bands_m_per_s`` are inclusive ``[low, high]`` speed bands of the error table.
     """
 
-    vertical_speed_m_per_s: float = -1.0
-    forward_speed_range_m_per_s: tuple[float, float] = (1.0, 15.0)
-    forward_speed_count: int = 15
-    fixed_touchdown_angle_deg: float = 30.0
-    angle_sweep_range_deg: tuple[float, float] = (10.0, 35.0)
-    angle_sweep_count: int = 26
-    angle_sweep_speeds_m_per_s: tuple[float, ...] = (3.0, 6.0, 10.0, 15.0)
-    vertical_sweep_range_m_per_s: tuple[float, float] = (-3.0, -0.25)
-    vertical_sweep_count: int = 12
-    vertical_sweep_forward_speed_m_per_s: float = 10.0
-    vertical_sweep_angle_deg: float = 30.0
-    newton_rtol: float = 1e-6
-    error_bands_m_per_s: tuple[tuple[float, float], ...] = ((1.0, 3.0), (4.0, 9.0), (10.0, 15.0))
+    vertical_speed_m_per_s: Real = -1.0
+    forward_speed_range_m_per_s: tuple[Real, Real] = (1.0, 15.0)
+    forward_speed_count: Integer = 15
+    fixed_touchdown_angle_deg: Real = 30.0
+    angle_sweep_range_deg: tuple[Real, Real] = (10.0, 35.0)
+    angle_sweep_count: Integer = 26
+    angle_sweep_speeds_m_per_s: tuple[Real, ...] = (3.0, 6.0, 10.0, 15.0)
+    vertical_sweep_range_m_per_s: tuple[Real, Real] = (-3.0, -0.25)
+    vertical_sweep_count: Integer = 12
+    vertical_sweep_forward_speed_m_per_s: Real = 10.0
+    vertical_sweep_angle_deg: Real = 30.0
+    newton_rtol: Real = 1e-6
+    error_bands_m_per_s: tuple[tuple[Real, Real], ...] = ((1.0, 3.0), (4.0, 9.0), (10.0, 15.0))
 
     def __post_init__(self) -> None:
         require(self.vertical_speed_m_per_s <= 0, "vertical_speed_m_per_s must be <= 0 (downward)")
@@ -70,7 +70,7 @@ class StudyConfig:
         return tuple(float(v) for v in np.linspace(*self.vertical_sweep_range_m_per_s, self.vertical_sweep_count))
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class StudyInputs:
     """Everything the study reads: the robot, the touchdown strategy and the sweeps."""
 

@@ -20,6 +20,7 @@ from baselines.policies import load_policy_config
 from slip_common.config import ConfigError, check_sections, load_section, load_yaml, require
 from slip_env.config import HOPPER_BOUNDS, SlipHopperConfig, load_hopper_config
 from slip_env.validation import MAX_SPEED_M_PER_S
+from slip_model.params import Integer, Real, Text, parameters
 
 #: The top-level sections a sweep YAML may hold.
 SECTIONS = ("sweep", "policy", "env")
@@ -37,7 +38,7 @@ def _increasing(values: tuple[float, ...], name: str, low: float, high: float, u
     require(not bad, f"{name} values must be in [{low:g}, {high:g}] {unit}, got {bad}")
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class SweepConfig:
     """The grid of a robustness sweep and how to run it (section ``sweep``; defaults = configs/sweep.yaml).
 
@@ -54,20 +55,20 @@ class SweepConfig:
     instead (``backend: ray``), e.g. ``auto`` or ``ray://head:10001``.
     """
 
-    policies: tuple[str, ...] = ("tmm", "hmm", "numerical", "table", "ppo-residual")
-    speeds_m_per_s: tuple[float, ...] = (1.0, 3.0, 5.0, 7.0, 9.0, 11.0, 13.0, 15.0)
-    leg_rest_lengths_m: tuple[float, ...] = (0.45, 0.6, 0.75, 0.9)
-    masses_kg: tuple[float, ...] = (15.0, 30.0, 45.0, 60.0, 75.0)
-    grid: str = "cross"
-    seeds: int = 1
-    first_seed: int = 0
-    hops: int = 20
-    settle_hops: int = 6
-    scale_with_leg: tuple[str, ...] = ("thigh_length_m", "leg_compression_max_m", "apex_height_target_m",
+    policies: tuple[Text, ...] = ("tmm", "hmm", "numerical", "table", "ppo-residual")
+    speeds_m_per_s: tuple[Real, ...] = (1.0, 3.0, 5.0, 7.0, 9.0, 11.0, 13.0, 15.0)
+    leg_rest_lengths_m: tuple[Real, ...] = (0.45, 0.6, 0.75, 0.9)
+    masses_kg: tuple[Real, ...] = (15.0, 30.0, 45.0, 60.0, 75.0)
+    grid: Text = "cross"
+    seeds: Integer = 1
+    first_seed: Integer = 0
+    hops: Integer = 20
+    settle_hops: Integer = 6
+    scale_with_leg: tuple[Text, ...] = ("thigh_length_m", "leg_compression_max_m", "apex_height_target_m",
                                        "fall_height_m")
-    backend: str = "local"
-    ray_address: str | None = None
-    workers: int = 2
+    backend: Text = "local"
+    ray_address: Text | None = None
+    workers: Integer = 2
 
     def __post_init__(self) -> None:
         from baselines.registry import known_policies
@@ -110,12 +111,12 @@ def scalable_lengths() -> tuple[str, ...]:
     )
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class SweepFile:
     """A loaded sweep YAML: the grid, the path its ``policy`` gains come from, the nominal env overrides."""
 
     sweep: SweepConfig
-    env: tuple[tuple[str, Any], ...]
+    env: tuple[tuple[Text, Any], ...]
     path: Path | None
 
     @property

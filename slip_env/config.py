@@ -26,7 +26,7 @@ from typing import Any
 import numpy as np
 
 from slip_common.config import CONFIG_DIR, ConfigError, from_mapping, load_yaml, require
-from slip_model.params import RobotConfig, StrategyConfig
+from slip_model.params import Integer, Real, RobotConfig, StrategyConfig, Text, parameters
 
 #: The env's default YAML file (present in a source checkout; the dataclass defaults equal it).
 DEFAULT_CONFIG_PATH = CONFIG_DIR / "hopper.yaml"
@@ -124,7 +124,7 @@ def check_bounds(config: Any, bounds: Bounds) -> None:
             raise ConfigError(f"{name} must be in {opening}{low:g}, {high:g}], got {value!r}")
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class HopperConfig:
     """The planar one-legged hopper of the paper's co-simulation (spec section 5).
 
@@ -152,27 +152,27 @@ class HopperConfig:
     than the normal one, so the foot does not creep under high tangential force.
     """
 
-    mass_kg: float = 30.0
-    body_pitch_inertia_kg_m2: float = 2.5
-    body_to_leg_mass_ratio: float = 20.0
-    leg_rest_length_m: float = 0.6
-    thigh_length_m: float = 0.3
-    foot_radius_m: float = 0.003
-    gravity_m_per_s2: float = 9.81
-    friction_coefficient: float = 0.75
-    leg_damping_n_s_per_m: float = 10.0
-    hip_damping_n_m_s_per_deg: float = 1e-6
-    leg_compression_max_m: float = 0.25
-    leg_extension_max_m: float = 0.05
-    timestep_s: float = 5e-5
-    flight_timestep_s: float = 5e-4
-    integrator: str = "Euler"
-    contact_timeconst_s: float = 1e-4
-    contact_dampratio: float = 1.5
-    contact_impedance_min: float = 0.5
-    contact_impedance_width_m: float = 6e-5
-    friction_impratio: float = 10.0
-    friction_cone: str = "elliptic"
+    mass_kg: Real = 30.0
+    body_pitch_inertia_kg_m2: Real = 2.5
+    body_to_leg_mass_ratio: Real = 20.0
+    leg_rest_length_m: Real = 0.6
+    thigh_length_m: Real = 0.3
+    foot_radius_m: Real = 0.003
+    gravity_m_per_s2: Real = 9.81
+    friction_coefficient: Real = 0.75
+    leg_damping_n_s_per_m: Real = 10.0
+    hip_damping_n_m_s_per_deg: Real = 1e-6
+    leg_compression_max_m: Real = 0.25
+    leg_extension_max_m: Real = 0.05
+    timestep_s: Real = 5e-5
+    flight_timestep_s: Real = 5e-4
+    integrator: Text = "Euler"
+    contact_timeconst_s: Real = 1e-4
+    contact_dampratio: Real = 1.5
+    contact_impedance_min: Real = 0.5
+    contact_impedance_width_m: Real = 6e-5
+    friction_impratio: Real = 10.0
+    friction_cone: Text = "elliptic"
 
     def __post_init__(self) -> None:
         check_bounds(self, HOPPER_BOUNDS)
@@ -244,7 +244,7 @@ class HopperConfig:
         )
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class ControllerConfig:
     """Gains of the in-hop three-part controller (see :mod:`slip_env.controller`).
 
@@ -252,26 +252,26 @@ class ControllerConfig:
     stance; the leg servo acts on the prismatic joint in flight only.
     """
 
-    control_period_s: float = 1e-3
-    swing_kp_n_m_per_rad: float = 300.0
-    swing_kd_n_m_s_per_rad: float = 20.0
-    swing_torque_max_n_m: float = 250.0
-    retraction_speed_ratio: float = 1.0
-    retraction_offset_max_rad: float = 0.45
-    retraction_time_s: float = 0.06
-    pitch_kp_n_m_per_rad: float = 300.0
-    pitch_kd_n_m_s_per_rad: float = 100.0
-    pitch_torque_max_n_m: float = 200.0
-    leg_servo_kp_n_per_m: float = 2e5
-    leg_servo_damping_ratio: float = 1.0
-    leg_retraction_m: float = 0.1
-    leg_extension_lead_s: float = 0.06
-    landing_window_s: float = 0.03
-    landing_late_speed_ratio: float = 0.9
-    landing_release_height_m: float = 1e-4
-    landing_speed_ratio: float = 1.0
-    thrust_height_gain: float = 1.0
-    thrust_max_n: float = 3000.0
+    control_period_s: Real = 1e-3
+    swing_kp_n_m_per_rad: Real = 300.0
+    swing_kd_n_m_s_per_rad: Real = 20.0
+    swing_torque_max_n_m: Real = 250.0
+    retraction_speed_ratio: Real = 1.0
+    retraction_offset_max_rad: Real = 0.45
+    retraction_time_s: Real = 0.06
+    pitch_kp_n_m_per_rad: Real = 300.0
+    pitch_kd_n_m_s_per_rad: Real = 100.0
+    pitch_torque_max_n_m: Real = 200.0
+    leg_servo_kp_n_per_m: Real = 2e5
+    leg_servo_damping_ratio: Real = 1.0
+    leg_retraction_m: Real = 0.1
+    leg_extension_lead_s: Real = 0.06
+    landing_window_s: Real = 0.03
+    landing_late_speed_ratio: Real = 0.9
+    landing_release_height_m: Real = 1e-4
+    landing_speed_ratio: Real = 1.0
+    thrust_height_gain: Real = 1.0
+    thrust_max_n: Real = 3000.0
 
     def __post_init__(self) -> None:
         check_bounds(self, CONTROLLER_BOUNDS)
@@ -290,7 +290,7 @@ class ControllerConfig:
                 require(value > 0, f"{f.name} must be > 0, got {value}")
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class EnvConfig:
     """Settings of ``SlipHopper-v0``: action bounds, targets, reward, termination, rendering.
 
@@ -299,30 +299,30 @@ class EnvConfig:
     :class:`slip_env.hopper.SlipHopperEnv`.
     """
 
-    stiffness_min_n_per_m: float = 1e3
-    stiffness_max_n_per_m: float = 1e5
-    touchdown_angle_min_rad: float = 0.0
-    touchdown_angle_max_rad: float = 0.7
-    apex_height_target_m: float = 0.7
-    target_speed_min_m_per_s: float = 0.5
-    target_speed_max_m_per_s: float = 8.0
-    initial_speed_noise_m_per_s: float = 0.3
-    initial_height_noise_m: float = 0.01
-    max_hops: int = 1000
-    reward_speed_weight: float = 1.0
-    reward_speed_scale_m_per_s: float = 0.5
-    reward_sweep_weight: float = 0.5
-    reward_height_weight: float = 0.2
-    reward_height_scale_m: float = 0.05
-    reward_alive_weight: float = 0.1
-    termination_penalty: float = 10.0
-    fall_height_m: float = 0.3
-    fall_pitch_rad: float = 0.8
-    foot_slip_max_m: float = 0.05
-    apex_time_cap_s: float = 2.0
-    render_fps: int = 30
-    render_width: int = 480
-    render_height: int = 360
+    stiffness_min_n_per_m: Real = 1e3
+    stiffness_max_n_per_m: Real = 1e5
+    touchdown_angle_min_rad: Real = 0.0
+    touchdown_angle_max_rad: Real = 0.7
+    apex_height_target_m: Real = 0.7
+    target_speed_min_m_per_s: Real = 0.5
+    target_speed_max_m_per_s: Real = 8.0
+    initial_speed_noise_m_per_s: Real = 0.3
+    initial_height_noise_m: Real = 0.01
+    max_hops: Integer = 1000
+    reward_speed_weight: Real = 1.0
+    reward_speed_scale_m_per_s: Real = 0.5
+    reward_sweep_weight: Real = 0.5
+    reward_height_weight: Real = 0.2
+    reward_height_scale_m: Real = 0.05
+    reward_alive_weight: Real = 0.1
+    termination_penalty: Real = 10.0
+    fall_height_m: Real = 0.3
+    fall_pitch_rad: Real = 0.8
+    foot_slip_max_m: Real = 0.05
+    apex_time_cap_s: Real = 2.0
+    render_fps: Integer = 30
+    render_width: Integer = 480
+    render_height: Integer = 360
     strategy: StrategyConfig = dataclasses.field(default_factory=StrategyConfig)
 
     def __post_init__(self) -> None:
@@ -369,7 +369,7 @@ class EnvConfig:
         return float(np.interp(speed_m_per_s, self.strategy.theta_max_speeds_m_per_s, self.strategy.theta_max_rad))
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class SlipHopperConfig:
     """All three sections together (what :class:`slip_env.hopper.SlipHopperEnv` is built from)."""
 

@@ -1,29 +1,126 @@
-"""The spring-mass runner's parameters and the paper's touchdown strategy, as frozen dataclasses.
+"""The spring-mass runner's parameters and the paper's touchdown strategy, and the parameter vocabulary.
 
-Pure values with their physical ranges checked on construction (``ValueError`` naming the field);
-reading them from YAML is :mod:`slip_common.config`'s job, which adds the file and dotted key.
+Every configuration of the project is a frozen, validated dataclass built with :func:`parameters`
+(pydantic v2 dataclasses): types are checked strictly (a number is never a bool or a string, and must
+be finite), ranges by each class's ``__post_init__``, unknown keys are rejected. The defaults in these
+classes are the one source of defaults; YAML files only override them. Reading YAML is
+:mod:`slip_common.config`'s job, which names the file and dotted key of a bad value.
 """
 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import itertools
 import math
+import typing
+from collections.abc import Iterable
+from typing import Annotated, Any, TypeVar
+
+import numpy as np
+from pydantic import BeforeValidator, ConfigDict, Strict, ValidationError
+from pydantic.dataclasses import dataclass as _pydantic_dataclass
+
+T = TypeVar("T")
+
+
+def _python_scalar(value: Any) -> Any:
+    """A NumPy scalar as the Python scalar it holds (so ``np.int64(3)`` is an integer, ``np.bool_`` a bool)."""
+    return value.item() if isinstance(value, np.generic) else value
+
+
+#: A finite real number (an int is accepted), never a bool or a string.
+Real = Annotated[float, BeforeValidator(_python_scalar), Strict()]
+#: An integer, never a bool, a float or a string.
+Integer = Annotated[int, BeforeValidator(_python_scalar), Strict()]
+#: ``true`` or ``false``, never a number.
+Flag = Annotated[bool, BeforeValidator(_python_scalar), Strict()]
+#: A string, never a number.
+Text = Annotated[str, Strict()]
+
+#: Unknown keys are errors; infinities and NaN are not numbers a parameter may take.
+PARAMETERS_CONFIG = ConfigDict(extra="forbid", allow_inf_nan=False)
+
+
+class ConfigError(ValueError):
+    """A configuration file, mapping or value is missing, malformed, or holds a bad key or value."""
+
+
+def unknown_keys_message(where: str, unknown: Iterable[Any], known: Iterable[str], what: str = "key") -> str:
+    """The one wording of an unknown-key error: ``where: unknown key(s) 'a', 'b'; known keys: ...``."""
+    unknown = sorted(str(k) for k in unknown)
+    plural = "s" if len(unknown) > 1 else ""
+    return (
+        f"{where}: unknown {what}{plural} {', '.join(repr(k) for k in unknown)}; "
+        f"known {what}s: {', '.join(sorted(known))}"
+    )
+
+
+def _field_names(cls: Any) -> list[str]:
+    return [f.name for f in dataclasses.fields(cls) if f.init] if dataclasses.is_dataclass(cls) else []
+
+
+def _class_at(cls: Any, loc: tuple[Any, ...]) -> Any:
+    """The dataclass reached from ``cls`` along the field names of ``loc`` (None past a non-dataclass)."""
+    for name in loc:
+        if not dataclasses.is_dataclass(cls) or not isinstance(name, str):
+            return None
+        hint = typing.get_type_hints(cls).get(name)
+        cls = hint if dataclasses.is_dataclass(hint) else None
+    return cls
+
+
+def describe_validation_error(exc: ValidationError, cls: Any, where: str) -> str:
+    """``exc`` as one line per problem, each naming ``where`` and the dotted key: ``where.section.key: what``."""
+    lines = []
+    for error in exc.errors():
+        loc = tuple(part for part in error["loc"] if part != "__post_init__")
+        dotted = ".".join(str(part) for part in loc)
+        if error["type"] == "unexpected_keyword_argument" and loc:
+            lines.append(unknown_keys_message(".".join([where, *map(str, loc[:-1])]), [loc[-1]],
+                                              _field_names(_class_at(cls, loc[:-1]))))
+            continue
+        message = error["msg"].removeprefix("Value error, ")
+        if error["type"] not in ("value_error", "assertion_error") and "input" in error:
+            message = f"{message}, got {error['input']!r}"
+        lines.append(f"{where}.{dotted}: {message}" if dotted else f"{where}: {message}")
+    return "; ".join(lines)
+
+
+def parameters(cls: type[T]) -> type[T]:
+    """Make ``cls`` a frozen, validated parameter dataclass (pydantic, strict types, unknown keys rejected).
+
+    A bad value raises :class:`ConfigError` naming the class and the field. Why a dataclass rather than
+    a ``BaseModel``: the stdlib ``dataclasses`` API (``fields``, ``asdict``, ``replace``, pickling to
+    worker processes) keeps working, and ``replace`` re-validates.
+    """
+    cls = _pydantic_dataclass(frozen=True, config=PARAMETERS_CONFIG)(cls)
+    validated_init = cls.__init__
+
+    @functools.wraps(validated_init)
+    def init_raising_config_error(self: Any, *args: Any, **kwargs: Any) -> None:
+        try:
+            validated_init(self, *args, **kwargs)
+        except ValidationError as exc:
+            raise ConfigError(describe_validation_error(exc, cls, cls.__name__)) from None
+
+    cls.__init__ = init_raising_config_error
+    return cls
 
 
 def require(condition: bool, message: str) -> None:
-    """Raise ``ValueError`` with ``message`` unless ``condition`` holds (for ``__post_init__``)."""
+    """Raise :class:`ConfigError` with ``message`` unless ``condition`` holds (for ``__post_init__``)."""
     if not condition:
-        raise ValueError(message)
+        raise ConfigError(message)
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class RobotConfig:
     """The spring-mass runner: point mass on a massless spring leg (the paper's Table 1)."""
 
-    mass_kg: float = 30.0
-    leg_rest_length_m: float = 0.6
-    gravity_m_per_s2: float = 9.81
+    mass_kg: Real = 30.0
+    leg_rest_length_m: Real = 0.6
+    gravity_m_per_s2: Real = 9.81
 
     def __post_init__(self) -> None:
         require(self.mass_kg > 0, f"mass_kg must be > 0, got {self.mass_kg}")
@@ -31,7 +128,7 @@ class RobotConfig:
         require(self.gravity_m_per_s2 > 0, f"gravity_m_per_s2 must be > 0, got {self.gravity_m_per_s2}")
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class StrategyConfig:
     """The paper's Figure 2 touchdown plan.
 
@@ -40,10 +137,10 @@ class StrategyConfig:
     15 deg at low speed rising to 30 deg by 3 m/s in the paper.
     """
 
-    stance_time_specified_s: float = 0.2
-    stance_time_min_s: float = 0.07
-    theta_max_speeds_m_per_s: tuple[float, ...] = (1.0, 3.0)
-    theta_max_deg: tuple[float, ...] = (15.0, 30.0)
+    stance_time_specified_s: Real = 0.2
+    stance_time_min_s: Real = 0.07
+    theta_max_speeds_m_per_s: tuple[Real, ...] = (1.0, 3.0)
+    theta_max_deg: tuple[Real, ...] = (15.0, 30.0)
 
     def __post_init__(self) -> None:
         require(self.stance_time_specified_s > 0, "stance_time_specified_s must be > 0")
@@ -66,7 +163,7 @@ class StrategyConfig:
         return tuple(math.radians(d) for d in self.theta_max_deg)
 
 
-@dataclasses.dataclass(frozen=True)
+@parameters
 class PaperConfig:
     """The ``robot`` and ``strategy`` sections of ``configs/paper.yaml``."""
 
