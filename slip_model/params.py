@@ -49,9 +49,8 @@ class ConfigError(ValueError):
 def unknown_keys_message(where: str, unknown: Iterable[Any], known: Iterable[str], what: str = "key") -> str:
     """The one wording of an unknown-key error: ``where: unknown key(s) 'a', 'b'; known keys: ...``."""
     unknown = sorted(str(k) for k in unknown)
-    plural = "s" if len(unknown) > 1 else ""
     return (
-        f"{where}: unknown {what}{plural} {', '.join(repr(k) for k in unknown)}; "
+        f"{where}: unknown {what}(s) {', '.join(repr(k) for k in unknown)}; "
         f"known {what}s: {', '.join(sorted(known))}"
     )
 
