@@ -1,7 +1,10 @@
 # SlipHopper-v0: the MuJoCo hopper, its in-hop controller and the env. SI units (one exception:
-# hip_damping_n_m_s_per_deg, the paper's unit). The dataclass defaults in slip_env/config.py equal
-# these values (tests/test_env_config.py checks it). Any key can be overridden by name as a
-# SlipHopperEnv(...) keyword.
+# hip_damping_n_m_s_per_deg, the paper's unit). These values override the defaults of the Python
+# models in slip_env/config.py (the one source of defaults): edit any of them, or delete a key to fall
+# back to its default; an unknown key or an out-of-range value is an error naming this file and the key.
+# Override on the command line or as a gym.make keyword: env.max_hops=50 (or max_hops=50 in gym.make).
+# The robot's mass, leg length and gravity live here only (hopper section); the touchdown strategy
+# lives in configs/paper.yaml only.
 hopper:
   mass_kg: 30.0                    # body
   body_pitch_inertia_kg_m2: 2.5    # ~ a 1 m x 0.2 m box of 30 kg: leg swing tilts it little
@@ -72,8 +75,3 @@ env:
   render_fps: 30
   render_width: 480
   render_height: 360
-  strategy:                        # theta_max schedule for the sweep-use reward (= configs/paper.yaml)
-    stance_time_specified_s: 0.2
-    stance_time_min_s: 0.07
-    theta_max_speeds_m_per_s: [1.0, 3.0]
-    theta_max_deg: [15.0, 30.0]

@@ -1,11 +1,7 @@
-# The paper's parameters. SI units; keys ending in _deg are degrees.
-# The dataclass defaults in the code equal these values (tests/test_config.py checks it), so an
-# installed package without this folder behaves the same.
-robot:
-  mass_kg: 30.0
-  leg_rest_length_m: 0.6
-  gravity_m_per_s2: 9.81
-
+# The paper's touchdown strategy and stiffness study. SI units; keys ending in _deg are degrees.
+# These values override the defaults of the Python models (slip_model/params.py, evaluation/study_config.py),
+# the one source of defaults. The strategy lives here only (the env, the policies and the study read it);
+# the robot's mass, leg length and gravity live in configs/hopper.yaml (hopper section) only.
 strategy:
   stance_time_specified_s: 0.2      # Ts_specify
   stance_time_min_s: 0.07           # leg inertia floor at very high speed

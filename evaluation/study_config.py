@@ -4,12 +4,24 @@ from __future__ import annotations
 
 import dataclasses
 import math
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from slip_common.config import check_sections, load_section, require
-from slip_model.params import Integer, PaperConfig, Real, RobotConfig, StrategyConfig, parameters
+from slip_common.config import (
+    check_sections,
+    from_mapping,
+    load_yaml,
+    merge_sections,
+    nest_overrides,
+    require,
+    section_keys,
+    sections_of,
+)
+from slip_env.config import HopperConfig, load_hopper_config
+from slip_model.params import Integer, Real, RobotConfig, StrategyConfig, parameters
 
 
 @parameters
@@ -79,20 +91,48 @@ class StudyInputs:
     study: StudyConfig = dataclasses.field(default_factory=StudyConfig)
 
 
-def load_paper_config(path: str | Path | None = None) -> PaperConfig:
-    """Load ``robot`` and ``strategy`` from ``path`` (default: the dataclass defaults, = paper.yaml)."""
-    if path is None:
-        return PaperConfig()
-    return PaperConfig(
-        robot=load_section(RobotConfig, path, "robot"),
-        strategy=load_section(StrategyConfig, path, "strategy"),
-    )
+@parameters
+class PaperFile:
+    """The sections of ``configs/paper.yaml``: the paper's touchdown strategy and the study's sweeps."""
+
+    strategy: StrategyConfig = dataclasses.field(default_factory=StrategyConfig)
+    study: StudyConfig = dataclasses.field(default_factory=StudyConfig)
 
 
-def load_study_inputs(path: str | Path | None = None) -> StudyInputs:
-    """Load ``robot``, ``strategy`` and ``study`` from ``path`` (default: the dataclass defaults)."""
-    if path is None:
-        return StudyInputs()
-    check_sections(path, ("robot", "strategy", "study"))  # a misspelt section must not fall back to defaults
-    paper = load_paper_config(path)
-    return StudyInputs(robot=paper.robot, strategy=paper.strategy, study=load_section(StudyConfig, path, "study"))
+def load_paper_file(path: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> PaperFile:
+    """``strategy`` and ``study``: the Python defaults, then ``path``'s sections, then ``section.key`` overrides.
+
+    Raises:
+        ConfigError: an unknown section or key or a bad value, naming the file (or the command line) and key.
+    """
+    data: dict[str, Any] = {}
+    if path is not None:
+        check_sections(path, [f.name for f in dataclasses.fields(PaperFile)])  # a typo must not run the defaults
+        data = load_yaml(path)
+    paper = from_mapping(PaperFile, data, str(path) if path is not None else "defaults")
+    if overrides:
+        nested = nest_overrides(overrides, section_keys(PaperFile), "command line")
+        paper = from_mapping(PaperFile, merge_sections(sections_of(paper), nested), "command line")
+    return paper
+
+
+def study_robot(hopper: HopperConfig) -> RobotConfig:
+    """The study's point-mass runner: the hopper's body mass, leg rest length and gravity (the paper's Table 1).
+
+    Why the body mass and not the sprung mass the env's policies plan with: the paper's SLIP model is a
+    point mass on a massless leg, and its Table 1 gives the body.
+    """
+    return RobotConfig(hopper.mass_kg, hopper.leg_rest_length_m, hopper.gravity_m_per_s2)
+
+
+def load_study_inputs(path: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> StudyInputs:
+    """The study's inputs: ``strategy`` and ``study`` from ``path`` (:func:`load_paper_file`), the robot from
+    the hopper config (``configs/hopper.yaml``, the robot's one place).
+
+    ``overrides`` are ``section.key`` keys of ``strategy``, ``study`` or ``hopper`` (the robot).
+    """
+    overrides = dict(overrides or {})
+    hopper_overrides = {k: v for k, v in overrides.items() if str(k).startswith("hopper.")}
+    paper = load_paper_file(path, {k: v for k, v in overrides.items() if k not in hopper_overrides})
+    hopper = load_hopper_config(None, hopper_overrides).hopper
+    return StudyInputs(robot=study_robot(hopper), strategy=paper.strategy, study=paper.study)

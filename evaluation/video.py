@@ -19,6 +19,7 @@ from typing import Any
 import numpy as np
 
 from slip_common.config import ConfigError
+from slip_model.strategy import start_pose
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
@@ -28,10 +29,7 @@ class _ConstantPolicy:
 
     def __init__(self, env: Any, target_speed: float) -> None:
         cfg = env.unwrapped.config
-        stance_time = cfg.env.strategy.stance_time_specified_s
-        leg = cfg.hopper.leg_rest_length_m
-        angle = min(math.asin(min(target_speed * stance_time / (2 * leg), 1.0)), cfg.env.theta_max_rad(target_speed))
-        stiffness = cfg.hopper.mass_kg * (math.pi / stance_time) ** 2
+        angle, stiffness = start_pose(target_speed, cfg.hopper.mass_kg, cfg.hopper.leg_rest_length_m, cfg.strategy)
         self.action = np.array([stiffness, angle], dtype=np.float32)
 
     def predict(self, observation: np.ndarray, deterministic: bool = True) -> tuple[np.ndarray, None]:

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import dataclasses
 import typing
-from collections.abc import Mapping
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any, TypeVar
 
@@ -32,8 +32,13 @@ __all__ = [
     "from_mapping",
     "load_section",
     "load_yaml",
+    "merge_sections",
+    "nest_overrides",
+    "parse_override",
     "replace_checked",
     "require",
+    "section_keys",
+    "sections_of",
     "unknown_keys_message",
 ]
 
@@ -77,19 +82,21 @@ def _plain_sequences(value: Any) -> Any:
     return value
 
 
-def from_mapping(cls: type[T], mapping: Any, where: str = "config") -> T:
+def from_mapping(cls: type[T], mapping: Any, where: str = "config", at: tuple[str, ...] = ()) -> T:
     """Build the parameter dataclass ``cls`` from ``mapping``, validated by pydantic.
 
     Missing keys take the class default (the one source of defaults). Unknown keys, ill-typed and
-    out-of-range values raise :class:`ConfigError` naming ``where`` and the dotted key, for example
-    ``configs/hopper.yaml: env.max_hops: max_hops must be in [1, 1e+07], got 0``.
+    out-of-range values raise :class:`ConfigError` naming ``where`` (a file) and the dotted key (``at``,
+    the location of ``cls`` in the file, then the key), for example
+    ``configs/hopper.yaml: env: max_hops must be in [1, 1e+07], got 0``.
     """
     if not isinstance(mapping, Mapping):
-        raise ConfigError(f"{where}: expected a mapping, got {mapping!r}")
+        dotted = ".".join(at)
+        raise ConfigError(f"{where}: {dotted + ': ' if dotted else ''}expected a mapping, got {mapping!r}")
     try:
         return TypeAdapter(cls).validate_python(_plain_sequences(mapping))
     except ValidationError as exc:
-        raise ConfigError(describe_validation_error(exc, cls, where)) from None
+        raise ConfigError(describe_validation_error(exc, cls, where, at)) from None
 
 
 def check_sections(path: str | Path, known: typing.Iterable[str]) -> None:
@@ -110,7 +117,7 @@ def load_section(cls: type[T], path: str | Path, section: str, *, required: bool
         if required:
             raise ConfigError(f"{path}: missing section {section!r}")
         return cls()
-    return from_mapping(cls, data[section], f"{path}: {section}")
+    return from_mapping(cls, data[section], str(path), (section,))
 
 
 def replace_checked(instance: T, overrides: Mapping[str, Any], where: str) -> T:
@@ -123,3 +130,84 @@ def replace_checked(instance: T, overrides: Mapping[str, Any], where: str) -> T:
     return from_mapping(type(instance), merged, where)
 
 
+
+
+def parse_override(text: str) -> tuple[str, Any]:
+    """One command-line override ``"section.key=value"`` -> ``("section.key", value)``.
+
+    The value is read as YAML, as in a config file: ``0.1`` is a number, ``true`` a bool, ``[1, 2]`` a list,
+    ``tmm`` a string. Why YAML: an override must mean exactly what the same line means in the file.
+    """
+    key, separator, value = text.partition("=")
+    key = key.strip()
+    if not separator or not key or "." not in key:
+        raise ConfigError(f"override {text!r}: expected section.key=value (for example env.max_hops=50)")
+    try:
+        return key, yaml.safe_load(value)
+    except yaml.YAMLError as exc:
+        raise ConfigError(f"override {text!r}: the value is not valid YAML: {exc}") from exc
+
+
+def nest_overrides(
+    overrides: Mapping[str, Any], sections: Mapping[str, Iterable[str]], where: str
+) -> dict[str, dict[str, Any]]:
+    """Override keys -> ``{section: {key: value}}``, every key checked against ``sections`` (section -> its keys).
+
+    A key is ``section.key`` (the one syntax shared by the command line and ``gym.make`` keywords), a
+    bare ``key`` that exactly one section has (the ``gym.make`` shorthand), or a section name whose
+    value is a mapping or that section's dataclass (a whole section at once). Unknown sections and keys
+    raise :class:`ConfigError` naming ``where`` and the key.
+    """
+    sections = {name: set(keys) for name, keys in sections.items()}
+    nested: dict[str, dict[str, Any]] = {}
+    unknown = []
+    for key, value in overrides.items():
+        section, dot, name = str(key).partition(".")
+        if dot:
+            if section not in sections or name not in sections[section]:
+                unknown.append(key)
+                continue
+            nested.setdefault(section, {})[name] = value
+        elif key in sections:
+            if dataclasses.is_dataclass(value) and not isinstance(value, type):
+                value = {f.name: getattr(value, f.name) for f in dataclasses.fields(value) if f.init}
+            if not isinstance(value, Mapping):
+                raise ConfigError(f"{where}: {key}: expected a mapping of its keys, got {value!r}")
+            nested.setdefault(key, {}).update(value)
+        else:
+            owners = [s for s, keys in sections.items() if key in keys]
+            if len(owners) != 1:
+                unknown.append(key)
+                continue
+            nested.setdefault(owners[0], {})[key] = value
+    if unknown:
+        known = sorted({k for keys in sections.values() for k in keys} | set(sections))
+        raise ConfigError(unknown_keys_message(where, unknown, known, what="option") + " (each also as section.key)")
+    return nested
+
+
+def section_keys(cls: Any) -> dict[str, list[str]]:
+    """``{section: its keys}`` of a file-level parameter dataclass whose fields are the sections."""
+    hints = typing.get_type_hints(cls)
+    return {
+        f.name: [g.name for g in dataclasses.fields(hints[f.name]) if g.init]
+        for f in dataclasses.fields(cls)
+        if dataclasses.is_dataclass(hints.get(f.name))
+    }
+
+
+def sections_of(config: Any) -> dict[str, dict[str, Any]]:
+    """A file-level parameter dataclass as ``{section: {key: value}}`` (one level deep, values kept as they are)."""
+    return {
+        f.name: {g.name: getattr(getattr(config, f.name), g.name) for g in dataclasses.fields(getattr(config, f.name))}
+        for f in dataclasses.fields(config)
+    }
+
+
+def merge_sections(base: Mapping[str, Any], nested: Mapping[str, Mapping[str, Any]]) -> dict[str, Any]:
+    """``base`` (a file's sections) with ``nested`` overrides laid over it, key by key."""
+    merged = {name: dict(value) if isinstance(value, Mapping) else value for name, value in base.items()}
+    for section, values in nested.items():
+        current = merged.get(section)
+        merged[section] = {**(current if isinstance(current, Mapping) else {}), **values}
+    return merged

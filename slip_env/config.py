@@ -23,10 +23,20 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
-from slip_common.config import CONFIG_DIR, ConfigError, from_mapping, load_yaml, require
-from slip_model.params import Integer, Real, RobotConfig, StrategyConfig, Text, parameters
+from slip_common.config import (
+    CONFIG_DIR,
+    ConfigError,
+    check_sections,
+    from_mapping,
+    load_section,
+    load_yaml,
+    merge_sections,
+    nest_overrides,
+    require,
+    section_keys,
+    sections_of,
+)
+from slip_model.params import Integer, Real, StrategyConfig, Text, parameters
 
 #: The env's default YAML file (present in a source checkout; the dataclass defaults equal it).
 DEFAULT_CONFIG_PATH = CONFIG_DIR / "hopper.yaml"
@@ -237,11 +247,13 @@ class HopperConfig:
         """The hip damping in SI: N m s/deg * (180/pi) deg/rad."""
         return self.hip_damping_n_m_s_per_deg * 180.0 / math.pi
 
-    def robot_config(self) -> RobotConfig:
-        """The point-mass SLIP runner this hopper approximates (body mass, rest length, gravity)."""
-        return RobotConfig(
-            mass_kg=self.mass_kg, leg_rest_length_m=self.leg_rest_length_m, gravity_m_per_s2=self.gravity_m_per_s2
-        )
+    @property
+    def sprung_mass_kg(self) -> float:
+        """Body plus thigh, kg: what the leg spring carries in stance (the shank stops at touchdown).
+
+        The SLIP point mass an analytic policy plans for (:attr:`slip_env.hopper.SlipHopperEnv.robot`).
+        """
+        return self.mass_kg + self.segment_mass_kg
 
 
 @parameters
@@ -323,7 +335,6 @@ class EnvConfig:
     render_fps: Integer = 30
     render_width: Integer = 480
     render_height: Integer = 360
-    strategy: StrategyConfig = dataclasses.field(default_factory=StrategyConfig)
 
     def __post_init__(self) -> None:
         check_bounds(self, ENV_BOUNDS)
@@ -364,18 +375,16 @@ class EnvConfig:
         ):
             require(getattr(self, name) >= 0, f"{name} must be >= 0, got {getattr(self, name)}")
 
-    def theta_max_rad(self, speed_m_per_s: float) -> float:
-        """The paper's largest touchdown angle at ``speed_m_per_s`` (piecewise linear, flat outside)."""
-        return float(np.interp(speed_m_per_s, self.strategy.theta_max_speeds_m_per_s, self.strategy.theta_max_rad))
-
 
 @parameters
 class SlipHopperConfig:
-    """All three sections together (what :class:`slip_env.hopper.SlipHopperEnv` is built from)."""
+    """Everything :class:`slip_env.hopper.SlipHopperEnv` is built from: the three sections of
+    ``configs/hopper.yaml`` and the paper's touchdown ``strategy`` (from ``configs/paper.yaml``)."""
 
     hopper: HopperConfig = dataclasses.field(default_factory=HopperConfig)
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
     env: EnvConfig = dataclasses.field(default_factory=EnvConfig)
+    strategy: StrategyConfig = dataclasses.field(default_factory=StrategyConfig)
 
     def __post_init__(self) -> None:
         # The stance is stepped (and read) one physics step at a time: bound a hop's step count, hence
@@ -388,36 +397,36 @@ class SlipHopperConfig:
         )
 
 
-_SECTIONS: dict[str, type] = {"hopper": HopperConfig, "controller": ControllerConfig, "env": EnvConfig}
+#: The sections of the env's YAML file (``configs/hopper.yaml``).
+FILE_SECTIONS = ("hopper", "controller", "env")
+#: The file the env's ``strategy`` section comes from: the paper's strategy has one place, ``configs/paper.yaml``.
+STRATEGY_CONFIG_PATH = CONFIG_DIR / "paper.yaml"
 
 
 def load_hopper_config(path: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> SlipHopperConfig:
-    """Load ``path`` (default ``configs/hopper.yaml`` if present, else the defaults) and apply ``overrides``.
+    """The env's config: the Python defaults, then ``path``'s sections, the paper's strategy, then ``overrides``.
 
-    ``overrides`` are flat keys of any of the three sections (their names are disjoint); a key no
-    section knows raises :class:`ConfigError` naming it.
+    Args:
+        path: a YAML file with sections ``hopper``, ``controller``, ``env`` (default ``configs/hopper.yaml``
+            where present). The ``strategy`` section is read from ``configs/paper.yaml`` (its one place).
+        overrides: ``section.key`` keys (``env.max_hops``, the syntax of the command line), bare keys of
+            exactly one section (``max_hops``), or a section name with a mapping (``strategy={...}``).
+
+    Raises:
+        ConfigError: an unknown section or key, or a bad value, naming the file (or ``SlipHopperEnv
+            options``) and the dotted key.
     """
     if path is None:
         path = DEFAULT_CONFIG_PATH if DEFAULT_CONFIG_PATH.is_file() else None
-    config = SlipHopperConfig() if path is None else from_mapping(SlipHopperConfig, load_yaml(path), str(path))
-    overrides = dict(overrides or {})
-    sections = {name: getattr(config, name) for name in _SECTIONS}
-    known = {name: {f.name for f in dataclasses.fields(cls)} for name, cls in _SECTIONS.items()}
-    unknown = sorted(k for k in overrides if not any(k in keys for keys in known.values()))
-    if unknown:
-        all_keys = sorted(set().union(*known.values()))
-        raise ConfigError(
-            f"unknown SlipHopperEnv option(s) {', '.join(repr(k) for k in unknown)}; "
-            f"known options: {', '.join(all_keys)}"
-        )
-    for name in _SECTIONS:
-        section_overrides = {k: v for k, v in overrides.items() if k in known[name]}
-        if section_overrides:
-            # asdict, not replace_checked: the env section nests a dataclass (strategy), which the
-            # strict loader accepts as a mapping only.
-            merged = dataclasses.asdict(sections[name])
-            merged.update(
-                {k: dataclasses.asdict(v) if dataclasses.is_dataclass(v) else v for k, v in section_overrides.items()}
-            )
-            sections[name] = from_mapping(_SECTIONS[name], merged, f"SlipHopperEnv options ({name})")
-    return SlipHopperConfig(**sections)
+    data: dict[str, Any] = {}
+    if path is not None:
+        check_sections(path, FILE_SECTIONS)
+        data = load_yaml(path)
+    if STRATEGY_CONFIG_PATH.is_file():
+        strategy = load_section(StrategyConfig, STRATEGY_CONFIG_PATH, "strategy")
+        data["strategy"] = {f.name: getattr(strategy, f.name) for f in dataclasses.fields(strategy)}
+    config = from_mapping(SlipHopperConfig, data, str(path) if path is not None else "defaults")
+    if not overrides:
+        return config
+    nested = nest_overrides(overrides, section_keys(SlipHopperConfig), "SlipHopperEnv options")
+    return from_mapping(SlipHopperConfig, merge_sections(sections_of(config), nested), "SlipHopperEnv options")

@@ -20,6 +20,7 @@ from slip_env.profiles import ConstantProfile, SpeedProfile, checked_profile
 from slip_env.simulation import HopMeasurement, HopSimulator
 from slip_model import observation as obs_layout
 from slip_model.params import RobotConfig, StrategyConfig
+from slip_model.strategy import start_pose, theta_max_schedule
 
 ACTION_NAMES = ("stiffness", "touchdown_angle")
 RENDER_MODES = ("human", "rgb_array", "rgb_array_list")
@@ -283,14 +284,10 @@ class SlipHopperEnv(gym.Env):
         height = cfg.apex_height_target_m
         height += float(self.np_random.uniform(-cfg.initial_height_noise_m, cfg.initial_height_noise_m))
 
-        strategy = cfg.strategy
+        strategy = self.config.strategy
         robot = self.config.hopper
-        leg_angle = min(
-            math.asin(min(initial_speed * strategy.stance_time_specified_s / (2 * robot.leg_rest_length_m), 1.0)),
-            cfg.theta_max_rad(initial_speed),
-        )
-        stiffness = float(np.clip(robot.mass_kg * (math.pi / strategy.stance_time_specified_s) ** 2,
-                                  cfg.stiffness_min_n_per_m, cfg.stiffness_max_n_per_m))
+        leg_angle, stiffness = start_pose(initial_speed, robot.mass_kg, robot.leg_rest_length_m, strategy)
+        stiffness = float(np.clip(stiffness, cfg.stiffness_min_n_per_m, cfg.stiffness_max_n_per_m))
         self.sim.reset_to_apex(height, initial_speed, -leg_angle, stiffness)
         self._hop = 0
         vy = obs_layout.touchdown_vertical_speed(height, leg_angle, robot.leg_rest_length_m, robot.gravity_m_per_s2)
@@ -406,13 +403,12 @@ class SlipHopperEnv(gym.Env):
         SLIP point mass carries what the spring actually carries.
         """
         hopper = self.config.hopper
-        thigh_mass_kg = hopper.mass_kg / hopper.body_to_leg_mass_ratio / 2.0
-        return RobotConfig(hopper.mass_kg + thigh_mass_kg, hopper.leg_rest_length_m, hopper.gravity_m_per_s2)
+        return RobotConfig(hopper.sprung_mass_kg, hopper.leg_rest_length_m, hopper.gravity_m_per_s2)
 
     @property
     def strategy(self) -> StrategyConfig:
         """The touchdown strategy (theta_max schedule, stance times) this env rewards sweep against."""
-        return self.config.env.strategy
+        return self.config.strategy
 
     @property
     def profile(self) -> SpeedProfile:
@@ -473,7 +469,8 @@ class SlipHopperEnv(gym.Env):
         height_error = (hop.apex_height - cfg.apex_height_target_m) / cfg.reward_height_scale_m
         return {
             "reward_speed": cfg.reward_speed_weight * math.exp(-(speed_error**2)),
-            "reward_sweep": cfg.reward_sweep_weight * min(max(sweep / (2.0 * cfg.theta_max_rad(target)), 0.0), 1.0),
+            "reward_sweep": cfg.reward_sweep_weight
+            * min(max(sweep / (2.0 * theta_max_schedule(target, self.config.strategy)), 0.0), 1.0),
             "reward_height": cfg.reward_height_weight * math.exp(-(height_error**2)),
             "reward_alive": cfg.reward_alive_weight,
             "reward_termination": 0.0,

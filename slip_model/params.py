@@ -69,27 +69,31 @@ def _class_at(cls: Any, loc: tuple[Any, ...]) -> Any:
     return cls
 
 
-def describe_validation_error(exc: ValidationError, cls: Any, where: str) -> str:
-    """``exc`` as one line per problem, each naming ``where`` and the dotted key: ``where.section.key: what``."""
+def describe_validation_error(exc: ValidationError, cls: Any, where: str, at: tuple[str, ...] = ()) -> str:
+    """``exc`` as one message per problem, each naming ``where`` and the dotted key: ``where: env.max_hops: what``.
+
+    ``at`` is the dotted location of ``cls`` itself (for example ``("env",)`` for one section of a file).
+    """
     lines = []
     for error in exc.errors():
-        loc = tuple(part for part in error["loc"] if part != "__post_init__")
-        dotted = ".".join(str(part) for part in loc)
+        loc = tuple(str(part) for part in error["loc"] if part != "__post_init__")
         if error["type"] == "unexpected_keyword_argument" and loc:
-            lines.append(unknown_keys_message(".".join([where, *map(str, loc[:-1])]), [loc[-1]],
+            parent = ".".join((*at, *loc[:-1]))
+            lines.append(unknown_keys_message(": ".join(part for part in (where, parent) if part), [loc[-1]],
                                               _field_names(_class_at(cls, loc[:-1]))))
             continue
+        dotted = ".".join((*at, *loc))
         message = error["msg"].removeprefix("Value error, ")
         if error["type"] not in ("value_error", "assertion_error") and "input" in error:
             message = f"{message}, got {error['input']!r}"
-        lines.append(f"{where}.{dotted}: {message}" if dotted else f"{where}: {message}")
+        lines.append(": ".join(part for part in (where, dotted, message) if part))
     return "; ".join(lines)
 
 
 def parameters(cls: type[T]) -> type[T]:
     """Make ``cls`` a frozen, validated parameter dataclass (pydantic, strict types, unknown keys rejected).
 
-    A bad value raises :class:`ConfigError` naming the class and the field. Why a dataclass rather than
+    A bad value raises :class:`ConfigError` naming the field. Why a dataclass rather than
     a ``BaseModel``: the stdlib ``dataclasses`` API (``fields``, ``asdict``, ``replace``, pickling to
     worker processes) keeps working, and ``replace`` re-validates.
     """
@@ -101,7 +105,7 @@ def parameters(cls: type[T]) -> type[T]:
         try:
             validated_init(self, *args, **kwargs)
         except ValidationError as exc:
-            raise ConfigError(describe_validation_error(exc, cls, cls.__name__)) from None
+            raise ConfigError(describe_validation_error(exc, cls, "")) from None
 
     cls.__init__ = init_raising_config_error
     return cls
@@ -160,13 +164,3 @@ class StrategyConfig:
     @property
     def theta_max_rad(self) -> tuple[float, ...]:
         return tuple(math.radians(d) for d in self.theta_max_deg)
-
-
-@parameters
-class PaperConfig:
-    """The ``robot`` and ``strategy`` sections of ``configs/paper.yaml``."""
-
-    robot: RobotConfig = dataclasses.field(default_factory=RobotConfig)
-    strategy: StrategyConfig = dataclasses.field(default_factory=StrategyConfig)
-
-

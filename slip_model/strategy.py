@@ -55,7 +55,33 @@ def theta_max(desired_speed_m_per_s: float, strategy: StrategyConfig) -> float:
         ValueError: the speed is non-finite or <= 0.
     """
     speed = positive_scalar("desired_speed_m_per_s", desired_speed_m_per_s, "m/s")
-    return float(np.interp(speed, strategy.theta_max_speeds_m_per_s, strategy.theta_max_rad))
+    return theta_max_schedule(speed, strategy)
+
+
+def theta_max_schedule(speed_m_per_s: float, strategy: StrategyConfig) -> float:
+    """The ``theta_max`` schedule itself, rad: :func:`theta_max` without the speed check.
+
+    Why separate: the env evaluates it at speeds that may be 0 (a standing start), where the
+    schedule is simply flat.
+    """
+    return float(np.interp(speed_m_per_s, strategy.theta_max_speeds_m_per_s, strategy.theta_max_rad))
+
+
+def start_pose(
+    speed_m_per_s: float, mass_kg: float, leg_rest_length_m: float, strategy: StrategyConfig
+) -> tuple[float, float]:
+    """``(touchdown angle rad, stiffness N/m)`` a Raibert hopper starts with at ``speed_m_per_s``.
+
+    The angle of a symmetric stance of ``Ts_specify`` at that speed, capped at ``theta_max``, and the
+    HMM stiffness ``m (pi / Ts_specify)^2`` of that stance. Why here: the env's reset and the video's
+    constant policy start from the same pose.
+    """
+    stance_time = strategy.stance_time_specified_s
+    angle = min(
+        math.asin(min(speed_m_per_s * stance_time / (2 * leg_rest_length_m), 1.0)),
+        theta_max_schedule(speed_m_per_s, strategy),
+    )
+    return angle, mass_kg * (math.pi / stance_time) ** 2
 
 
 def touchdown_plan(desired_speed_m_per_s: float, robot: RobotConfig, strategy: StrategyConfig) -> TouchdownPlan:

@@ -1,22 +1,18 @@
-"""The strict YAML loader: defaults equal the shipped paper config, and bad files fail by name."""
+"""The strict YAML loader (pydantic): shipped files load, bad files and values fail by file and dotted key."""
 
 from pathlib import Path
 
 import pytest
 
-from evaluation.study_config import load_paper_config
-from slip_common.config import ConfigError, from_mapping, replace_checked
-from slip_model.params import PaperConfig, RobotConfig, StrategyConfig
-
-
-def test_paper_yaml_equals_dataclass_defaults(configs_dir: Path) -> None:
-    assert load_paper_config(configs_dir / "paper.yaml") == PaperConfig()
+from evaluation.study_config import load_paper_file, load_study_inputs
+from slip_common.config import ConfigError, from_mapping, nest_overrides, parse_override, replace_checked
+from slip_model.params import RobotConfig, StrategyConfig
 
 
 def test_paper_values() -> None:
-    cfg = PaperConfig()
-    assert cfg.robot.mass_kg == 30.0
-    assert cfg.robot.leg_rest_length_m == 0.6
+    robot, cfg = RobotConfig(), load_paper_file()
+    assert robot.mass_kg == 30.0
+    assert robot.leg_rest_length_m == 0.6
     assert cfg.strategy.stance_time_specified_s == 0.2
     assert cfg.strategy.stance_time_min_s == 0.07
     assert cfg.strategy.theta_max_deg == (15.0, 30.0)
@@ -25,21 +21,21 @@ def test_paper_values() -> None:
 def test_missing_file_is_named(tmp_path: Path) -> None:
     missing = tmp_path / "nope.yaml"
     with pytest.raises(ConfigError, match="nope.yaml"):
-        load_paper_config(missing)
+        load_paper_file(missing)
 
 
 def test_broken_yaml_is_named(tmp_path: Path) -> None:
     bad = tmp_path / "bad.yaml"
-    bad.write_text("robot: [unclosed\n")
+    bad.write_text("strategy: [unclosed\n")
     with pytest.raises(ConfigError, match="not valid YAML"):
-        load_paper_config(bad)
+        load_paper_file(bad)
 
 
 def test_unknown_key_is_named(tmp_path: Path) -> None:
     bad = tmp_path / "typo.yaml"
-    bad.write_text("robot:\n  mas_kg: 30\n")
-    with pytest.raises(ConfigError, match="'mas_kg'"):
-        load_paper_config(bad)
+    bad.write_text("strategy:\n  stance_time_min: 0.1\n")
+    with pytest.raises(ConfigError, match=r"typo.yaml: strategy: unknown key\(s\) 'stance_time_min'"):
+        load_paper_file(bad)
 
 
 @pytest.mark.parametrize(
@@ -68,3 +64,69 @@ def test_replace_checked_rejects_unknown_and_validates() -> None:
         replace_checked(robot, {"legs": 2}, "robot")
     with pytest.raises(ConfigError, match="mass_kg"):
         replace_checked(robot, {"mass_kg": 0.0}, "robot")
+
+
+@pytest.mark.parametrize(
+    ("text", "key", "value"),
+    [("env.max_hops=50", "env.max_hops", 50), ("policy.kp_m_per_m_per_s=0.1", "policy.kp_m_per_m_per_s", 0.1),
+     ("strategy.theta_max_deg=[15, 25]", "strategy.theta_max_deg", [15, 25]), ("a.b=tmm", "a.b", "tmm")],
+)
+def test_an_override_is_section_key_equals_a_yaml_value(text: str, key: str, value) -> None:
+    assert parse_override(text) == (key, value)
+
+
+@pytest.mark.parametrize("text", ["max_hops=5", "env.max_hops", "=3"])
+def test_a_malformed_override_is_named(text: str) -> None:
+    with pytest.raises(ConfigError, match="section.key=value"):
+        parse_override(text)
+
+
+def test_overrides_nest_by_section_and_reject_unknown_keys() -> None:
+    sections = {"env": ["max_hops", "fall_height_m"], "hopper": ["mass_kg"], "strategy": ["stance_time_min_s"]}
+    nested = nest_overrides({"env.max_hops": 5, "mass_kg": 40.0, "strategy": {"stance_time_min_s": 0.05}}, sections,
+                            "here")
+    assert nested == {"env": {"max_hops": 5}, "hopper": {"mass_kg": 40.0}, "strategy": {"stance_time_min_s": 0.05}}
+    with pytest.raises(ConfigError, match=r"here: unknown option\(s\) 'env.max_hop'"):
+        nest_overrides({"env.max_hop": 5}, sections, "here")
+    with pytest.raises(ConfigError, match=r"unknown option\(s\) 'envv.max_hops'"):
+        nest_overrides({"envv.max_hops": 5}, sections, "here")
+
+
+def test_a_bad_value_names_the_file_and_the_dotted_key(tmp_path: Path) -> None:
+    bad = tmp_path / "paper.yaml"
+    bad.write_text("study:\n  forward_speed_count: 2.5\n")
+    with pytest.raises(ConfigError, match=r"paper.yaml: study.forward_speed_count: Input should be a valid integer"):
+        load_paper_file(bad)
+
+
+def test_an_edited_yaml_value_takes_effect_over_the_python_default(tmp_path: Path) -> None:
+    """The shipped YAML files are user-editable overrides of the one source of defaults, the Python models."""
+    edited = tmp_path / "paper.yaml"
+    edited.write_text("strategy:\n  stance_time_specified_s: 0.25\n")
+    paper = load_paper_file(edited)
+    assert paper.strategy.stance_time_specified_s == 0.25
+    assert paper.strategy.stance_time_min_s == StrategyConfig().stance_time_min_s  # the rest stays default
+    assert paper.study == load_paper_file().study
+
+
+def test_the_study_takes_its_robot_from_the_hopper_and_overrides_from_the_command_line() -> None:
+    inputs = load_study_inputs(None, {"hopper.mass_kg": 40.0, "study.forward_speed_count": 3})
+    assert inputs.robot == RobotConfig(mass_kg=40.0)
+    assert inputs.study.forward_speed_count == 3
+    with pytest.raises(ConfigError, match=r"command line: unknown option\(s\) 'study.nope'"):
+        load_study_inputs(None, {"study.nope": 1})
+
+
+def test_every_shipped_yaml_file_loads(configs_dir: Path) -> None:
+    from agents.config import load_training_config
+    from baselines.policies import load_policy_config
+    from evaluation.config import load_evaluation_config
+    from evaluation.sweep_config import load_sweep_file
+    from slip_env.config import load_hopper_config
+
+    load_paper_file(configs_dir / "paper.yaml")
+    load_hopper_config(configs_dir / "hopper.yaml")
+    load_policy_config(configs_dir / "evaluation.yaml")
+    load_evaluation_config(configs_dir / "evaluation.yaml")
+    load_training_config(configs_dir / "ppo_residual.yaml")
+    load_sweep_file(configs_dir / "sweep.yaml")

@@ -1,4 +1,4 @@
-"""The env's config: YAML defaults equal the dataclasses, overrides apply, unknown keys fail by name."""
+"""The env's config: overrides apply (bare or section.key), the strategy has one place, unknown keys fail by name."""
 
 import math
 from pathlib import Path
@@ -6,12 +6,33 @@ from pathlib import Path
 import pytest
 
 from slip_common.config import ConfigError
-from slip_env.config import HopperConfig, SlipHopperConfig, load_hopper_config
+from slip_env.config import HopperConfig, load_hopper_config
 from slip_env.hopper import SlipHopperEnv
 
 
-def test_hopper_yaml_equals_dataclass_defaults(configs_dir: Path) -> None:
-    assert load_hopper_config(configs_dir / "hopper.yaml") == SlipHopperConfig()
+def test_dotted_and_bare_keys_are_the_same_override() -> None:
+    dotted = load_hopper_config(None, {"env.max_hops": 7, "hopper.mass_kg": 40.0})
+    bare = load_hopper_config(None, {"max_hops": 7, "mass_kg": 40.0})
+    assert dotted == bare and dotted.env.max_hops == 7 and dotted.hopper.mass_kg == 40.0
+    assert SlipHopperEnv(**{"env.max_hops": 3}).config.env.max_hops == 3  # gym.make keywords take them too
+
+
+def test_the_strategy_comes_from_the_paper_config_and_is_overridable_as_a_section() -> None:
+    from slip_model.params import StrategyConfig
+
+    assert load_hopper_config().strategy == StrategyConfig()
+    changed = load_hopper_config(None, {"strategy.stance_time_specified_s": 0.25})
+    assert changed.strategy.stance_time_specified_s == 0.25
+    whole = load_hopper_config(None, {"strategy": StrategyConfig(theta_max_deg=(15.0, 25.0))})
+    assert whole.strategy.theta_max_deg == (15.0, 25.0)
+
+
+def test_a_strategy_section_in_the_hopper_file_is_an_error(tmp_path: Path) -> None:
+    """The strategy has one place (configs/paper.yaml): the hopper file must not hold a second one."""
+    bad = tmp_path / "hopper.yaml"
+    bad.write_text("strategy:\n  stance_time_min_s: 0.05\n")
+    with pytest.raises(ConfigError, match=r"hopper.yaml: unknown section\(s\) 'strategy'"):
+        load_hopper_config(bad)
 
 
 def test_paper_values() -> None:

@@ -20,6 +20,7 @@ import pytest
 
 from slip_env.hopper import TERMINATIONS, SlipHopperEnv
 from slip_model import observation as obs_layout
+from slip_model.strategy import theta_max_schedule
 
 SPEED_GAIN_RAD_PER_M_PER_S = 0.1
 INTEGRAL_GAIN_RAD_PER_M_PER_S = 0.02  # per hop
@@ -45,7 +46,8 @@ class RaibertLoop:
             np.clip(self.integral_rad + INTEGRAL_GAIN_RAD_PER_M_PER_S * error, -INTEGRAL_LIMIT_RAD, INTEGRAL_LIMIT_RAD)
         )
         neutral = math.asin(min(speed * stance_time / (2 * leg), 1.0))
-        angle = min(neutral, config.env.theta_max_rad(target)) + SPEED_GAIN_RAD_PER_M_PER_S * error + self.integral_rad
+        angle = min(neutral, theta_max_schedule(target, config.strategy))
+        angle += SPEED_GAIN_RAD_PER_M_PER_S * error + self.integral_rad
         stiffness = config.hopper.mass_kg * (math.pi / STANCE_TIME_S) ** 2
         return np.array([stiffness, angle], dtype=np.float32)
 

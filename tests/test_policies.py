@@ -8,10 +8,10 @@ import pytest
 from baselines.policies import POLICIES, ClosedFormPolicy, PolicyConfig, RaibertPolicy
 from baselines.registry import make_policy
 from slip_model import observation as obs
-from slip_model.params import PaperConfig
+from slip_model.params import RobotConfig
 from slip_model.stiffness import hmm_stiffness, tmm_stiffness
 
-ROBOT = PaperConfig().robot
+ROBOT = RobotConfig()
 
 
 def apex_observation(forward_speed: float, target_speed: float, apex_height: float = 0.65,
@@ -99,11 +99,17 @@ def test_registry_names() -> None:
         make_policy("pid")
 
 
-def test_evaluation_yaml_policy_equals_dataclass_defaults(configs_dir) -> None:
-    """The gains every analytic policy shares are the same whether read from the YAML or defaulted."""
-    from baselines.policies import load_policy_config
+def test_closed_form_policies_are_one_class_named_by_their_model() -> None:
+    from baselines.policies import CLOSED_FORMS
+    from baselines.protocol import Policy
+    from baselines.registry import known_policies
 
-    assert load_policy_config(configs_dir / "evaluation.yaml") == PolicyConfig()
+    for name in CLOSED_FORMS:
+        policy = make_policy(name)
+        assert isinstance(policy, ClosedFormPolicy) and policy.name == name and isinstance(policy, Policy)
+    assert known_policies() == (*POLICIES, "ppo-residual")
+    with pytest.raises(ValueError, match="unknown closed-form model 'tmx'"):
+        ClosedFormPolicy("tmx")
 
 
 @pytest.mark.parametrize("speed", [2.0, 6.0, 12.0])
