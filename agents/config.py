@@ -3,11 +3,26 @@
 from __future__ import annotations
 
 import dataclasses
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
 from agents.residual import ResidualConfig
-from slip_common.config import ConfigError, from_mapping, load_yaml, require
+from slip_common.config import (
+    ConfigError,
+    from_mapping,
+    load_yaml,
+    merge_sections,
+    nest_overrides,
+    require,
+    section_keys,
+    sections_of,
+)
 from slip_model.params import Integer, Real, Text, parameters
+
+#: PPOConfig fields that are not ``PPO(...)`` keywords: the run length and env count (``learn`` and
+#: ``make_vec_env`` take them) and the policy network's shape (inside ``policy_kwargs``).
+NOT_PPO_KEYWORDS = ("total_timesteps", "n_envs", "net_arch", "log_std_init")
 
 
 @parameters
@@ -29,6 +44,16 @@ class PPOConfig:
     log_std_init: Real = -1.0
     net_arch: tuple[Integer, ...] = (64, 64)
     seed: Integer = 1000
+
+    def ppo_keywords(self) -> dict[str, Any]:
+        """Every field as a keyword of ``stable_baselines3.PPO``, except :data:`NOT_PPO_KEYWORDS`.
+
+        Why the whole config and not a hand-copied list: a new field reaches PPO (or fails there by name)
+        instead of being silently ignored.
+        """
+        keywords = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name not in NOT_PPO_KEYWORDS}
+        keywords["policy_kwargs"] = {"net_arch": list(self.net_arch), "log_std_init": self.log_std_init}
+        return keywords
 
     def __post_init__(self) -> None:
         require(self.total_timesteps >= 1, "total_timesteps must be >= 1")
@@ -95,14 +120,41 @@ class ResidualTrainingConfig:
     training: TrainingConfig = dataclasses.field(default_factory=TrainingConfig)
 
 
-def load_training_config(path: str | Path | None = None) -> ResidualTrainingConfig:
-    """Load and validate the training config; unknown sections or keys raise a ConfigError by name."""
-    if path is None:
-        return ResidualTrainingConfig()
-    data = load_yaml(path)
-    if not data:
-        raise ConfigError(f"{path}: empty training config")
-    return from_mapping(ResidualTrainingConfig, data, str(path))
+def load_training_config(
+    path: str | Path | None = None, overrides: Mapping[str, Any] | None = None
+) -> ResidualTrainingConfig:
+    """The Python defaults, then ``path``'s sections, then ``section.key`` ``overrides`` (``ppo.learning_rate``).
+
+    Raises:
+        ConfigError: an empty file, an unknown section or key, or a bad value, naming the file and key.
+    """
+    config = ResidualTrainingConfig()
+    if path is not None:
+        data = load_yaml(path)
+        if not data:
+            raise ConfigError(f"{path}: empty training config")
+        config = from_mapping(ResidualTrainingConfig, data, str(path))
+    if overrides:
+        nested = nest_overrides(overrides, section_keys(ResidualTrainingConfig), "command line")
+        config = from_mapping(ResidualTrainingConfig, merge_sections(sections_of(config), nested), "command line")
+    return config
+
+
+#: The name of the project config inside a model zip saved by ``slip-bench train`` (beside SB3's own files).
+CONFIG_IN_ZIP = "slip_hopper_config.yaml"
+
+
+def zip_config(model_path: str | Path) -> ResidualTrainingConfig | None:
+    """The training config saved inside a model zip (None for a zip without one, e.g. an older model)."""
+    import zipfile
+
+    import yaml
+
+    with zipfile.ZipFile(model_path) as archive:
+        if CONFIG_IN_ZIP not in archive.namelist():
+            return None
+        text = archive.read(CONFIG_IN_ZIP).decode()
+    return from_mapping(ResidualTrainingConfig, yaml.safe_load(text), f"{model_path}: {CONFIG_IN_ZIP}")
 
 
 def dump_training_config(config: ResidualTrainingConfig) -> str:

@@ -7,6 +7,7 @@ harness as the analytic policies (SB3-style ``predict`` and ``reset``).
 
 from __future__ import annotations
 
+import zipfile
 from pathlib import Path
 from typing import Any
 
@@ -59,12 +60,24 @@ class ResidualPolicy:
         return (action[None, :] if batched else action), None
 
 
+def _residual_config(path: Path) -> ResidualConfig:
+    """The residual config a model was trained with: inside its zip, else ``<stem>.yaml`` beside it, else default."""
+    from agents.config import zip_config
+
+    inside = zip_config(path) if zipfile.is_zipfile(path) else None
+    if inside is not None:
+        return inside.residual
+    config_path = path.with_suffix(".yaml")
+    return load_section(ResidualConfig, config_path, "residual") if config_path.is_file() else ResidualConfig()
+
+
 def load_residual_policy(
     model_path: str | Path | None = None, env: Any = None, gains: PolicyConfig | None = None
 ) -> ResidualPolicy:
     """Load a trained residual model (default: the shipped one) with the residual config saved beside it.
 
-    The config is read from the ``residual`` section of ``<model stem>.yaml`` next to the zip. The
+    The config is the one saved inside the zip by ``slip-bench train``, else the ``residual`` section of
+    ``<model stem>.yaml`` next to the zip (models saved before the config went into the zip). The
     policy commands SI actions: an ``env`` with another action space raises ``ValueError``.
     """
     from stable_baselines3 import PPO
@@ -76,8 +89,7 @@ def load_residual_policy(
         raise ConfigError(
             f"residual model not found: {path}; train one with `slip-bench train` or pass its path"
         )
-    config_path = path.with_suffix(".yaml")
-    config = load_section(ResidualConfig, config_path, "residual") if config_path.is_file() else ResidualConfig()
+    config = _residual_config(path)
     robot, strategy = env_robot_and_strategy(env)
     tmm = ClosedFormPolicy("tmm", robot=robot, strategy=strategy, gains=gains)
     model = PPO.load(path, device="cpu")

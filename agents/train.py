@@ -37,11 +37,17 @@ import gymnasium as gym
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback, CheckpointCallback, EvalCallback
 
-from agents.config import ResidualTrainingConfig, TrainingConfig, dump_training_config, load_training_config
+from agents.config import (
+    CONFIG_IN_ZIP,
+    ResidualTrainingConfig,
+    TrainingConfig,
+    dump_training_config,
+    load_training_config,
+)
 from agents.residual import TMMResidualWrapper
 from agents.training_curve import plot_training_curve
 from slip_common.atomic_io import OutputError, atomic_file, atomic_write_text, claim_output_dir
-from slip_common.config import ConfigError, default_config_path, from_mapping
+from slip_common.config import ConfigError, add_override_argument, default_config_path, from_mapping, parse_overrides
 from slip_env.profiles import MultistepProfile, make_profile
 
 DEFAULT_CONFIG = default_config_path("ppo_residual.yaml")
@@ -149,16 +155,12 @@ class FixedProfile(gym.Wrapper):
         return self.env.reset(seed=seed, options={"speed_profile": self.profile, **(options or {})})
 
 
-def make_training_env(config: ResidualTrainingConfig, rank: int) -> gym.Env:
-    from stable_baselines3.common.monitor import Monitor
-
+def make_training_env(config: ResidualTrainingConfig) -> gym.Env:
+    """One training env: random episodes, the residual action; ``make_vec_env`` adds the Monitor and the seeds."""
     import slip_env  # noqa: F401  (registers SlipHopper-v0 in worker processes)
 
     env = RandomTrainingEpisodes(_make_hopper, config.training)
-    env = TMMResidualWrapper(env, config.residual)
-    env = Monitor(env)
-    env.reset(seed=config.ppo.seed + rank)
-    return env
+    return TMMResidualWrapper(env, config.residual)
 
 
 def make_eval_env(config: ResidualTrainingConfig) -> gym.Env:
@@ -186,18 +188,22 @@ class StopOnWallTime(BaseCallback):
 
 
 class _EnvFactory:
-    """A picklable env constructor for SubprocVecEnv."""
+    """A picklable env constructor for SubprocVecEnv (``make_vec_env`` calls it once per worker)."""
 
-    def __init__(self, config: ResidualTrainingConfig, rank: int) -> None:
-        self.config, self.rank = config, rank
+    def __init__(self, config: ResidualTrainingConfig) -> None:
+        self.config = config
 
     def __call__(self) -> gym.Env:
-        return make_training_env(self.config, self.rank)
+        return make_training_env(self.config)
 
 
-def _save_model_atomically(model: Any, path: Path) -> None:
+def _save_model_atomically(model: Any, path: Path, config: ResidualTrainingConfig | None = None) -> None:
+    """Save ``model`` to ``path`` atomically, with ``config`` inside the zip (:data:`CONFIG_IN_ZIP`)."""
     with atomic_file(path) as partial:
         model.save(partial)
+        if config is not None:
+            with zipfile.ZipFile(partial, "a") as archive:
+                archive.writestr(CONFIG_IN_ZIP, dump_training_config(config))
 
 
 def _numpy_state() -> list[Any]:
@@ -218,9 +224,10 @@ class ResumableEvalCallback(EvalCallback):
     replaces the best model with a better one.
     """
 
-    def __init__(self, eval_env: Any, run_dir: Path, history: dict[str, Any] | None = None, **kwargs: Any) -> None:
+    def __init__(self, eval_env: Any, run_dir: Path, history: dict[str, Any] | None = None,
+                 config: ResidualTrainingConfig | None = None, **kwargs: Any) -> None:
         super().__init__(eval_env, best_model_save_path=None, log_path=str(run_dir / "eval"),
-                         callback_on_new_best=_SaveBest(run_dir / "best"),
+                         callback_on_new_best=_SaveBest(run_dir / "best", config),
                          callback_after_eval=_SaveHistory(run_dir / "eval" / "history.json"), **kwargs)
         if history:
             self.evaluations_timesteps = list(history["timesteps"])
@@ -239,12 +246,12 @@ class ResumableEvalCallback(EvalCallback):
 
 
 class _SaveBest(BaseCallback):
-    def __init__(self, folder: Path) -> None:
+    def __init__(self, folder: Path, config: ResidualTrainingConfig | None = None) -> None:
         super().__init__()
-        self.folder = folder
+        self.folder, self.config = folder, config
 
     def _on_step(self) -> bool:
-        _save_model_atomically(self.model, self.folder / "best_model.zip")
+        _save_model_atomically(self.model, self.folder / "best_model.zip", self.config)
         score = {"best_mean_reward": float(self.parent.best_mean_reward), "num_timesteps": self.num_timesteps}
         atomic_write_text(self.folder / "best_score.json", json.dumps(score) + "\n")
         return True
@@ -276,7 +283,7 @@ class ResumableCheckpointCallback(CheckpointCallback):
         if self.n_calls % self.save_freq == 0:
             path = Path(self._checkpoint_path(extension="zip"))
             atomic_write_text(path.with_suffix(".json"), json.dumps(self.run_state()) + "\n")
-            _save_model_atomically(self.model, path)
+            _save_model_atomically(self.model, path, self.config)
         return True
 
     def run_state(self) -> dict[str, Any]:
@@ -386,6 +393,7 @@ def train(
     import torch
     from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import CallbackList
+    from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
     # One thread for a 64x64 MLP: the env workers own the cores, and a second torch thread only
@@ -409,14 +417,17 @@ def train(
     if resume is not None:
         _copy_best(resume.resolve().parent.parent, out_dir)
     ppo = config.ppo
-    factories = [_EnvFactory(config, rank) for rank in range(ppo.n_envs)]
-    vec_env = SubprocVecEnv(factories) if ppo.n_envs > 1 else DummyVecEnv(factories)
+    vec_env = make_vec_env(
+        _EnvFactory(config), n_envs=ppo.n_envs, seed=ppo.seed,
+        vec_env_cls=SubprocVecEnv if ppo.n_envs > 1 else DummyVecEnv,
+    )
     eval_env = DummyVecEnv([lambda: make_eval_env(config)])
     eval_env.seed(config.training.eval_seed)
     evaluation = ResumableEvalCallback(
         eval_env,
         out_dir,
         history=state["evaluation"] if state else None,
+        config=config,
         eval_freq=max(config.training.eval_every_steps // ppo.n_envs, 1),
         n_eval_episodes=config.training.eval_episodes,
         deterministic=True,
@@ -448,23 +459,8 @@ def train(
                 np.random.set_state((name, np.array(keys, dtype=np.uint32), position, has_gauss, gauss))
         else:
             model = PPO(
-                "MlpPolicy",
-                vec_env,
-                n_steps=ppo.n_steps,
-                batch_size=ppo.batch_size,
-                n_epochs=ppo.n_epochs,
-                learning_rate=ppo.learning_rate,
-                gamma=ppo.gamma,
-                gae_lambda=ppo.gae_lambda,
-                clip_range=ppo.clip_range,
-                ent_coef=ppo.ent_coef,
-                vf_coef=ppo.vf_coef,
-                max_grad_norm=ppo.max_grad_norm,
-                policy_kwargs={"net_arch": list(ppo.net_arch), "log_std_init": ppo.log_std_init},
-                tensorboard_log=str(out_dir / "tensorboard"),
-                seed=ppo.seed,
-                device="cpu",
-                verbose=verbose,
+                "MlpPolicy", vec_env, **ppo.ppo_keywords(),
+                tensorboard_log=str(out_dir / "tensorboard"), device="cpu", verbose=verbose,
             )
             remaining = ppo.total_timesteps
         started = time.perf_counter()
@@ -485,7 +481,7 @@ def train(
         eval_env.close()
     final = out_dir / "final_model.zip"
     atomic_write_text(final.with_suffix(".yaml"), dump_training_config(config))
-    _save_model_atomically(model, final)
+    _save_model_atomically(model, final, config)
     atomic_write_text(out_dir / "training_time.txt",
                       f"{elapsed:.1f} s of learning, {model.num_timesteps} timesteps in total\n")
     with atomic_file(out_dir / "training_curve.png") as partial:
@@ -504,6 +500,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true")
     parser.add_argument("--verbose", type=int, default=0)
     parser.add_argument("--force", action="store_true", help="write into a previous training run's --out folder")
+    add_override_argument(parser, ("residual", "ppo", "training"))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -512,7 +509,10 @@ def run(args: argparse.Namespace) -> int:
     recorded = None
     if args.resume is not None and args.config is None and args.resume.is_file() and zipfile.is_zipfile(args.resume):
         recorded = checkpoint_config(args.resume)
-    config = recorded or load_training_config(args.config if args.config is not None else DEFAULT_CONFIG)
+    overrides = parse_overrides(args.overrides)
+    if recorded is not None and overrides:
+        recorded = load_training_config(None, {**_flat(recorded), **overrides})
+    config = recorded or load_training_config(args.config if args.config is not None else DEFAULT_CONFIG, overrides)
     if args.total_timesteps is not None:
         config = dataclasses.replace(config, ppo=dataclasses.replace(config.ppo, total_timesteps=args.total_timesteps))
     started = time.perf_counter()

@@ -13,13 +13,22 @@ import dataclasses
 import shutil
 import zipfile
 from pathlib import Path
+from typing import Any
 
+from baselines.policies import PolicyConfig
 from baselines.registry import known_policies
-from evaluation.config import EvaluationConfig, load_evaluation_config
+from evaluation.config import SECTIONS, EvaluationConfig, load_evaluation_file
 from evaluation.report import metrics_table, write_report
 from evaluation.runner import make_specs, prepare_cache_dir, run_all
 from slip_common.atomic_io import REPORT_MARKER, OutputError, check_output_dir
-from slip_common.config import ConfigError, default_config_path
+from slip_common.config import (
+    ConfigError,
+    add_override_argument,
+    default_config_path,
+    parse_overrides,
+    split_overrides,
+)
+from slip_env.config import load_hopper_config
 from slip_env.profiles import PROFILES
 
 DEFAULT_CONFIG = default_config_path("evaluation.yaml")
@@ -36,12 +45,21 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--model", type=Path, default=None, help="ppo-residual model zip (default: the shipped one)")
     parser.add_argument("--force", action="store_true", help="replace a previous slip-bench report at --out")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_override_argument(parser, (*SECTIONS, *ENV_SECTIONS))
 
 
-def resolve_config(args: argparse.Namespace) -> tuple[EvaluationConfig, Path | None]:
-    """The evaluation config from ``--config`` (or the repo default) with command-line overrides."""
+#: The env's sections: an override of theirs on the command line goes to every run's env.
+ENV_SECTIONS = ("hopper", "controller", "env", "strategy")
+
+
+def resolve_config(args: argparse.Namespace) -> tuple[EvaluationConfig, PolicyConfig, dict[str, Any]]:
+    """``(evaluation, gains, env overrides)`` from ``--config`` (or the repo default) and the command line."""
     path = args.config if args.config is not None else DEFAULT_CONFIG
-    config = load_evaluation_config(path)
+    env_overrides, file_overrides = split_overrides(parse_overrides(getattr(args, "overrides", [])), ENV_SECTIONS)
+    loaded = load_evaluation_file(path, file_overrides)
+    if env_overrides:
+        load_hopper_config(None, env_overrides)  # fail on a bad env override before any run
+    config = loaded.evaluation
     overrides: dict = {}
     if args.policies:
         overrides["policies"] = tuple(p.strip() for p in args.policies.split(",") if p.strip())
@@ -51,14 +69,15 @@ def resolve_config(args: argparse.Namespace) -> tuple[EvaluationConfig, Path | N
         overrides["seeds"] = args.seeds
     if args.workers is not None:
         overrides["workers"] = args.workers
-    return dataclasses.replace(config, **overrides), path
+    return dataclasses.replace(config, **overrides), loaded.policy, env_overrides
 
 
 def evaluate(
     config: EvaluationConfig,
     out_dir: Path,
     *,
-    policy_config_path: Path | None = None,
+    gains: PolicyConfig | None = None,
+    env_kwargs: dict[str, Any] | None = None,
     resume: bool = False,
     progress: bool = True,
     model_path: Path | None = None,
@@ -85,8 +104,7 @@ def evaluate(
         remove_cache(cache_dir)
     seeds = range(config.first_seed, config.first_seed + config.seeds)
     specs = make_specs(
-        config.policies, config.profile, seeds,
-        policy_config_path=str(policy_config_path) if policy_config_path else None,
+        config.policies, config.profile, seeds, env_kwargs=env_kwargs, gains=gains,
         model_path=str(model_path) if model_path else None,
     )
     prepare_cache_dir(cache_dir)
@@ -130,10 +148,10 @@ def remove_cache(cache_dir: Path) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    config, path = resolve_config(args)
+    config, gains, env_overrides = resolve_config(args)
     out_dir = args.out if args.out is not None else Path("reports") / f"evaluation-{config.profile}"
-    metrics = evaluate(config, out_dir, policy_config_path=path, resume=args.resume, progress=not args.no_progress,
-                       model_path=args.model, force=args.force)
+    metrics = evaluate(config, out_dir, gains=gains, env_kwargs=env_overrides, resume=args.resume,
+                       progress=not args.no_progress, model_path=args.model, force=args.force)
     print(f"wrote {out_dir / 'report.md'}\n")
     print(metrics_table(metrics))
     return 0

@@ -1,11 +1,24 @@
-"""The ``evaluation`` section of ``configs/evaluation.yaml``."""
+"""``configs/evaluation.yaml``: the analytic policies' gains (``policy``) and the evaluation (``evaluation``)."""
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Mapping
 from pathlib import Path
+from typing import Any
 
+from baselines.policies import PolicyConfig
 from evaluation.metrics import MetricSettings
-from slip_common.config import check_sections, load_section, require
+from slip_common.config import (
+    check_sections,
+    from_mapping,
+    load_yaml,
+    merge_sections,
+    nest_overrides,
+    require,
+    section_keys,
+    sections_of,
+)
 from slip_model.params import Integer, Real, Text, parameters
 
 #: The top-level sections an evaluation YAML may hold (the policy gains and the evaluation itself).
@@ -42,12 +55,31 @@ class EvaluationConfig:
         return MetricSettings(self.settle_hops, self.steady_window_hops, self.top_speed_tolerance)
 
 
-def load_evaluation_config(path: str | Path | None = None) -> EvaluationConfig:
-    """The ``evaluation`` section of ``path`` (default: the dataclass defaults = configs/evaluation.yaml).
+@parameters
+class EvaluationFile:
+    """The whole of an evaluation YAML: one loader, one owner per section."""
 
-    Any top-level section other than :data:`SECTIONS` raises :class:`slip_common.config.ConfigError`.
+    policy: PolicyConfig = dataclasses.field(default_factory=PolicyConfig)
+    evaluation: EvaluationConfig = dataclasses.field(default_factory=EvaluationConfig)
+
+
+def load_evaluation_file(path: str | Path | None = None, overrides: Mapping[str, Any] | None = None) -> EvaluationFile:
+    """The Python defaults, then ``path``'s sections, then ``section.key`` ``overrides`` (``policy.kp_m_per_m_per_s``).
+
+    Raises:
+        ConfigError: an unknown section or key or a bad value, naming the file (or the command line) and key.
     """
-    if path is None:
-        return EvaluationConfig()
-    check_sections(path, SECTIONS)
-    return load_section(EvaluationConfig, path, "evaluation")
+    data: dict[str, Any] = {}
+    if path is not None:
+        check_sections(path, SECTIONS)
+        data = load_yaml(path)
+    loaded = from_mapping(EvaluationFile, data, str(path) if path is not None else "defaults")
+    if overrides:
+        nested = nest_overrides(overrides, section_keys(EvaluationFile), "command line")
+        loaded = from_mapping(EvaluationFile, merge_sections(sections_of(loaded), nested), "command line")
+    return loaded
+
+
+def load_evaluation_config(path: str | Path | None = None) -> EvaluationConfig:
+    """The ``evaluation`` section of ``path`` (:func:`load_evaluation_file`)."""
+    return load_evaluation_file(path).evaluation

@@ -17,11 +17,12 @@ import dataclasses
 import time
 from pathlib import Path
 
-from evaluation.commands import DEFAULT_CONFIG, evaluate
-from evaluation.config import load_evaluation_config
+from evaluation.commands import DEFAULT_CONFIG, ENV_SECTIONS, evaluate
+from evaluation.config import load_evaluation_file
 from evaluation.report import metrics_table
+from evaluation.study_config import load_study_inputs
 from slip_common.atomic_io import atomic_write_text, claim_output_dir
-from slip_common.config import default_config_path
+from slip_common.config import add_override_argument, default_config_path, parse_overrides, split_overrides
 
 PROFILES = ("paper", "ultra", "braking")
 
@@ -32,6 +33,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--resume", action="store_true", help="reuse finished runs of an interrupted evaluation")
     parser.add_argument("--no-progress", action="store_true")
     parser.add_argument("--force", action="store_true", help="write again into a previous `slip-bench run` folder")
+    add_override_argument(parser, ("policy", "evaluation", "study", *ENV_SECTIONS))
 
 
 def available_policies(requested: tuple[str, ...]) -> tuple[str, ...]:
@@ -52,17 +54,22 @@ def run(args: argparse.Namespace) -> int:
     force = bool(args.force or args.resume)
     out = claim_output_dir(args.out, force=force, kind="run")
     started = time.perf_counter()
-    run_study(default_config_path("paper.yaml"), out / "stiffness", progress=not args.no_progress, force=force)
-    config_path = DEFAULT_CONFIG
-    config = load_evaluation_config(config_path)
+    overrides = parse_overrides(args.overrides)
+    env_overrides, file_overrides = split_overrides(overrides, ENV_SECTIONS)
+    study_overrides, file_overrides = split_overrides(file_overrides, ("study",))
+    loaded = load_evaluation_file(DEFAULT_CONFIG, file_overrides)
+    strategy_and_robot = {k: v for k, v in env_overrides.items() if str(k).startswith(("strategy.", "hopper."))}
+    study_inputs = load_study_inputs(default_config_path("paper.yaml"), {**study_overrides, **strategy_and_robot})
+    run_study(study_inputs, out / "stiffness", progress=not args.no_progress, force=force)
+    config = loaded.evaluation
     config = dataclasses.replace(config, policies=available_policies(config.policies))
     if args.seeds is not None:
         config = dataclasses.replace(config, seeds=args.seeds)
     sections = []
     for profile in PROFILES:
         target = out / f"evaluation-{profile}"
-        metrics = evaluate(dataclasses.replace(config, profile=profile), target, policy_config_path=config_path,
-                           resume=args.resume, progress=not args.no_progress, force=force)
+        metrics = evaluate(dataclasses.replace(config, profile=profile), target, gains=loaded.policy,
+                           env_kwargs=env_overrides, resume=args.resume, progress=not args.no_progress, force=force)
         sections.append(
             f"## Evaluation: profile `{profile}`\n\n[full report](evaluation-{profile}/report.md)\n\n"
             f"{metrics_table(metrics)}\n"

@@ -27,6 +27,7 @@ import gymnasium as gym
 import numpy as np
 from tqdm import tqdm
 
+from baselines.policies import PolicyConfig
 from slip_common.atomic_io import REPORT_MARKER, OutputError, atomic_write_text, write_marker
 from slip_model.observation import FORWARD_SPEED
 from slip_model.strategy import theta_max
@@ -69,7 +70,8 @@ class RunSpec:
     profile: str
     seed: int
     env_kwargs: tuple[tuple[str, Any], ...] = ()
-    policy_config_path: str | None = None
+    #: The analytic gains, resolved before the pool starts: a worker reads no config file.
+    gains: PolicyConfig = dataclasses.field(default_factory=PolicyConfig)
     model_path: str | None = None
     #: :func:`run_fingerprint` of this spec ("" = not computed yet; :func:`run_all` fills it in).
     fingerprint: str = ""
@@ -109,13 +111,12 @@ def _package_version() -> str:
         return "unknown"
 
 
-def fingerprint_parts(policy: str, policy_config_path: str | None = None, model_path: str | None = None) -> dict:
+def fingerprint_parts(policy: str, gains: PolicyConfig | None = None, model_path: str | None = None) -> dict:
     """What a run's outcome depends on besides its env, profile and seed (for cache fingerprints).
 
     The policy name and its resolved gains, the model file (and the residual config beside it) for a
     learned policy, the package version and a digest of the project's source code.
     """
-    from baselines.policies import load_policy_config
     from baselines.registry import LEARNED_POLICIES
 
     model: dict[str, str] | None = None
@@ -130,7 +131,7 @@ def fingerprint_parts(policy: str, policy_config_path: str | None = None, model_
         }
     return {
         "policy": policy,
-        "policy_config": dataclasses.asdict(load_policy_config(policy_config_path)),
+        "policy_config": dataclasses.asdict(gains if gains is not None else PolicyConfig()),
         "model": model,
         "version": _package_version(),
         "code": _code_digest(),
@@ -147,7 +148,7 @@ def run_fingerprint(spec: RunSpec) -> str:
     from slip_env.profiles import make_profile
 
     parts = {
-        **fingerprint_parts(spec.policy, spec.policy_config_path, spec.model_path),
+        **fingerprint_parts(spec.policy, spec.gains, spec.model_path),
         "env_config": dataclasses.asdict(load_hopper_config(None, dict(spec.env_kwargs))),
         "profile": [spec.profile, dataclasses.asdict(make_profile(spec.profile))],
         "seed": spec.seed,
@@ -252,15 +253,12 @@ def read_run_csv(spec: RunSpec, path: Path) -> RunLog:
 def _execute(spec: RunSpec) -> RunLog:
     # Imported here so that worker processes register the env and build their own policy.
     import slip_env  # noqa: F401
-    from baselines.policies import load_policy_config
     from baselines.registry import make_policy
     from slip_env.profiles import make_profile
 
     env = gym.make("SlipHopper-v0", **dict(spec.env_kwargs))
     try:
-        policy = make_policy(
-            spec.policy, env, gains=load_policy_config(spec.policy_config_path), model_path=spec.model_path
-        )
+        policy = make_policy(spec.policy, env, gains=spec.gains, model_path=spec.model_path)
         columns, termination = run_episode(env, policy, make_profile(spec.profile), spec.seed)
     finally:
         env.close()
@@ -380,10 +378,11 @@ def make_specs(
     profile: str,
     seeds: Iterable[int],
     env_kwargs: dict[str, Any] | None = None,
-    policy_config_path: str | None = None,
+    gains: PolicyConfig | None = None,
     model_path: str | None = None,
 ) -> list[RunSpec]:
     """Every (policy, seed) pair on one profile, policy-major, each with its :func:`run_fingerprint`."""
     frozen = tuple(sorted((env_kwargs or {}).items()))
-    specs = [RunSpec(p, profile, s, frozen, policy_config_path, model_path) for p in policies for s in seeds]
+    gains = gains if gains is not None else PolicyConfig()
+    specs = [RunSpec(p, profile, s, frozen, gains, model_path) for p in policies for s in seeds]
     return [dataclasses.replace(spec, fingerprint=run_fingerprint(spec)) for spec in specs]

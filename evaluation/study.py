@@ -25,7 +25,7 @@ from evaluation.study_plots import plot_figure5, plot_figure6
 from evaluation.study_points import StudyPoint, evaluate_point
 from evaluation.study_report import errors_markdown, write_points_csv
 from slip_common.atomic_io import atomic_directory, check_output_dir
-from slip_common.config import default_config_path
+from slip_common.config import add_override_argument, default_config_path, parse_overrides
 from slip_model.strategy import touchdown_plan
 
 DEFAULT_OUT_DIR = Path("reports/stiffness")
@@ -84,7 +84,7 @@ def run_study(
     """Run the whole study and write its report atomically into ``out_dir``.
 
     Args:
-        config: the inputs, or a YAML path holding ``robot``/``strategy``/``study`` (None: defaults).
+        config: the inputs, or a YAML path holding ``strategy``/``study`` (None: defaults).
         out_dir: report folder; must be new or empty, or (with ``force``) a previous slip-bench report,
             which is replaced as a whole when the new report is complete.
         progress: show a tqdm progress bar.
@@ -116,15 +116,17 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     """Add the ``stiffness`` subcommand's options."""
     parser.add_argument(
         "--config", type=Path, default=default_config_path("paper.yaml"),
-        help="YAML with robot, strategy and study sections (default: configs/paper.yaml)",
+        help="YAML with strategy and study sections (default: configs/paper.yaml; the robot is the hopper's)",
     )
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT_DIR, help="report folder (default: reports/stiffness)")
     parser.add_argument("--no-progress", action="store_true", help="hide the progress bar")
     parser.add_argument("--force", action="store_true", help="replace a previous slip-bench report at --out")
+    add_override_argument(parser, ("strategy", "study", "hopper"))
 
 
 def run(args: argparse.Namespace) -> int:
     """Run the study from parsed arguments; returns the exit status."""
-    result = run_study(args.config, args.out, progress=not args.no_progress, force=args.force)
+    inputs = load_study_inputs(args.config, parse_overrides(args.overrides))
+    result = run_study(inputs, args.out, progress=not args.no_progress, force=args.force)
     print(f"stiffness study: {len(result.points)} points in {result.wall_time_s:.1f} s -> {result.out_dir}")
     return 0

@@ -104,7 +104,7 @@ def make_cells(config: SweepFile, model_path: str | None = None) -> list[Cell]:
     env_configs = {kwargs: dataclasses.asdict(load_hopper_config(None, dict(kwargs))) for _, _, kwargs in robots}
     cells = []
     for policy in sweep.policies:
-        parts = fingerprint_parts(policy, config.policy_config_path, model_path)
+        parts = fingerprint_parts(policy, gains, model_path)
         for leg, mass, kwargs in robots:
             for speed in sweep.speeds_m_per_s:
                 for seed in sweep.seed_values:

@@ -26,6 +26,7 @@ from slip_model.params import ConfigError, describe_validation_error, require, u
 
 __all__ = [
     "CONFIG_DIR",
+    "add_override_argument",
     "ConfigError",
     "check_sections",
     "default_config_path",
@@ -35,10 +36,12 @@ __all__ = [
     "merge_sections",
     "nest_overrides",
     "parse_override",
+    "parse_overrides",
     "replace_checked",
     "require",
     "section_keys",
     "sections_of",
+    "split_overrides",
     "unknown_keys_message",
 ]
 
@@ -211,3 +214,23 @@ def merge_sections(base: Mapping[str, Any], nested: Mapping[str, Mapping[str, An
         current = merged.get(section)
         merged[section] = {**(current if isinstance(current, Mapping) else {}), **values}
     return merged
+
+
+def add_override_argument(parser: Any, sections: Iterable[str]) -> None:
+    """Add the positional ``SECTION.KEY=VALUE`` overrides every ``slip-bench`` subcommand shares."""
+    parser.add_argument(
+        "overrides", nargs="*", default=[], metavar="SECTION.KEY=VALUE",
+        help=f"override one config value, read as YAML (sections: {', '.join(sections)}; e.g. env.max_hops=50)",
+    )
+
+
+def parse_overrides(texts: Iterable[str]) -> dict[str, Any]:
+    """Command-line ``section.key=value`` strings -> ``{"section.key": value}`` (:func:`parse_override`)."""
+    return dict(parse_override(text) for text in texts)
+
+
+def split_overrides(overrides: Mapping[str, Any], sections: Iterable[str]) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``(those whose section is in sections, the rest)``: routes one command line to the files that own it."""
+    sections = set(sections)
+    mine = {k: v for k, v in overrides.items() if str(k).partition(".")[0] in sections}
+    return mine, {k: v for k, v in overrides.items() if k not in mine}

@@ -123,9 +123,11 @@ def test_staging_folders_of_killed_writers_are_cleaned(tmp_path: Path) -> None:
 
 
 def test_a_changed_config_on_resume_recomputes(tmp_path: Path) -> None:
+    from baselines.policies import load_policy_config
+
     gains = tmp_path / "gains.yaml"
     gains.write_text("policy:\n  kp_m_per_m_per_s: 0.08\n")
-    specs = make_specs(["tmm"], "low", [0], policy_config_path=str(gains))
+    specs = make_specs(["tmm"], "low", [0], gains=load_policy_config(gains))
     run_all(specs, tmp_path / "cache", workers=1, progress=False, execute=fake_execute)
     executed = []
 
@@ -133,11 +135,11 @@ def test_a_changed_config_on_resume_recomputes(tmp_path: Path) -> None:
         executed.append(spec)
         return fake_execute(spec)
 
-    run_all(make_specs(["tmm"], "low", [0], policy_config_path=str(gains)), tmp_path / "cache", workers=1,
+    run_all(make_specs(["tmm"], "low", [0], gains=load_policy_config(gains)), tmp_path / "cache", workers=1,
             progress=False, execute=counting)
     assert executed == []  # unchanged: reused
     gains.write_text("policy:\n  kp_m_per_m_per_s: 0.2\n")
-    changed = make_specs(["tmm"], "low", [0], policy_config_path=str(gains))
+    changed = make_specs(["tmm"], "low", [0], gains=load_policy_config(gains))
     assert changed[0].fingerprint != specs[0].fingerprint
     run_all(changed, tmp_path / "cache", workers=1, progress=False, execute=counting)
     assert [s.fingerprint for s in executed] == [changed[0].fingerprint]

@@ -71,6 +71,10 @@ def test_evaluate_rejects_bad_input_by_name(tmp_path: Path, capsys: pytest.Captu
         (["--seeds", "0"], "seeds must be >= 1"),
         (["--model", str(tmp_path / "missing.zip")], "missing.zip"),
         (["--config", str(tmp_path / "none.yaml")], "config file not found"),
+        (["policy.kp_m_per_m_per_s=-1"], "kp_m_per_m_per_s must be >= 0"),
+        (["policy.kp=1"], "command line: unknown option(s) 'policy.kp'"),
+        (["env.max_hops=0"], "max_hops must be in [1"),
+        (["max_hops=5"], "expected section.key=value"),
     ]
     for extra, message in cases:
         assert main(["evaluate", "--out", str(tmp_path / "x"), "--no-progress", *extra]) == 2
@@ -81,6 +85,23 @@ def test_evaluate_rejects_bad_input_by_name(tmp_path: Path, capsys: pytest.Captu
         from evaluation.config import EvaluationConfig
 
         evaluate(EvaluationConfig(policies=("pid",)), tmp_path / "y")
+
+
+def test_command_line_overrides_reach_the_gains_and_every_run_env(configs_dir: Path) -> None:
+    import argparse
+
+    from evaluation.commands import configure_parser, resolve_config
+    from evaluation.runner import make_specs
+
+    parser = argparse.ArgumentParser()
+    configure_parser(parser)
+    args = parser.parse_args(["--config", str(configs_dir / "evaluation.yaml"), "policy.kp_m_per_m_per_s=0.1",
+                              "evaluation.seeds=2", "env.max_hops=40", "strategy.stance_time_min_s=0.06"])
+    config, gains, env_overrides = resolve_config(args)
+    assert gains.kp_m_per_m_per_s == 0.1 and config.seeds == 2
+    assert env_overrides == {"env.max_hops": 40, "strategy.stance_time_min_s": 0.06}
+    spec = make_specs(["tmm"], "low", [0], env_kwargs=env_overrides, gains=gains)[0]
+    assert spec.gains.kp_m_per_m_per_s == 0.1  # the frozen gains travel with the run, no file is re-read
 
 
 def test_shipped_model_joins_the_main_job() -> None:

@@ -39,6 +39,9 @@ def test_train_save_reload_predict_and_resume(tmp_path: Path, configs_dir: Path)
     final = train(config, run, progress=False)
     assert final.is_file()
     assert load_training_config(final.with_suffix(".yaml")) == config  # the exact config it ran with
+    from agents.config import zip_config
+
+    assert zip_config(final) == config  # and inside the model zip, beside SB3's own hyperparameters
     checkpoints = sorted((run / "checkpoints").glob("ppo_residual_*_steps.zip"))
     assert [p.name for p in checkpoints] == ["ppo_residual_128_steps.zip", "ppo_residual_256_steps.zip"]
     assert all(p.with_suffix(".json").is_file() for p in checkpoints), "a checkpoint without its run state"
@@ -116,7 +119,7 @@ def test_resumed_training_envs_continue_their_random_stream() -> None:
         obs, _ = first.reset()
         targets.append((first.unwrapped.profile.speeds, float(obs[0]), first.unwrapped.config.hopper.leg_rest_length_m))
     resumed = RandomTrainingEpisodes(_make_hopper, training)
-    resumed.reset(seed=7)  # as the env factory does
+    resumed.reset(seed=7)  # as the vectorised env's first reset does
     resumed.set_rng_state(state)
     replayed = []
     for seed in (7, None):  # SB3 re-seeds the first reset after PPO.load
@@ -167,10 +170,29 @@ def test_random_training_profiles_stay_in_range(configs_dir: Path) -> None:
         assert all(abs(b - a) <= training.speed_step_m_per_s + 1e-9 for a, b in zip(speeds, speeds[1:], strict=False))
 
 
-def test_shipped_config_equals_defaults(configs_dir: Path) -> None:
-    from agents.config import ResidualTrainingConfig
+def test_every_ppo_field_reaches_ppo_or_is_used_elsewhere() -> None:
+    """PPO gets the config as a whole: a new PPOConfig field is a PPO keyword or named in NOT_PPO_KEYWORDS."""
+    import dataclasses
+    import inspect
 
-    assert load_training_config(configs_dir / "ppo_residual.yaml") == ResidualTrainingConfig()
+    from stable_baselines3 import PPO
+
+    from agents.config import NOT_PPO_KEYWORDS, PPOConfig
+
+    ppo = PPOConfig()
+    keywords = ppo.ppo_keywords()
+    accepted = set(inspect.signature(PPO.__init__).parameters)
+    assert set(keywords) <= accepted, set(keywords) - accepted
+    assert {f.name for f in dataclasses.fields(ppo)} == set(keywords) - {"policy_kwargs"} | set(NOT_PPO_KEYWORDS)
+    assert keywords["policy_kwargs"] == {"net_arch": [64, 64], "log_std_init": -1.0}
+
+
+def test_training_overrides_use_the_section_key_syntax(configs_dir: Path) -> None:
+    overrides = {"ppo.learning_rate": 1e-4, "training.eval_seed": 3}
+    config = load_training_config(configs_dir / "ppo_residual.yaml", overrides)
+    assert config.ppo.learning_rate == 1e-4 and config.training.eval_seed == 3
+    with pytest.raises(ConfigError, match=r"command line: unknown option\(s\) 'ppo.learning_rat'"):
+        load_training_config(None, {"ppo.learning_rat": 1e-4})
 
 
 def test_randomised_episodes_change_physics_from_nominal() -> None:
