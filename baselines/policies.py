@@ -54,6 +54,7 @@ from slip_model.params import Real, RobotConfig, StrategyConfig, Text, parameter
 from slip_model.stance import NoStanceSolutionError, numerical_stiffness
 from slip_model.stiffness import hmm_stiffness, tmm_implicit_stiffness, tmm_stiffness
 from slip_model.strategy import theta_max, touchdown_plan
+from slip_model.touchdown import nominal_stance_time
 
 
 @parameters
@@ -181,7 +182,7 @@ class AnalyticPolicy:
         angle_limit = theta_max(max(target_speed, forward_speed), self.strategy)
         plan_angle = math.asin(min(forward_speed * plan.stance_time / (2.0 * leg), 1.0))
         stiffness_angle = max(min(plan_angle, angle_limit - math.radians(self.gains.braking_margin_deg)), 1e-3)
-        desired_stance_time = 2.0 * leg * math.sin(stiffness_angle) / forward_speed
+        desired_stance_time = nominal_stance_time(leg, stiffness_angle, forward_speed)
         stiffness = self.stiffness(stiffness_angle, forward_speed, vertical_speed)
         decision = Decision(
             stiffness_n_per_m=float(stiffness),

@@ -28,6 +28,7 @@ import numpy as np
 from tqdm import tqdm
 
 from baselines.policies import PolicyConfig
+from baselines.protocol import env_robot_and_strategy
 from slip_common.atomic_io import REPORT_MARKER, OutputError, atomic_write_text, write_marker
 from slip_model.observation import FORWARD_SPEED
 from slip_model.strategy import theta_max
@@ -184,8 +185,7 @@ def run_episode(env: gym.Env, policy: Any, profile: Any, seed: int) -> tuple[dic
 
     Returns the per-hop columns of :data:`LOG_COLUMNS` and the termination name (None if none).
     """
-    unwrapped = env.unwrapped
-    robot, strategy = unwrapped.robot, unwrapped.strategy
+    robot, strategy = env_robot_and_strategy(env)
     observation, _ = env.reset(seed=seed, options={"speed_profile": profile})
     if hasattr(policy, "reset"):
         policy.reset()

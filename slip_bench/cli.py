@@ -19,7 +19,7 @@ from collections.abc import Sequence
 #: subcommand -> (module, one-line help)
 SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "stiffness": ("evaluation.study", "the paper's numerical stiffness study (Figures 5 and 6)"),
-    "build-table": ("slip_model.table", "rebuild the tabulated exact stiffness (slip_model/data/stiffness_table.npz)"),
+    "build-table": ("evaluation.build_table", "rebuild the tabulated exact stiffness (slip_model/data/*.npz)"),
     "evaluate": ("evaluation.commands", "run policies on speed profiles and write a report"),
     "sweep": ("evaluation.sweep", "robustness maps: policies x speeds x robot parameters, local or on Ray"),
     "run": ("evaluation.run_all", "the main job: stiffness study + evaluation into one report"),

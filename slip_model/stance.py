@@ -31,7 +31,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from slip_model import stance_compiled
-from slip_model.touchdown import extreme_argument, positive_scalar, validate_touchdown
+from slip_model.touchdown import extreme_argument, nominal_stance_time, positive_scalar, validate_touchdown
 
 #: Relative and absolute tolerances of the stance integration (DOP853): tight enough that the
 #: Newton search's finite-difference derivative (relative step 1e-6) stays clean.
@@ -419,7 +419,7 @@ def numerical_stiffness(
     if method is StiffnessMethod.COMPILED:
         return _compiled_search(criterion, mass, L0, theta0, u, vy0, g, initial, rtol, max_iterations)
 
-    nominal_time = 2.0 * L0 * math.sin(theta0) / u
+    nominal_time = nominal_stance_time(L0, theta0, u)
     k_min, k_max = (f * stiffness_scale for f in _DIMENSIONLESS_STIFFNESS_RANGE)
     evaluations = 0
 

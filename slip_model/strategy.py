@@ -19,7 +19,7 @@ import math
 import numpy as np
 
 from slip_model.params import RobotConfig, StrategyConfig
-from slip_model.touchdown import positive_scalar
+from slip_model.touchdown import nominal_stance_time, positive_scalar
 
 
 @dataclasses.dataclass(frozen=True)
@@ -113,7 +113,7 @@ def touchdown_plan(desired_speed_m_per_s: float, robot: RobotConfig, strategy: S
             angle_limited=False,
             below_minimum_stance_time=False,
         )
-    stance_time = 2.0 * leg_length * math.sin(angle_limit) / speed
+    stance_time = nominal_stance_time(leg_length, angle_limit, speed)
     return TouchdownPlan(
         touchdown_angle=angle_limit,
         stance_time=stance_time,

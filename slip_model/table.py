@@ -22,12 +22,10 @@ vy0 -3..-0.25 m/s, L0 0.3-1.5 m, g 1.62-9.81 m/s^2 (Moon, Mars, Earth); any mass
 
 from __future__ import annotations
 
-import argparse
 import functools
 import hashlib
 import json
 import math
-import time
 from pathlib import Path
 from typing import NamedTuple
 
@@ -389,21 +387,3 @@ def table_stiffness(
     if return_reason:
         return stiffness, np.array(REASONS)[reason].reshape(shape)
     return stiffness
-
-
-def configure_parser(parser: argparse.ArgumentParser) -> None:
-    """Add the ``build-table`` subcommand's options."""
-    parser.add_argument("--out", type=Path, default=DEFAULT_TABLE_PATH,
-                        help="output .npz (default: the package's slip_model/data/stiffness_table.npz)")
-
-
-def run(args: argparse.Namespace) -> int:
-    """Build the table from parsed arguments; returns the exit status."""
-    started = time.perf_counter()
-    path = build_table(args.out)
-    table = load_table(path)
-    nodes = int(np.prod(table.grid.shape))
-    feasible = ", ".join(f"{name} {100 * np.mean(mask):.1f} %" for name, mask in table.feasible.items())
-    print(f"stiffness table: {nodes} nodes x 2 criteria in {time.perf_counter() - started:.1f} s "
-          f"(feasible: {feasible}) -> {path}")
-    return 0

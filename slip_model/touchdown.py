@@ -116,7 +116,11 @@ def nominal_stance_time(leg_length: ArrayLike, touchdown_angle: ArrayLike, forwa
         leg_length: L0 in m.
         touchdown_angle: theta0 in rad.
         forward_speed: u in m/s.
+
+    Scalars give a float computed with :func:`math.sin`, arrays an array; the one home of this formula.
     """
+    if all(isinstance(v, int | float) for v in (leg_length, touchdown_angle, forward_speed)):
+        return 2.0 * leg_length * math.sin(touchdown_angle) / forward_speed
     return 2.0 * np.asarray(leg_length) * np.sin(touchdown_angle) / np.asarray(forward_speed)
 
 

@@ -109,3 +109,21 @@ def test_build_table_round_trip(tmp_path: Path) -> None:
     shipped = load_table(DEFAULT_TABLE_PATH)
     assert shipped.grid.theta_range == pytest.approx(table.grid.theta_range)
     assert SUBCOMMANDS["build-table"][0] == "slip_model.table"
+
+
+def test_build_table_command_writes_atomically(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """A build that fails leaves the previous table file untouched (no half-written npz)."""
+    import evaluation.build_table as command
+    from slip_bench.cli import main
+
+    target = tmp_path / "table.npz"
+    target.write_bytes(b"previous")
+
+    def failing_build(path: Path) -> Path:
+        Path(path).write_bytes(b"half")
+        raise OSError("disk full")
+
+    monkeypatch.setattr(command, "build_table", failing_build)
+    assert main(["build-table", "--out", str(target)]) == 1
+    assert target.read_bytes() == b"previous"
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["table.npz"]
