@@ -9,7 +9,8 @@ import pytest
 
 from agents.config import load_training_config
 from agents.residual_policy import load_residual_policy
-from agents.train import RandomTrainingEpisodes, _make_hopper, random_multistep_speeds, train
+from agents.train import train
+from agents.training_envs import RandomTrainingEpisodes, _make_hopper, random_multistep_speeds
 from slip_common.config import ConfigError
 from slip_model.observation import OBSERVATION_SIZE
 
@@ -108,7 +109,7 @@ def test_resume_refuses_a_changed_config(tmp_path: Path, configs_dir: Path) -> N
 def test_resumed_training_envs_continue_their_random_stream() -> None:
     """A restored env ignores the re-seed SB3 applies on load, so no episode of the first run is replayed."""
     from agents.config import TrainingConfig
-    from agents.train import RandomTrainingEpisodes, _make_hopper
+    from agents.training_envs import RandomTrainingEpisodes, _make_hopper
 
     training = TrainingConfig(randomize_mass_fraction=0.2, randomize_leg_length_fraction=0.1)
     first = RandomTrainingEpisodes(_make_hopper, training)
@@ -197,7 +198,7 @@ def test_training_overrides_use_the_section_key_syntax(configs_dir: Path) -> Non
 
 def test_randomised_episodes_change_physics_from_nominal() -> None:
     from agents.config import TrainingConfig
-    from agents.train import RandomTrainingEpisodes, _make_hopper
+    from agents.training_envs import RandomTrainingEpisodes, _make_hopper
 
     training = TrainingConfig(randomize_mass_fraction=0.2, randomize_friction_fraction=0.2,
                               randomize_leg_length_fraction=0.1)

@@ -1,0 +1,146 @@
+"""The envs PPO trains and evaluates on: random multistep episodes (optionally random physics), the held-out
+evaluation profile, and the picklable factory ``make_vec_env`` builds its worker envs with."""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+
+from agents.config import (
+    ResidualTrainingConfig,
+    TrainingConfig,
+)
+from agents.residual import TMMResidualWrapper
+from slip_env.profiles import MultistepProfile, make_profile
+
+
+def random_multistep_speeds(rng: np.random.Generator, training: TrainingConfig) -> list[float]:
+    """Target speeds of one training episode: a random start, then random +-steps within the range."""
+    low, high = training.target_speed_range_m_per_s
+    steps = -(-training.hops_per_episode // training.hops_per_step)
+    speeds = [float(rng.uniform(low, high))]
+    for _ in range(steps - 1):
+        step = training.speed_step_m_per_s * float(rng.choice([-1.0, 1.0]))
+        speeds.append(float(np.clip(speeds[-1] + step, low, high)))
+    return speeds
+
+
+class RandomTrainingEpisodes(gym.Wrapper):
+    """On each reset: a random multistep target profile and, if configured, random physics.
+
+    Mass and friction are written into the compiled MuJoCo model (``body_mass``, ``body_inertia``,
+    ``geom_friction``) from their nominal values, so no randomisation accumulates across episodes.
+    A random leg length changes the geometry (thigh and leg travel scale with it), so the base env
+    is rebuilt with it (``make_env`` takes the env's keyword overrides). The policies keep planning
+    for the nominal robot: the agent has to cope with the mismatch, as on a real machine.
+    """
+
+    def __init__(self, make_env: Callable[..., gym.Env], training: TrainingConfig) -> None:
+        self._make_env = make_env
+        super().__init__(make_env())
+        hopper = self.env.unwrapped.config.hopper
+        self._nominal_leg_length_m = float(hopper.leg_rest_length_m)
+        self._nominal_thigh_length_m = float(hopper.thigh_length_m)
+        self._nominal_leg_compression_max_m = float(hopper.leg_compression_max_m)
+        self.training = training
+        self._rng = np.random.default_rng()
+        self._skip_next_seed = False
+        self._capture_nominal()
+
+    def rng_state(self) -> dict[str, Any]:
+        """The random state of the episode draws and of the base env (JSON-serialisable), for checkpoints."""
+        return {"episodes": self._rng.bit_generator.state, "env": self.env.unwrapped.np_random.bit_generator.state}
+
+    def set_rng_state(self, state: dict[str, Any]) -> None:
+        """Restore :meth:`rng_state`; the next ``reset``'s seed is then ignored.
+
+        Why: SB3 re-seeds the envs when it loads a model, which would replay the first run's episodes.
+        """
+        self._rng = np.random.default_rng()
+        self._rng.bit_generator.state = state["episodes"]
+        np_random = np.random.default_rng()
+        np_random.bit_generator.state = state["env"]
+        self.env.unwrapped.np_random = np_random
+        self._skip_next_seed = True
+
+    def _capture_nominal(self) -> None:
+        model = self.env.unwrapped.model
+        self._nominal_mass = model.body_mass.copy()
+        self._nominal_inertia = model.body_inertia.copy()
+        self._nominal_friction = model.geom_friction.copy()
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        if self._skip_next_seed:
+            seed, self._skip_next_seed = None, False
+        if seed is not None:
+            self._rng = np.random.default_rng(seed)
+        training, rng = self.training, self._rng
+        if training.randomize_leg_length_fraction > 0:
+            scale = 1.0 + training.randomize_leg_length_fraction * float(rng.uniform(-1, 1))
+            np_random = self.env.unwrapped.np_random  # the rebuilt env continues this stream, not a fresh one
+            self.env.close()
+            # A geometrically similar leg: the thigh and the leg travel scale with it (a shorter leg
+            # with the nominal 0.25 m travel has no valid shank, and the rebuild would fail).
+            self.env = self._make_env(
+                leg_rest_length_m=self._nominal_leg_length_m * scale,
+                thigh_length_m=self._nominal_thigh_length_m * scale,
+                leg_compression_max_m=self._nominal_leg_compression_max_m * scale,
+            )
+            self.env.unwrapped.np_random = np_random
+            self._capture_nominal()
+        model = self.env.unwrapped.model
+        mass_scale = 1.0 + training.randomize_mass_fraction * float(rng.uniform(-1, 1))
+        friction_scale = 1.0 + training.randomize_friction_fraction * float(rng.uniform(-1, 1))
+        model.body_mass[:] = self._nominal_mass * mass_scale
+        model.body_inertia[:] = self._nominal_inertia * mass_scale
+        model.geom_friction[:] = self._nominal_friction * friction_scale
+        profile = MultistepProfile(tuple(random_multistep_speeds(rng, training)), training.hops_per_step)
+        merged = {"speed_profile": profile, **(options or {})}
+        return self.env.reset(seed=seed, options=merged)
+
+
+def _make_hopper(**overrides: Any) -> gym.Env:
+    import slip_env  # noqa: F401  (registers SlipHopper-v0 in worker processes)
+
+    return gym.make("SlipHopper-v0", **overrides)
+
+
+class FixedProfile(gym.Wrapper):
+    """Resets always follow one named profile (the evaluation callback's held-out profile)."""
+
+    def __init__(self, env: gym.Env, profile_name: str) -> None:
+        super().__init__(env)
+        self.profile = make_profile(profile_name)
+
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        return self.env.reset(seed=seed, options={"speed_profile": self.profile, **(options or {})})
+
+
+def make_training_env(config: ResidualTrainingConfig) -> gym.Env:
+    """One training env: random episodes, the residual action; ``make_vec_env`` adds the Monitor and the seeds."""
+    import slip_env  # noqa: F401  (registers SlipHopper-v0 in worker processes)
+
+    env = RandomTrainingEpisodes(_make_hopper, config.training)
+    return TMMResidualWrapper(env, config.residual)
+
+
+def make_eval_env(config: ResidualTrainingConfig) -> gym.Env:
+    from stable_baselines3.common.monitor import Monitor
+
+    import slip_env  # noqa: F401
+
+    env = FixedProfile(gym.make("SlipHopper-v0"), config.training.eval_profile)
+    return Monitor(TMMResidualWrapper(env, config.residual))
+
+
+class _EnvFactory:
+    """A picklable env constructor for SubprocVecEnv (``make_vec_env`` calls it once per worker)."""
+
+    def __init__(self, config: ResidualTrainingConfig) -> None:
+        self.config = config
+
+    def __call__(self) -> gym.Env:
+        return make_training_env(self.config)
