@@ -1,39 +1,16 @@
-"""Analytic policies for ``SlipHopper-v0``: observation at apex -> [stiffness, touchdown angle].
+"""Analytic policies for ``SlipHopper-v0``: observation at apex -> [stiffness N/m, touchdown angle rad].
 
-All of them follow the paper's strategy (Figure 2 and the co-simulation section):
+Every policy follows the paper's strategy: plan the stance from the target speed
+(:func:`slip_model.strategy.touchdown_plan`), size the spring with a stance model for a symmetric
+stance at the plan angle, and place the foot at Raibert's neutral point of the last measured stance
+time plus a PID correction on the speed error. The policies differ only in the stance model:
+:class:`ClosedFormPolicy` (TMM, TMM-implicit, HMM), :class:`NumericalPolicy`, :class:`TablePolicy`,
+:class:`RaibertPolicy`. Why the spring is sized at the plan angle and not from the measured stance
+time: ``docs/design.md``, section "The stiffness plan".
 
-1. **Plan** from the target speed ``v`` (:func:`slip_model.strategy.touchdown_plan`): the stance
-   time to aim for, ``Ts_plan`` (``Ts_specify`` = 0.2 s at low speed; ``2 L0 sin(theta_max) / v``
-   once the angle limit binds, and never floored where the minimum stance time cannot be met).
-2. **Stiffness** from a stance model asked for a symmetric stance at the apex speed ``u`` and at
-   the *plan angle*
-
-       theta_plan = min(arcsin(u Ts_plan / (2 L0)), theta_max(max(u, v)) - braking_margin)
-
-   (the angle at which a stance of ``Ts_plan`` is symmetric at this speed, kept a braking margin
-   below the cap so that the foot placement below can always land further forward to brake), and
-   for the touchdown vertical speed the coming fall will give
-   (:func:`slip_model.observation.touchdown_vertical_speed` from the apex height). The spring is thus
-   always sized for an angle the foot can actually land at. The models: TMM (the paper's closed
-   form), TMM-implicit, HMM (``m (pi / Ts)^2``), the numerical Newton solve (accurate, slow) and
-   Raibert's constant stiffness.
-3. **Touchdown angle** from Raibert's neutral point with the *last measured* stance time, plus a
-   PID correction on the speed error (too fast -> foot further forward):
-
-       x_foot = u * Ts_last / 2 + Kp e + Ki sum(e) + Kd (e - e_prev)
-       theta_td = arcsin(x_foot / L0), clipped to [theta_min, theta_max(max(u, v))]
-
-The speed error is saturated at ``speed_error_limit_m_per_s`` before either PID share. With an
-accurate stiffness model the measured stance time equals ``Ts_desired``, so the neutral point lands
-at the planned angle and the stance is symmetric with the sweep the plan intended; a model that
-misjudges the stiffness gets a different stance time, the neutral point moves, and the speed,
-sweep and stance-time errors the paper reports follow. (Computing the stiffness from the measured
-stance time instead would let a model error feed back on itself: a too-stiff estimate shortens the
-stance, which narrows the angle, which asks for a stiffer leg.)
-
-Every policy has the stable-baselines3 ``predict(observation, state=None, episode_start=None,
-deterministic=True)`` interface and keeps the PID state itself; call :meth:`reset` (or pass
-``episode_start``) at the start of an episode. :attr:`last_decision` holds what it planned.
+Every policy implements :class:`baselines.protocol.Policy` (the stable-baselines3 ``predict``
+interface) and keeps its PID state; call :meth:`AnalyticPolicy.reset` (or pass ``episode_start``) at
+the start of an episode. :attr:`AnalyticPolicy.last_decision` holds what it planned.
 """
 
 from __future__ import annotations
@@ -178,7 +155,7 @@ class AnalyticPolicy:
         )
         leg = robot.leg_rest_length_m
         # The plan angle: where a stance of the planned duration is symmetric at this speed, kept a
-        # braking margin below the cap (module docstring, step 2).
+        # braking margin below the cap (docs/design.md, "The stiffness plan", step 2).
         angle_limit = theta_max(max(target_speed, forward_speed), self.strategy)
         plan_angle = math.asin(min(forward_speed * plan.stance_time / (2.0 * leg), 1.0))
         stiffness_angle = max(min(plan_angle, angle_limit - math.radians(self.gains.braking_margin_deg)), 1e-3)

@@ -36,10 +36,17 @@ from typing import Any
 import numpy as np
 from tqdm import tqdm
 
-from baselines.policies import PolicyConfig, load_policy_config
-from evaluation.sweep_config import SweepFile, load_sweep_file, robot_overrides, robot_points, with_overrides
+from baselines.policies import PolicyConfig
+from evaluation.sweep_config import (
+    SECTIONS,
+    SweepFile,
+    load_sweep_file,
+    robot_overrides,
+    robot_points,
+    with_overrides,
+)
 from slip_common.atomic_io import atomic_write_text, check_output_dir, is_report
-from slip_common.config import default_config_path
+from slip_common.config import add_override_argument, default_config_path, parse_overrides
 
 DEFAULT_CONFIG = default_config_path("sweep.yaml")
 
@@ -97,7 +104,7 @@ def make_cells(config: SweepFile, model_path: str | None = None) -> list[Cell]:
     from slip_env.config import load_hopper_config
 
     sweep = config.sweep
-    gains = load_policy_config(config.policy_config_path)
+    gains = config.gains
     model_path = None if model_path is None else os.path.abspath(model_path)
     robots = [(leg, mass, tuple(sorted(robot_overrides(config, leg, mass).items())))
               for leg, mass in robot_points(config)]
@@ -363,13 +370,14 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--force", action="store_true", help="replace a previous slip-bench report at --out")
     parser.add_argument("--model", type=Path, default=None, help="ppo-residual model zip (default: the shipped one)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_override_argument(parser, SECTIONS)
 
 
 def run(args: argparse.Namespace) -> int:
     from evaluation.sweep_report import summary_table
 
     path = args.config if args.config is not None else DEFAULT_CONFIG
-    config = load_sweep_file(path)
+    config = load_sweep_file(path, parse_overrides(args.overrides))
     backend = args.backend or ("ray" if args.ray_address else None)
     config = with_overrides(config, backend=backend, ray_address=args.ray_address, workers=args.workers)
     outcome = run_sweep(config, args.out, resume=args.resume, force=args.force, progress=not args.no_progress,

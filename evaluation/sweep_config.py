@@ -16,8 +16,17 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from baselines.policies import load_policy_config
-from slip_common.config import ConfigError, check_sections, load_section, load_yaml, require
+from baselines.policies import PolicyConfig, load_policy_config
+from slip_common.config import (
+    ConfigError,
+    check_sections,
+    load_section,
+    load_yaml,
+    replace_checked,
+    require,
+    split_overrides,
+    unknown_keys_message,
+)
 from slip_env.config import HOPPER_BOUNDS, SlipHopperConfig, load_hopper_config
 from slip_env.validation import MAX_SPEED_M_PER_S
 from slip_model.params import Integer, Real, Text, parameters
@@ -113,26 +122,24 @@ def scalable_lengths() -> tuple[str, ...]:
 
 @parameters
 class SweepFile:
-    """A loaded sweep YAML: the grid, the path its ``policy`` gains come from, the nominal env overrides."""
+    """A loaded sweep YAML: the grid, the nominal env overrides, the file, and the resolved ``policy`` gains."""
 
     sweep: SweepConfig
     env: tuple[tuple[Text, Any], ...]
     path: Path | None
+    gains: PolicyConfig = dataclasses.field(default_factory=PolicyConfig)
 
     @property
     def env_overrides(self) -> dict[str, Any]:
         return dict(self.env)
 
-    @property
-    def policy_config_path(self) -> str | None:
-        return None if self.path is None else str(self.path)
 
+def load_sweep_file(path: str | Path | None, overrides: Mapping[str, Any] | None = None) -> SweepFile:
+    """Load and check a sweep YAML (None: the Python defaults), then ``section.key`` ``overrides``.
 
-def load_sweep_file(path: str | Path | None) -> SweepFile:
-    """Load and check a sweep YAML (None: the defaults, which equal ``configs/sweep.yaml``).
-
-    Raises :class:`ConfigError` naming the file and the key on an unknown section or key, a bad value,
-    a bad ``env`` override, or a grid point that gives no valid hopper.
+    ``overrides`` keys are ``sweep.<key>``, ``policy.<key>`` or ``env.<SlipHopperEnv option>`` (the file's
+    own sections). Raises :class:`ConfigError` naming the file (or the command line) and the key on an
+    unknown section or key, a bad value, a bad ``env`` override, or a grid point that gives no valid hopper.
     """
     if path is None:
         config = SweepFile(SweepConfig(), (), None)
@@ -140,14 +147,32 @@ def load_sweep_file(path: str | Path | None) -> SweepFile:
         path = Path(path)
         check_sections(path, SECTIONS)
         sweep = _named(path, lambda: load_section(SweepConfig, path, "sweep"), "sweep")
-        _named(path, lambda: load_policy_config(path), "policy")
+        gains = _named(path, lambda: load_policy_config(path), "policy")
         env = load_yaml(path).get("env") or {}
         if not isinstance(env, Mapping):
             raise ConfigError(f"{path}: env: expected a mapping of SlipHopperEnv options, got {env!r}")
         _named(path, lambda: load_hopper_config(None, env), "env")
-        config = SweepFile(sweep, tuple(sorted((str(k), v) for k, v in env.items())), path)
+        config = SweepFile(sweep, tuple(sorted((str(k), v) for k, v in env.items())), path, gains)
+    if overrides:
+        config = _with_command_line(config, overrides)
     check_robot_points(config)
     return config
+
+
+def _with_command_line(config: SweepFile, overrides: Mapping[str, Any]) -> SweepFile:
+    """``config`` with ``sweep.*``, ``policy.*`` and ``env.*`` command-line overrides, each checked by name."""
+    mine, unknown = split_overrides(overrides, SECTIONS)
+    if unknown:
+        raise ConfigError(unknown_keys_message("command line", unknown, SECTIONS, what="section"))
+    by_section: dict[str, dict[str, Any]] = {}
+    for key, value in mine.items():
+        section, _, name = str(key).partition(".")
+        by_section.setdefault(section, {})[name] = value
+    sweep = replace_checked(config.sweep, by_section.get("sweep", {}), "command line: sweep")
+    gains = replace_checked(config.gains, by_section.get("policy", {}), "command line: policy")
+    env = {**config.env_overrides, **by_section.get("env", {})}
+    _named(Path("command line"), lambda: load_hopper_config(None, env), "env")
+    return dataclasses.replace(config, sweep=sweep, gains=gains, env=tuple(sorted(env.items())))
 
 
 def with_overrides(config: SweepFile, **overrides: Any) -> SweepFile:

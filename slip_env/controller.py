@@ -1,74 +1,11 @@
 """The in-hop low-level controller: the paper's three-part controller, run inside one env step.
 
 One env step is one hop, apex to apex; the policy sets the leg stiffness and the touchdown angle at
-the apex and this controller does the rest, at ``control_period_s`` (the hip torque is held between
-updates) and at the hop's events:
-
-* **Flight, leg placement** (speed part). The hip servo drives the *absolute* leg angle
-  ``phi = body pitch + hip angle`` (rad from the vertical, positive = foot behind the hip), whatever
-  the body pitch. Between liftoff and the apex the next action is not known yet, so the target is
-  the last commanded angle; at the apex the new one takes over. The leg waits ahead of the
-  touchdown angle (a PD hold) and, in the last part of the descent, follows a cubic re-planned
-  every update from its present angle and rate to the commanded angle at the predicted touchdown,
-  arriving while rotating back at the rate that stills the foot (:meth:`ThreePartController.swing_torque_n_m`,
-  :meth:`ThreePartController.landing_rates`): the landed angle is the commanded one.
-* **Flight, foot clearance and soft landing.** The prismatic leg actuator is a servo on the leg
-  compression ``q`` (m) and its rate: ``F = Kp (q* - q) + Kv (q*' - q') + feedforward + k q``. The
-  ``+ k q`` term holds the spring (the actuator is in series with it, like a ball-screw leg), so the
-  servo's stiffness is ``Kp`` whatever the hop's ``k``; ``Kv`` gives the shank the damping ratio
-  ``leg_servo_damping_ratio``. After liftoff ``q* = leg_retraction_m`` (the foot swings forward
-  under the hip retracted); when the ballistic time to touchdown falls under
-  ``leg_extension_lead_s`` the leg returns to rest length, and in the last ``landing_window_s`` it
-  passes rest length at touchdown already shortening at the hip's approach speed
-  (:meth:`ThreePartController.update_landing`), so that the 0.75 kg shank lands at rest instead of
-  hitting the floor. Just above the floor the servo lets go: in stance only the MuJoCo joint spring
-  (``jnt_stiffness``), the joint damping and the thrust act on the leg, and the spring only pushes:
-  a touchdown with the leg still beyond rest length has the actuator cancel the spring's pull until
-  the leg is back at rest length (:meth:`ThreePartController.on_touchdown`).
-* **Stance, attitude.** A small hip torque holds the body level *on average over the hop*:
-
-      tau = Kp_pitch * (pitch - pitch_0) + Kd_pitch * H / I_body,   pitch_0 = -(I_leg / I_body) phi
-
-  (the body feels ``-tau``). ``H`` is the whole hopper's angular momentum about its centre of mass
-  (MuJoCo's ``subtree_angmom`` of the torso), ``I_leg`` the leg's pitch inertia about the hip and
-  ``phi`` the absolute leg angle. The hip torque is internal: in flight ``H`` is conserved, and the
-  stance hip torque changes it only through the foot's tangential force (``dH/dt ~ -tau``). The
-  leg sweeps back by ~2 theta in stance and forward by as much in flight, so with ``H = 0`` the
-  body simply counter-rotates by ``(I_leg / I_body) phi`` (a few hundredths of a rad) and comes back
-  every hop: ``pitch_0`` is that counter-rotation and ``H`` the rate of the slow drift around it.
-  Servoing the *body* rate to zero instead (``Kd * pitch'``) ends each stance with the stance
-  leg's backward rotation (``~u cos(theta) / L0``, 7-15 rad/s at 4-8 m/s) as net angular momentum,
-  which the flight swing dumps into the body (~0.2-0.3 rad per flight), and the next stance's large
-  correction (friction-limited, and each N m also pushes the body forward by ``tau / l``) then
-  overshoots: a period-two pitch oscillation that grew until the hopper fell at 4-5 m/s.
-  The torque is clipped to ``pitch_torque_max_n_m`` and to what the friction cone allows at the
-  current leg force and angle (:meth:`ThreePartController.friction_torque_limit_n_m`), so holding
-  the body never slides the foot.
-* **Stance, hop height** (the thrust). From maximum compression to liftoff a force ``F`` pushes
-  along the leg (extension), recomputed every control period so that the hopper leaves the ground
-  with the energy of the apex it should reach:
-
-      E* = E_apex + thrust_height_gain * M g (h* - h_apex) + 1/2 M (vx^2 - u_apex^2)
-      F  = (E* - E + L_rebound * q / q_max) / max(q, 1 cm)
-
-  ``E`` is the model's total mechanical energy now (MuJoCo's ``mj_energyPos + mj_energyVel``:
-  gravity, kinetic and joint-spring energy), ``E_apex``, ``h_apex`` and ``u_apex`` those of the apex
-  that started the hop (``E_apex`` without the energy of the retracted leg's spring, which the
-  servo takes back before touchdown), ``vx`` the body's forward speed now, ``q`` the compression still to push
-  through, ``M`` the total mass, and ``L_rebound`` the loss measured over the previous hop's
-  rebound (damping; zero on the first hop). The ``vx`` term is what keeps the apex when the runner
-  speeds up: forward kinetic energy gained in a stance comes out of the vertical motion, and a
-  thrust sized from the touchdown energy alone would hand the next hop a lower apex (0.1 m lower
-  after a 2 -> 2.5 m/s hop). ``F`` is clipped to ``[0, thrust_max_n]``: the actuator pushes, never
-  pulls (a pull would lift the foot and unload the stance leg), and it is off while the foot is in
-  the air. Since it cannot take energy out in the rebound, an apex that came out too high is
-  corrected during the next compression, where the same push does negative work
-  (:meth:`ThreePartController.on_touchdown`, :meth:`ThreePartController.update_brake`).
-
-Events come from MuJoCo: touchdown = a foot-floor contact appears in flight; maximum compression =
-the body stops closing on the foot; liftoff = the contact disappears, with the leg back near rest
-length, for good (:class:`LiftoffDetector`); apex = the body's vertical velocity turns non-positive
-in flight.
+the apex and :class:`ThreePartController` does the rest, every ``control_period_s`` and at the hop's
+events: the leg placement and soft landing in flight (speed), the hip torque that holds the body
+level on average over the hop (attitude), and the thrust that gives the next apex its height. Why
+each law has the form it has (the stance attitude law, the energy-based thrust, the landing servo)
+is told in ``docs/design.md``, section "The in-hop controller: three parts".
 """
 
 from __future__ import annotations
@@ -158,7 +95,7 @@ def mechanical_energy(model: mujoco.MjModel, data: mujoco.MjData) -> float:
 
 
 class ThreePartController:
-    """Writes the hip torque and the leg actuator of one hopper (laws in the module docstring)."""
+    """Writes the hip torque and the leg actuator of one hopper (the laws: docs/design.md)."""
 
     def __init__(
         self,

@@ -1,14 +1,9 @@
-"""The touchdown plan (the paper's Figure 2, spec section 4): desired speed -> touchdown angle, stance time.
+"""The touchdown plan (the paper's Figure 2): desired speed -> touchdown angle, stance time, angle cap.
 
 Below the angle limit the stance time is held at ``Ts_specify`` and the touchdown angle grows with
-speed (``arcsin(u Ts_specify / (2 L0))``); once that angle reaches ``theta_max`` the angle is held and the
-stance time shrinks with speed, ``2 L0 sin(theta_max) / u``. The plan is self-consistent: its stance
-time is always the symmetric stance time of its angle. The minimum stance time ``Ts_min`` applies
-only where it can be met: above :func:`floor_speed` ``u* = 2 L0 sin(theta_max) / Ts_min`` (8.57 m/s
-for 0.6 m, 30 deg, 70 ms) no angle inside the friction cap gives ``Ts_min``, the cap yields to
-nothing, and the stance time follows from the capped angle (``TouchdownPlan.below_minimum_stance_time``).
-Asking for ``Ts_min`` there would mean sizing the spring for a virtual angle the foot never lands
-at (35.7 deg at 10 m/s, 54 deg at 14 m/s): a leg too soft for where it lands, every stance accelerating.
+speed; once that angle reaches ``theta_max`` the angle is held and the stance time shrinks,
+``2 L0 sin(theta_max) / u``. The minimum stance time applies only below :func:`floor_speed`. Why the
+plan never asks for an angle beyond the cap: ``docs/design.md``, section "The stiffness plan".
 """
 
 from __future__ import annotations

@@ -34,6 +34,7 @@ from evaluation.sweep_config import SweepConfig, load_sweep_file, robot_points, 
 from evaluation.sweep_report import heatmap_grid, where_it_falls
 from slip_bench.cli import main
 from slip_common.atomic_io import is_report
+from slip_common.config import ConfigError
 from slip_env.profiles import ConstantProfile
 
 REPO_ROOT = Path(__file__).resolve().parent.parent
@@ -301,3 +302,17 @@ def test_journal_drops_a_row_cut_mid_write_and_appends_after_it(tmp_path: Path) 
     journal.append(second)
     assert journal.read() == [first, second]
     assert journal.path.read_text().count("\n") == 3
+
+
+def test_command_line_overrides_use_the_files_sections(configs_dir: Path) -> None:
+    config = load_sweep_file(configs_dir / "sweep.yaml", {
+        "sweep.hops": 8, "sweep.settle_hops": 2, "policy.kp_m_per_m_per_s": 0.1, "env.friction_coefficient": 0.9,
+    })
+    assert config.sweep.hops == 8 and config.gains.kp_m_per_m_per_s == 0.1
+    assert config.env_overrides["friction_coefficient"] == 0.9
+    with pytest.raises(ConfigError, match=r"command line: sweep: unknown key\(s\) 'hop'"):
+        load_sweep_file(configs_dir / "sweep.yaml", {"sweep.hop": 5})
+    with pytest.raises(ConfigError, match=r"command line: unknown section\(s\) 'swep.hops'"):
+        load_sweep_file(configs_dir / "sweep.yaml", {"swep.hops": 5})
+    with pytest.raises(ConfigError, match="hops must be in"):
+        load_sweep_file(configs_dir / "sweep.yaml", {"sweep.hops": 0})
