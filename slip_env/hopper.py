@@ -89,20 +89,10 @@ class SlipHopperEnv(gym.Env):
     .. ``touchdown_angle_max_rad``; the HMM asks ~6e4 N/m at 8 m/s with a 70 ms stance.)
 
     ## Observation Space
-    ``Box(float32, (10,))``, taken at the apex; the layout is :mod:`slip_model.observation`:
-
-    | Num | Observation                   | Unit  |
-    |-----|-------------------------------|-------|
-    | 0   | forward_speed                 | m/s   |
-    | 1   | apex_height                   | m     |
-    | 2   | target_speed (coming hop)     | m/s   |
-    | 3   | last_stance_time              | s     |
-    | 4   | last_touchdown_angle          | rad   |
-    | 5   | last_liftoff_angle            | rad   |
-    | 6   | body_pitch                    | rad   |
-    | 7   | body_pitch_rate               | rad/s |
-    | 8   | next_touchdown_vertical_speed | m/s   |
-    | 9   | last_touchdown_vertical_speed | m/s   |
+    ``Box(float32, (10,))``, taken at the apex. The layout (index, name, unit, meaning) has one table,
+    in :mod:`slip_model.observation` (``OBSERVATION_NAMES`` in order: the apex's forward speed and height,
+    the coming hop's target speed, the last stance's time and angles, body pitch and its rate, the
+    predicted and the last touchdown vertical speed), shared by the env and every policy.
 
     ## Rewards
     Per hop, with ``u`` the forward speed at the new apex, ``v`` the target of the hop just made,
@@ -112,7 +102,7 @@ class SlipHopperEnv(gym.Env):
       speed tracking.
     - ``reward_sweep = reward_sweep_weight * clip(sweep_angle / (2 theta_max(v)), 0, 1)``: use of
       the sweep the paper allows at that speed (``theta_max`` 15 deg at 1 m/s rising to 30 deg by
-      3 m/s, from the ``strategy`` block of the ``env`` config).
+      3 m/s, from the ``strategy`` section, ``configs/paper.yaml``).
     - ``reward_height = reward_height_weight * exp(-((h - apex_height_target_m) / reward_height_scale_m)^2)``.
     - ``reward_alive = reward_alive_weight`` for a hop that did not end the episode.
     - ``reward_termination = -termination_penalty`` on a terminating hop, else 0.
@@ -190,11 +180,13 @@ class SlipHopperEnv(gym.Env):
     ``render_mode`` one of :data:`RENDER_MODES` or None; ``normalize_actions`` a bool (see Action
     Space; anything else raises ``ValueError``); ``config_path`` is a YAML
     file with sections ``hopper``, ``controller``, ``env`` (default ``configs/hopper.yaml``);
-    ``overrides`` are keys of :class:`~slip_env.config.HopperConfig` (e.g. ``mass_kg``,
+    ``overrides`` are ``section.key`` keys, the command line's syntax (``**{"env.max_hops": 50}``), or
+    bare keys of exactly one section: :class:`~slip_env.config.HopperConfig` (e.g. ``mass_kg``,
     ``leg_rest_length_m``, ``friction_coefficient``, ``timestep_s``),
-    :class:`~slip_env.config.ControllerConfig` or :class:`~slip_env.config.EnvConfig` (e.g.
-    ``max_hops``, ``apex_height_target_m``, ``stiffness_max_n_per_m``); an unknown key raises
-    :class:`slip_common.config.ConfigError` naming it.
+    :class:`~slip_env.config.ControllerConfig`, :class:`~slip_env.config.EnvConfig` (e.g. ``max_hops``,
+    ``apex_height_target_m``, ``stiffness_max_n_per_m``), or ``strategy`` (a mapping or a
+    :class:`~slip_model.params.StrategyConfig`; its default is ``configs/paper.yaml``'s); an unknown
+    key or a bad value raises :class:`slip_common.config.ConfigError` naming it.
 
     ## Version History
     - v0: initial version; ``normalize_actions`` and ``render_mode="rgb_array_list"`` added without

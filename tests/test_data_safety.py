@@ -42,6 +42,7 @@ def test_evaluate_refuses_a_file_of_the_user(tmp_path: Path, capsys: pytest.Capt
     assert sorted(p.name for p in tmp_path.iterdir()) == ["notes.txt"]
 
 
+@pytest.mark.slow
 def test_a_previous_report_is_replaced_only_with_force(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     out = tmp_path / "eval"
     assert main([*EVALUATE, "--out", str(out)]) == 0

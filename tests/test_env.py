@@ -222,6 +222,7 @@ def test_termination_is_named() -> None:
     assert info["termination"] in TERMINATIONS
 
 
+@pytest.mark.slow  # off-screen rendering
 def test_rgb_array_renders_the_present_frame_and_nothing_during_a_hop() -> None:
     env = SlipHopperEnv(render_mode="rgb_array", render_width=64, render_height=48)
     env.reset(options={"target_speed": 2.0})
@@ -237,6 +238,7 @@ def test_rgb_array_renders_the_present_frame_and_nothing_during_a_hop() -> None:
     env.close()
 
 
+@pytest.mark.slow
 def test_video_command_writes_a_gif(tmp_path) -> None:
     from slip_bench.cli import main
 
@@ -246,6 +248,7 @@ def test_video_command_writes_a_gif(tmp_path) -> None:
     assert out.stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_video_never_replaces_a_file_without_force(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
     from slip_bench.cli import main
 
@@ -267,6 +270,7 @@ def test_video_unknown_policy_is_a_clear_error() -> None:
         make_video_policy("pid", SlipHopperEnv(), 2.0, 0)
 
 
+@pytest.mark.slow
 def test_video_named_policy_and_bad_suffix(tmp_path, capsys: pytest.CaptureFixture[str]) -> None:
     from slip_bench.cli import main
 

@@ -22,6 +22,8 @@ from slip_env.hopper import TERMINATIONS, SlipHopperEnv
 from slip_model import observation as obs_layout
 from slip_model.strategy import theta_max_schedule
 
+pytestmark = pytest.mark.slow  # physics runs: the full tier (.ci/run), not the edit loop
+
 SPEED_GAIN_RAD_PER_M_PER_S = 0.1
 INTEGRAL_GAIN_RAD_PER_M_PER_S = 0.02  # per hop
 INTEGRAL_LIMIT_RAD = 0.15

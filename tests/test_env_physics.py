@@ -35,6 +35,8 @@ from slip_env.physics_check import (
 from slip_env.profiles import ConstantProfile, make_profile
 from slip_model.stance import numerical_stiffness, simulate_stance
 
+pytestmark = pytest.mark.slow  # physics runs: the full tier (.ci/run), not the edit loop
+
 MASS_KG = CHECK_MASS_KG
 LEG_M = CHECK_LEG_M
 VY0 = CHECK_VERTICAL_SPEED_M_PER_S

@@ -17,6 +17,8 @@ from baselines.registry import make_policy
 from slip_env.hopper import SlipHopperEnv
 from slip_env.wrappers import RecordHopVideo
 
+pytestmark = pytest.mark.slow  # physics runs: the full tier (.ci/run), not the edit loop
+
 ACTION = np.array([7402.0, 0.34], dtype=np.float32)
 SMALL = {"render_width": 48, "render_height": 32, "render_fps": 10}
 

@@ -17,12 +17,17 @@ from slip_common.config import ConfigError
 from slip_env.profiles import make_profile
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", [*sorted(POLICIES), "ppo-residual"])
 def test_each_policy_completes_a_low_speed_profile(name: str) -> None:
     """Every analytic policy, and the shipped residual model, on 1 -> 1.5 -> 2 m/s."""
+    from baselines.protocol import Policy
+
     env = gym.make("SlipHopper-v0")
     profile = make_profile("low")
-    columns, termination = run_episode(env, make_policy(name, env), profile, seed=0)
+    policy = make_policy(name, env)
+    assert isinstance(policy, Policy) and policy.name == name  # one protocol, the learned policy too
+    columns, termination = run_episode(env, policy, profile, seed=0)
     assert termination is None, f"{name} fell ({termination})"
     assert columns["hop"].size == profile.num_hops
     assert set(columns) == set(LOG_COLUMNS)
@@ -48,6 +53,7 @@ def test_runs_resume_from_the_cache(tmp_path: Path) -> None:
     np.testing.assert_array_equal(second[0].columns["stiffness"], first[0].columns["stiffness"])
 
 
+@pytest.mark.slow
 def test_evaluate_command_writes_the_report(tmp_path: Path, configs_dir: Path) -> None:
     out = tmp_path / "eval"
     code = main(["evaluate", "--config", str(configs_dir / "evaluation.yaml"), "--policies", "tmm,hmm",
@@ -112,6 +118,7 @@ def test_shipped_model_joins_the_main_job() -> None:
     assert available_policies(("tmm", "hmm")) == ("tmm", "hmm", "ppo-residual")
 
 
+@pytest.mark.slow
 def test_clipped_actions_of_a_run_are_counted_in_its_metrics() -> None:
     """A policy that asks for a too-stiff leg on hop 1 of 3: the env clips it, the log and metrics count one."""
     from evaluation.metrics import episode_metrics

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import os
 import subprocess
 import sys
@@ -12,30 +13,27 @@ import pytest
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def _modules_loaded_by(statement: str) -> set[str]:
-    """The top-level module names a fresh interpreter has loaded after running ``statement``."""
-    code = f"{statement}\nimport sys\nprint(' '.join(sorted({{m.split('.')[0] for m in sys.modules}})))"
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=ROOT, check=True)
-    return set(result.stdout.split())
+def _python(*args: str) -> subprocess.CompletedProcess[str]:
+    """A fresh interpreter on this checkout (no MPLBACKEND: the backend test needs matplotlib's default)."""
+    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"} | {"PYTHONPATH": str(ROOT)}
+    return subprocess.run([sys.executable, *args], capture_output=True, text=True, env=env, cwd=ROOT, check=True)
+
+
+def _top_level_modules() -> str:
+    return "sorted({m.split('.')[0] for m in sys.modules})"
 
 
 def test_import_slip_env_registers_the_envs_without_mujoco() -> None:
-    loaded = _modules_loaded_by(
-        "import slip_env\nfrom gymnasium.envs.registration import registry\n"
-        "assert slip_env.ENV_ID in registry and slip_env.RESIDUAL_ENV_ID in registry"
+    """The issue's own check, ``python -X importtime -c "import slip_env"``: no mujoco, no torch, no agents."""
+    code = (
+        "import sys\nimport slip_env\nfrom gymnasium.envs.registration import registry\n"
+        "assert slip_env.ENV_ID in registry and slip_env.RESIDUAL_ENV_ID in registry\n"
+        f"print(' '.join({_top_level_modules()}))"
     )
-    assert "slip_env" in loaded
-    assert not loaded & {"mujoco", "torch", "stable_baselines3", "agents", "baselines"}
-
-
-def test_import_time_report_of_slip_env_names_no_mujoco() -> None:
-    """The issue's own check: ``python -X importtime -c "import slip_env"`` loads no mujoco."""
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
-    result = subprocess.run([sys.executable, "-X", "importtime", "-c", "import slip_env"], capture_output=True,
-                            text=True, env=env, cwd=ROOT, check=True)
+    result = _python("-X", "importtime", "-c", code)
     assert "slip_env" in result.stderr
     assert "mujoco" not in result.stderr
+    assert not set(result.stdout.split()) & {"mujoco", "torch", "stable_baselines3", "agents", "baselines"}
 
 
 def test_the_env_class_is_still_reachable_from_the_package() -> None:
@@ -47,28 +45,26 @@ def test_the_env_class_is_still_reachable_from_the_package() -> None:
         _ = slip_env.Nope
 
 
-def test_observation_layout_imports_without_gymnasium() -> None:
-    loaded = _modules_loaded_by("from slip_model import observation\nassert observation.OBSERVATION_SIZE == 10")
-    assert not loaded & {"gymnasium", "mujoco", "torch"}
-
-
-def test_slip_model_and_policies_import_no_simulator_or_learning_library() -> None:
-    loaded = _modules_loaded_by(
-        "import slip_model.stance, slip_model.stance_batch, slip_model.stiffness, slip_model.table, "
-        "slip_model.strategy, slip_model.params, baselines.registry"
-    )
-    assert not loaded & {"gymnasium", "mujoco", "torch", "stable_baselines3", "matplotlib", "slip_env", "agents"}
-
-
-def test_evaluation_imports_set_no_matplotlib_backend() -> None:
-    """Importing the plotting modules must not switch matplotlib's global backend (no ``matplotlib.use``)."""
+def test_lower_layers_import_light_and_plots_set_no_matplotlib_backend() -> None:
+    """``slip_model`` (incl. the observation layout) needs no gymnasium; the analytic policies no mujoco or
+    torch; importing the plotting modules does not switch matplotlib's global backend (no ``matplotlib.use``)."""
     code = (
+        "import json, sys\nfrom slip_model import observation\nassert observation.OBSERVATION_SIZE == 10\n"
+        f"layout = {_top_level_modules()}\n"
+        "import slip_model.stance, slip_model.stance_batch, slip_model.stiffness, slip_model.table\n"
+        "import slip_model.strategy, slip_model.params\n"
+        f"model = {_top_level_modules()}\n"
+        "import baselines.registry\n"
+        f"policies = {_top_level_modules()}\n"
         "import matplotlib\nimport evaluation.plots, evaluation.study_plots, evaluation.sweep_report\n"
-        "print(matplotlib.rcParams._get_backend_or_none())"
+        "print(json.dumps([layout, model, policies, matplotlib.rcParams._get_backend_or_none()]))"
     )
-    env = {k: v for k, v in os.environ.items() if k != "MPLBACKEND"} | {"PYTHONPATH": str(ROOT)}
-    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, cwd=ROOT, check=True)
-    assert result.stdout.strip() == "None"
+    layout, model, policies, backend = json.loads(_python("-c", code).stdout)
+    assert not set(layout) & {"gymnasium", "mujoco", "torch"}
+    assert not set(model) & {"gymnasium", "mujoco", "torch", "stable_baselines3", "matplotlib", "slip_env",
+                             "slip_common"}
+    assert not set(policies) & {"mujoco", "torch", "stable_baselines3", "matplotlib", "slip_env", "agents"}
+    assert backend is None
 
 
 def test_import_contracts_hold() -> None:

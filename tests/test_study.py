@@ -38,6 +38,7 @@ def test_unknown_and_bad_study_keys_are_rejected() -> None:
         from_mapping(StudyConfig, {"vertical_speed_m_per_s": 1.0}, "study")
 
 
+@pytest.mark.slow
 def test_run_study_writes_a_whole_report(tmp_path: Path) -> None:
     inputs = small_inputs()
     out = tmp_path / "report"
@@ -55,6 +56,7 @@ def test_run_study_writes_a_whole_report(tmp_path: Path) -> None:
     assert [p.name for p in tmp_path.iterdir()] == ["report"]  # no staging folder left behind
 
 
+@pytest.mark.slow
 def test_a_crash_keeps_the_previous_report(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     out = tmp_path / "report"
     out.mkdir()
@@ -71,6 +73,7 @@ def test_a_crash_keeps_the_previous_report(tmp_path: Path, monkeypatch: pytest.M
     assert sorted(p.name for p in tmp_path.iterdir()) == ["report"]
 
 
+@pytest.mark.slow
 def test_cli_runs_the_study(tmp_path: Path) -> None:
     config = tmp_path / "small.yaml"
     lines = ["study:"] + [f"  {key}: {value}" for key, value in SMALL.items()]

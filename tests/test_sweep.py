@@ -17,7 +17,6 @@ import gymnasium as gym
 import matplotlib.image
 import numpy as np
 import pytest
-import stable_baselines3  # noqa: F401  (imported once here, torch is inherited by every forked pool worker)
 
 import slip_env  # noqa: F401
 from baselines.registry import make_policy
@@ -30,7 +29,7 @@ from evaluation.sweep import (
     run_sweep,
     work_dir_for,
 )
-from evaluation.sweep_config import SweepConfig, load_sweep_file, robot_points, with_overrides
+from evaluation.sweep_config import load_sweep_file, robot_points, with_overrides
 from evaluation.sweep_report import heatmap_grid, where_it_falls
 from slip_bench.cli import main
 from slip_common.atomic_io import is_report
@@ -73,21 +72,23 @@ def small(tmp_path_factory: pytest.TempPathFactory) -> Path:
 @pytest.fixture(scope="module")
 def reference(small: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
     """The small sweep, uninterrupted, on the local backend (2 processes): its report folder."""
+    import stable_baselines3  # noqa: F401  (imported before the first pool: every forked worker inherits torch)
+
     out = tmp_path_factory.mktemp("reference") / "sweep"
     assert main(["sweep", "--config", str(small), "--out", str(out), "--no-progress"]) == 0
     return out
 
 
-def test_shipped_config_is_the_defaults(configs_dir: Path) -> None:
+def test_shipped_config_varies_one_robot_parameter_at_a_time(configs_dir: Path) -> None:
     config = load_sweep_file(configs_dir / "sweep.yaml")
-    assert config.sweep == SweepConfig()
-    assert config.env == ()
+    assert config.sweep.grid == "cross"
     # one parameter at a time through the nominal 0.6 m, 30 kg robot
     points = robot_points(config)
     assert len(points) == len(config.sweep.leg_rest_lengths_m) + len(config.sweep.masses_kg) - 1
     assert all(leg == 0.6 or mass == 30.0 for leg, mass in points)
 
 
+@pytest.mark.slow
 def test_a_cell_measures_what_an_independent_episode_measures() -> None:
     """The row of a falling and of a holding cell against the env stepped by hand, metrics by numpy."""
     config = load_sweep_file(None)
@@ -133,6 +134,7 @@ def test_a_cell_measures_what_an_independent_episode_measures() -> None:
             assert termination is None and hops == 12
 
 
+@pytest.mark.slow
 def test_report_has_a_row_per_cell_in_grid_order_and_a_heatmap_per_policy(reference: Path) -> None:
     rows = _table(reference / "sweep.csv")
     assert tuple(rows[0]) == SWEEP_COLUMNS
@@ -149,6 +151,7 @@ def test_report_has_a_row_per_cell_in_grid_order_and_a_heatmap_per_policy(refere
     assert is_report(reference) and not work_dir_for(reference).exists()
 
 
+@pytest.mark.slow
 def test_local_and_ray_backends_give_identical_rows(small: Path, reference: Path, tmp_path: Path) -> None:
     import ray
 
@@ -159,6 +162,7 @@ def test_local_and_ray_backends_give_identical_rows(small: Path, reference: Path
     assert "on ray (local instance, 2 CPUs)" in (out / "summary.md").read_text()
 
 
+@pytest.mark.slow
 def test_an_interrupted_sweep_resumes_to_the_same_csv(small: Path, reference: Path, tmp_path: Path) -> None:
     config, out = load_sweep_file(small), tmp_path / "sweep"
     seen: list[str] = []
@@ -183,6 +187,7 @@ def test_an_interrupted_sweep_resumes_to_the_same_csv(small: Path, reference: Pa
     assert not work_dir_for(out).exists()
 
 
+@pytest.mark.slow
 def test_a_killed_sweep_resumes_to_the_same_csv(small: Path, reference: Path, tmp_path: Path) -> None:
     """SIGKILL to the sweep's whole process group mid-run, a row cut mid-write, then ``--resume``."""
     out = tmp_path / "sweep"
@@ -207,6 +212,7 @@ def test_a_killed_sweep_resumes_to_the_same_csv(small: Path, reference: Path, tm
     assert _deterministic(_table(out / "sweep.csv")) == _deterministic(_table(reference / "sweep.csv"))
 
 
+@pytest.mark.slow
 def test_out_rules_and_backend_flags(small: Path, reference: Path, tmp_path: Path,
                                      capsys: pytest.CaptureFixture[str]) -> None:
     before = (reference / "sweep.csv").read_text()

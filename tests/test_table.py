@@ -108,7 +108,7 @@ def test_build_table_round_trip(tmp_path: Path) -> None:
     assert np.array_equal(np.isfinite(table.q["symmetric"]), table.feasible["symmetric"])
     shipped = load_table(DEFAULT_TABLE_PATH)
     assert shipped.grid.theta_range == pytest.approx(table.grid.theta_range)
-    assert SUBCOMMANDS["build-table"][0] == "slip_model.table"
+    assert SUBCOMMANDS["build-table"][0] == "evaluation.build_table"
 
 
 def test_build_table_command_writes_atomically(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

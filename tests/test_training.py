@@ -9,10 +9,17 @@ import pytest
 
 from agents.config import load_training_config
 from agents.residual_policy import load_residual_policy
-from agents.train import train
 from agents.training_envs import RandomTrainingEpisodes, _make_hopper, random_multistep_speeds
 from slip_common.config import ConfigError
 from slip_model.observation import OBSERVATION_SIZE
+
+
+def train(*args, **kwargs):
+    """``agents.train.train``, imported on first use: the module imports stable-baselines3 (torch), which
+    only the slow tier needs."""
+    from agents.train import train as train_
+
+    return train_(*args, **kwargs)
 
 
 def tiny_config(configs_dir: Path, total_timesteps: int):
@@ -29,6 +36,7 @@ def _adam_steps(model) -> int:
     return max(int(state["step"]) for state in model.policy.optimizer.state_dict()["state"].values())
 
 
+@pytest.mark.slow
 def test_train_save_reload_predict_and_resume(tmp_path: Path, configs_dir: Path) -> None:
     from stable_baselines3 import PPO
 
@@ -89,6 +97,7 @@ def test_train_save_reload_predict_and_resume(tmp_path: Path, configs_dir: Path)
     assert _adam_steps(PPO.load(resumed)) == start_steps + 2 * 2 * 2
 
 
+@pytest.mark.slow
 def test_resume_refuses_a_changed_config(tmp_path: Path, configs_dir: Path) -> None:
     import zipfile
 
@@ -106,6 +115,7 @@ def test_resume_refuses_a_changed_config(tmp_path: Path, configs_dir: Path) -> N
     assert not (tmp_path / "again").exists()
 
 
+@pytest.mark.slow
 def test_resumed_training_envs_continue_their_random_stream() -> None:
     """A restored env ignores the re-seed SB3 applies on load, so no episode of the first run is replayed."""
     from agents.config import TrainingConfig
@@ -130,6 +140,7 @@ def test_resumed_training_envs_continue_their_random_stream() -> None:
     assert replayed == targets
 
 
+@pytest.mark.slow
 def test_a_training_folder_of_the_user_is_refused(tmp_path: Path, configs_dir: Path) -> None:
     from slip_common.atomic_io import OutputError
 
@@ -152,6 +163,7 @@ def test_bad_training_config_names_the_key(tmp_path: Path) -> None:
         load_training_config(bad)
 
 
+@pytest.mark.slow
 def test_resume_from_missing_or_bad_checkpoint_is_named(tmp_path: Path, configs_dir: Path) -> None:
     with pytest.raises(ConfigError, match="nope.zip"):
         train(tiny_config(configs_dir, 64), tmp_path, resume=tmp_path / "nope.zip", progress=False)
@@ -171,6 +183,7 @@ def test_random_training_profiles_stay_in_range(configs_dir: Path) -> None:
         assert all(abs(b - a) <= training.speed_step_m_per_s + 1e-9 for a, b in zip(speeds, speeds[1:], strict=False))
 
 
+@pytest.mark.slow  # imports stable-baselines3 (torch): the training tier
 def test_every_ppo_field_reaches_ppo_or_is_used_elsewhere() -> None:
     """PPO gets the config as a whole: a new PPOConfig field is a PPO keyword or named in NOT_PPO_KEYWORDS."""
     import dataclasses
@@ -196,6 +209,7 @@ def test_training_overrides_use_the_section_key_syntax(configs_dir: Path) -> Non
         load_training_config(None, {"ppo.learning_rat": 1e-4})
 
 
+@pytest.mark.slow
 def test_randomised_episodes_change_physics_from_nominal() -> None:
     from agents.config import TrainingConfig
     from agents.training_envs import RandomTrainingEpisodes, _make_hopper
@@ -217,6 +231,7 @@ def test_randomised_episodes_change_physics_from_nominal() -> None:
     assert len(masses) == 4 and len(legs) == 4
 
 
+@pytest.mark.slow
 def test_randomised_leg_lengths_always_give_a_valid_robot(configs_dir: Path) -> None:
     # A -10 % leg with the nominal thigh and 0.25 m travel had no valid shank: the env rebuild raised
     # ConfigError inside a SubprocVecEnv worker, and the training hung in SubprocVecEnv.close.

@@ -14,6 +14,8 @@ pytest.importorskip("rl_zoo3")
 
 import slip_env  # noqa: E402, F401  (registers the envs)
 
+pytestmark = pytest.mark.slow  # physics runs: the full tier (.ci/run), not the edit loop
+
 REPO_ROOT = Path(__file__).resolve().parent.parent
 CONF_FILE = REPO_ROOT / "configs" / "zoo" / "ppo.yml"
 #: Shrinks the shipped hyperparameters to one env and 64-hop rollouts (the README runs them as shipped).
