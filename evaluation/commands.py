@@ -24,6 +24,7 @@ from slip_common.atomic_io import REPORT_MARKER, OutputError, check_output_dir
 from slip_common.config import (
     ConfigError,
     add_override_argument,
+    check_override_sections,
     default_config_path,
     parse_overrides,
     split_overrides,
@@ -55,7 +56,9 @@ ENV_SECTIONS = ("hopper", "controller", "env", "strategy")
 def resolve_config(args: argparse.Namespace) -> tuple[EvaluationConfig, PolicyConfig, dict[str, Any]]:
     """``(evaluation, gains, env overrides)`` from ``--config`` (or the repo default) and the command line."""
     path = args.config if args.config is not None else DEFAULT_CONFIG
-    env_overrides, file_overrides = split_overrides(parse_overrides(getattr(args, "overrides", [])), ENV_SECTIONS)
+    overrides = parse_overrides(getattr(args, "overrides", []))
+    check_override_sections(overrides, (*SECTIONS, *ENV_SECTIONS))
+    env_overrides, file_overrides = split_overrides(overrides, ENV_SECTIONS)
     loaded = load_evaluation_file(path, file_overrides)
     if env_overrides:
         load_hopper_config(None, env_overrides)  # fail on a bad env override before any run

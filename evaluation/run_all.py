@@ -22,9 +22,17 @@ from evaluation.config import load_evaluation_file
 from evaluation.report import metrics_table
 from evaluation.study_config import load_study_inputs
 from slip_common.atomic_io import atomic_write_text, claim_output_dir
-from slip_common.config import add_override_argument, default_config_path, parse_overrides, split_overrides
+from slip_common.config import (
+    add_override_argument,
+    check_override_sections,
+    default_config_path,
+    parse_overrides,
+    split_overrides,
+)
 
 PROFILES = ("paper", "ultra", "braking")
+#: The sections ``slip-bench run`` takes overrides for: the evaluation file's, the study's, the env's.
+RUN_SECTIONS = ("policy", "evaluation", "study", *ENV_SECTIONS)
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
@@ -33,7 +41,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--resume", action="store_true", help="reuse finished runs of an interrupted evaluation")
     parser.add_argument("--no-progress", action="store_true")
     parser.add_argument("--force", action="store_true", help="write again into a previous `slip-bench run` folder")
-    add_override_argument(parser, ("policy", "evaluation", "study", *ENV_SECTIONS))
+    add_override_argument(parser, RUN_SECTIONS)
 
 
 def available_policies(requested: tuple[str, ...]) -> tuple[str, ...]:
@@ -55,6 +63,7 @@ def run(args: argparse.Namespace) -> int:
     out = claim_output_dir(args.out, force=force, kind="run")
     started = time.perf_counter()
     overrides = parse_overrides(args.overrides)
+    check_override_sections(overrides, RUN_SECTIONS)
     env_overrides, file_overrides = split_overrides(overrides, ENV_SECTIONS)
     study_overrides, file_overrides = split_overrides(file_overrides, ("study",))
     loaded = load_evaluation_file(DEFAULT_CONFIG, file_overrides)

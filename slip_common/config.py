@@ -27,6 +27,7 @@ from slip_model.params import ConfigError, describe_validation_error, require, u
 __all__ = [
     "CONFIG_DIR",
     "add_override_argument",
+    "check_override_sections",
     "ConfigError",
     "check_sections",
     "default_config_path",
@@ -167,9 +168,10 @@ def nest_overrides(
     for key, value in overrides.items():
         section, dot, name = str(key).partition(".")
         if dot:
-            if section not in sections or name not in sections[section]:
-                unknown.append(key)
-                continue
+            if section not in sections:
+                raise ConfigError(unknown_keys_message(where, [section], sections, what="section") + f" (in {key!r})")
+            if name not in sections[section]:
+                raise ConfigError(unknown_keys_message(f"{where}: {section}", [name], sections[section]))
             nested.setdefault(section, {})[name] = value
         elif key in sections:
             if dataclasses.is_dataclass(value) and not isinstance(value, type):
@@ -227,6 +229,15 @@ def add_override_argument(parser: Any, sections: Iterable[str]) -> None:
 def parse_overrides(texts: Iterable[str]) -> dict[str, Any]:
     """Command-line ``section.key=value`` strings -> ``{"section.key": value}`` (:func:`parse_override`)."""
     return dict(parse_override(text) for text in texts)
+
+
+def check_override_sections(overrides: Mapping[str, Any], sections: Iterable[str], where: str = "command line") -> None:
+    """Raise :class:`ConfigError` if an override's section is none of ``sections`` (all that one command takes)."""
+    sections = sorted(sections)
+    for key in overrides:
+        section = str(key).partition(".")[0]
+        if section not in sections:
+            raise ConfigError(unknown_keys_message(where, [section], sections, what="section") + f" (in {key!r})")
 
 
 def split_overrides(overrides: Mapping[str, Any], sections: Iterable[str]) -> tuple[dict[str, Any], dict[str, Any]]:

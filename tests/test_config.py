@@ -86,10 +86,12 @@ def test_overrides_nest_by_section_and_reject_unknown_keys() -> None:
     nested = nest_overrides({"env.max_hops": 5, "mass_kg": 40.0, "strategy": {"stance_time_min_s": 0.05}}, sections,
                             "here")
     assert nested == {"env": {"max_hops": 5}, "hopper": {"mass_kg": 40.0}, "strategy": {"stance_time_min_s": 0.05}}
-    with pytest.raises(ConfigError, match=r"here: unknown option\(s\) 'env.max_hop'"):
+    with pytest.raises(ConfigError, match=r"here: env: unknown key\(s\) 'max_hop'; known keys: fall_height_m, max_"):
         nest_overrides({"env.max_hop": 5}, sections, "here")
-    with pytest.raises(ConfigError, match=r"unknown option\(s\) 'envv.max_hops'"):
+    with pytest.raises(ConfigError, match=r"here: unknown section\(s\) 'envv'; known sections: env, hopper"):
         nest_overrides({"envv.max_hops": 5}, sections, "here")
+    with pytest.raises(ConfigError, match=r"here: unknown option\(s\) 'max_hop'"):
+        nest_overrides({"max_hop": 5}, sections, "here")
 
 
 def test_a_bad_value_names_the_file_and_the_dotted_key(tmp_path: Path) -> None:
@@ -113,7 +115,7 @@ def test_the_study_takes_its_robot_from_the_hopper_and_overrides_from_the_comman
     inputs = load_study_inputs(None, {"hopper.mass_kg": 40.0, "study.forward_speed_count": 3})
     assert inputs.robot == RobotConfig(mass_kg=40.0)
     assert inputs.study.forward_speed_count == 3
-    with pytest.raises(ConfigError, match=r"command line: unknown option\(s\) 'study.nope'"):
+    with pytest.raises(ConfigError, match=r"command line: study: unknown key\(s\) 'nope'"):
         load_study_inputs(None, {"study.nope": 1})
 
 

@@ -78,7 +78,9 @@ def test_evaluate_rejects_bad_input_by_name(tmp_path: Path, capsys: pytest.Captu
         (["--model", str(tmp_path / "missing.zip")], "missing.zip"),
         (["--config", str(tmp_path / "none.yaml")], "config file not found"),
         (["policy.kp_m_per_m_per_s=-1"], "kp_m_per_m_per_s must be >= 0"),
-        (["policy.kp=1"], "command line: unknown option(s) 'policy.kp'"),
+        (["policy.kp=1"], "command line: policy: unknown key(s) 'kp'; known keys: braking_margin_deg"),
+        (["polcy.kp=1"], "command line: unknown section(s) 'polcy'; known sections: controller, env, evaluation, "
+                         "hopper, policy, strategy (in 'polcy.kp')"),
         (["env.max_hops=0"], "max_hops must be in [1"),
         (["max_hops=5"], "expected section.key=value"),
     ]

@@ -205,7 +205,7 @@ def test_training_overrides_use_the_section_key_syntax(configs_dir: Path) -> Non
     overrides = {"ppo.learning_rate": 1e-4, "training.eval_seed": 3}
     config = load_training_config(configs_dir / "ppo_residual.yaml", overrides)
     assert config.ppo.learning_rate == 1e-4 and config.training.eval_seed == 3
-    with pytest.raises(ConfigError, match=r"command line: unknown option\(s\) 'ppo.learning_rat'"):
+    with pytest.raises(ConfigError, match=r"command line: ppo: unknown key\(s\) 'learning_rat'"):
         load_training_config(None, {"ppo.learning_rat": 1e-4})
 
 
