@@ -70,7 +70,7 @@ class PolicyConfig:
 
 
 def load_policy_config(path: str | Path | None = None) -> PolicyConfig:
-    """The ``policy`` section of ``path`` (default: the dataclass defaults = configs/evaluation.yaml)."""
+    """The ``policy`` section of ``path`` (None: the Python defaults); errors name the file and the key."""
     return PolicyConfig() if path is None else load_section(PolicyConfig, path, "policy")
 
 

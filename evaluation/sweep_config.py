@@ -49,7 +49,7 @@ def _increasing(values: tuple[float, ...], name: str, low: float, high: float, u
 
 @parameters
 class SweepConfig:
-    """The grid of a robustness sweep and how to run it (section ``sweep``; defaults = configs/sweep.yaml).
+    """The grid of a robustness sweep and how to run it (section ``sweep``).
 
     A *cell* is one policy at one constant target speed on one robot with one seed: ``hops`` hops from
     ``reset(seed)`` (the start speed is the target plus the env's seeded noise), or fewer if it falls.

@@ -55,7 +55,7 @@ CONFIG_DIR = Path(__file__).resolve().parent.parent / "configs"
 def default_config_path(name: str) -> Path | None:
     """``configs/<name>`` of a source checkout, or None where it is absent (an installed wheel).
 
-    None means "the dataclass defaults", which equal the shipped YAML files (the tests check it).
+    None means "the Python defaults" (the one source of defaults; the shipped files only override them).
     """
     path = CONFIG_DIR / name
     return path if path.is_file() else None

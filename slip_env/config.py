@@ -1,7 +1,8 @@
 """Configuration of ``SlipHopper-v0``: the physical hopper, its low-level controller and the env.
 
-Three frozen dataclasses, one per YAML section of ``configs/hopper.yaml`` (their defaults equal that
-file; ``tests/test_env_config.py`` checks it):
+Three frozen parameter dataclasses, one per YAML section of ``configs/hopper.yaml`` (their Python
+defaults are the one source of defaults; the file overrides them), and :class:`SlipHopperConfig`,
+which adds the paper's touchdown ``strategy`` (read from ``configs/paper.yaml``, its one place):
 
 * :class:`HopperConfig` (``hopper``): the MuJoCo model (masses, lengths, joints, contact, timestep);
 * :class:`ControllerConfig` (``controller``): gains and limits of the in-hop three-part controller;
@@ -38,7 +39,7 @@ from slip_common.config import (
 )
 from slip_model.params import Integer, Real, StrategyConfig, Text, parameters
 
-#: The env's default YAML file (present in a source checkout; the dataclass defaults equal it).
+#: The env's default YAML file (present in a source checkout): overrides of the Python defaults.
 DEFAULT_CONFIG_PATH = CONFIG_DIR / "hopper.yaml"
 
 INTEGRATORS = ("Euler", "implicitfast", "implicit", "RK4")
