@@ -136,7 +136,9 @@ class SlipHopperEnv(gym.Env):
     - ``"fall_height"``: the hip below ``fall_height_m``;
     - ``"fall_pitch"``: ``|body pitch|`` above ``fall_pitch_rad``;
     - ``"foot_slip"``: the foot slid more than ``foot_slip_max_m`` during the stance;
-    - ``"unstable"``: non-finite state or a MuJoCo instability/overflow warning;
+    - ``"unstable"``: non-finite state or a MuJoCo instability/overflow warning, seen within a control
+      period (MuJoCo's automatic reset is disabled, so its rewound clock cannot stall the hop); the
+      observation is the last finite one, ``x_position`` and ``body_pitch`` in ``info`` the diverged state;
     - ``"no_apex"``: no apex within ``apex_time_cap_s`` of the last one.
     ### Truncation
     After ``max_hops`` hops, or at the end of a finite speed profile (``num_hops``).

@@ -159,3 +159,54 @@ def test_numpy_reals_are_accepted_alike() -> None:
 def test_env_kwargs_have_physical_bounds(key: str, value: float) -> None:
     with pytest.raises(ValueError, match=rf"{key} must be in \["):
         gym.make("SlipHopper-v0", **{key: value})
+
+
+def test_a_diverging_hop_ends_unstable_at_once() -> None:
+    """The keywords and reset of the 50k-hop fuzz's hang (seed 20): the hop diverges at once.
+
+    MuJoCo's automatic reset on a divergence rewound ``data.time`` every step, so the hop loop's
+    clock-driven checks never came and one ``step`` ran for ever; it must end the hop as
+    ``"unstable"`` within a few control periods, with a finite observation.
+    """
+    import signal
+
+    env = gym.make("SlipHopper-v0", contact_dampratio=0.01499685672368943,
+                   leg_servo_damping_ratio=16.339357138327127, normalize_actions=True)
+    env.reset(seed=1298923752, options={"target_speed": 11.067545909443483, "initial_speed": 0.5801062918657118})
+    sim = env.unwrapped.sim
+
+    def _hung(_signum, _frame):
+        raise TimeoutError("the diverging hop did not end within 20 s")
+
+    previous = signal.signal(signal.SIGALRM, _hung)
+    signal.alarm(20)  # before the fix this step never returned; the alarm makes that a failure
+    try:
+        observation, reward, terminated, _, info = env.step(np.array([-0.5744794, 0.73424035], dtype=np.float32))
+    finally:
+        signal.alarm(0)
+        signal.signal(signal.SIGALRM, previous)
+    assert terminated and info["termination"] == "unstable"
+    assert _finite(observation) and math.isfinite(reward)
+    assert sim.data.time < 0.1 and sim.physics_steps < 2000  # it ended where it diverged (0.018 s)
+    # A reset after the divergence starts from a finite state with the warnings cleared.
+    observation, _ = env.reset(seed=1, options={"target_speed": 2.0})
+    assert _finite(observation) and sim.state_is_finite() and not sim.has_unstable_warning()
+
+
+def test_a_divergence_never_rewinds_the_clock() -> None:
+    """A state MuJoCo flags as diverging ends the hop as ``"unstable"`` where it happened.
+
+    With MuJoCo's automatic reset the data went back to the model's rest pose at time 0, and the hop
+    ran on from there until the clock caught up with the next control period.
+    """
+    env = SlipHopperEnv()
+    env.reset(seed=0, options={"target_speed": 3.0})
+    for _ in range(3):
+        env.step(np.array([8000.0, 0.3], dtype=np.float32))
+    sim = env.sim
+    time_before = float(sim.data.time)
+    sim.data.qvel[:] = 1e12  # over MuJoCo's mjMAXVAL: the first step flags the state as bad
+    observation, reward, terminated, _, info = env.step(np.array([8000.0, 0.3], dtype=np.float32))
+    assert terminated and info["termination"] == "unstable"
+    assert _finite(observation) and math.isfinite(reward)
+    assert time_before < sim.data.time <= time_before + 0.01  # no rewind, and it ended within a period or two

@@ -8,7 +8,11 @@
 -->
 <mujoco model="slip_hopper">
   <compiler angle="radian" autolimits="true" inertiafromgeom="false"/>
-  <option timestep="${timestep}" integrator="${integrator}" cone="${cone}" gravity="0 0 -${gravity}" impratio="${impratio}"/>
+  <option timestep="${timestep}" integrator="${integrator}" cone="${cone}" gravity="0 0 -${gravity}" impratio="${impratio}">
+    <!-- No silent mj_resetData on a divergence: its clock rewind would stall the hop loop's period
+         checks; the bad state stays and the next check ends the hop as "unstable". -->
+    <flag autoreset="disable"/>
+  </option>
   <visual>
     <global offwidth="1280" offheight="960"/>
     <headlight ambient="0.4 0.4 0.4" diffuse="0.6 0.6 0.6"/>
