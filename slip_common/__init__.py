@@ -1,1 +1,3 @@
-"""Layer-free helpers shared by every package: the strict YAML config loader and atomic output writes."""
+"""Helpers every layer above the SLIP model shares: the strict YAML config loader (with the
+``section.key=value`` overrides) and whole-or-nothing output writes. Imports only :mod:`slip_model.params`
+(the parameter vocabulary) of the project."""
