@@ -1,7 +1,10 @@
 """``slip-bench train``: PPO (stable-baselines3) learns a residual on top of TMM.
 
-Reads top to bottom: config -> vectorised training envs (one process per core) -> callbacks
-(checkpoints with resume, evaluation keeping the best model, progress bar) -> ``learn`` -> save.
+Reads top to bottom: config -> vectorised training envs (SB3's ``make_vec_env``, one process per core,
+:mod:`agents.training_envs`) -> callbacks (checkpoints with resume, evaluation keeping the best model,
+wall-time cap: :mod:`agents.callbacks`) -> ``learn`` -> save. PPO gets the ``ppo`` section as a whole
+(:meth:`agents.config.PPOConfig.ppo_keywords`); every saved zip also holds the training config
+(:data:`agents.config.CONFIG_IN_ZIP`).
 
 Output folder (default ``runs/ppo_residual``):
 ``checkpoints/ppo_residual_<steps>_steps.zip`` each with its ``.json`` run state, ``best/best_model.zip``
