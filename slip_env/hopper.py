@@ -138,7 +138,7 @@ class SlipHopperEnv(gym.Env):
     - ``"foot_slip"``: the foot slid more than ``foot_slip_max_m`` during the stance;
     - ``"unstable"``: non-finite state or a MuJoCo instability/overflow warning, seen within a control
       period (MuJoCo's automatic reset is disabled, so its rewound clock cannot stall the hop); the
-      observation is the last finite one, ``x_position`` and ``body_pitch`` in ``info`` the diverged state;
+      observation is then the last apex's and ``x_position`` and ``body_pitch`` in ``info`` are NaN;
     - ``"no_apex"``: no apex within ``apex_time_cap_s`` of the last one.
     ### Truncation
     After ``max_hops`` hops, or at the end of a finite speed profile (``num_hops``).
@@ -334,12 +334,15 @@ class SlipHopperEnv(gym.Env):
         self._hop += 1
         if not terminated:
             self._last = hop
-        if self.sim.state_is_finite():
+        diverged = hop.termination == "unstable"
+        if not diverged and self.sim.state_is_finite():  # a diverged state may be huge though finite
             self._observation = self._observe()
         truncated = not terminated and (
             self._hop >= cfg.max_hops or (self._profile.num_hops is not None and self._hop >= self._profile.num_hops)
         )
         info = self._info(hop, hop_index, target, stiffness, touchdown_angle, action_clipped, rewards)
+        if diverged:
+            info["x_position"] = info["body_pitch"] = math.nan
         if self.render_mode == "human":
             self.render()
         return self._observation.copy(), float(sum(rewards.values())), terminated, truncated, info

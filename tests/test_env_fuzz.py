@@ -210,3 +210,15 @@ def test_a_divergence_never_rewinds_the_clock() -> None:
     assert terminated and info["termination"] == "unstable"
     assert _finite(observation) and math.isfinite(reward)
     assert time_before < sim.data.time <= time_before + 0.01  # no rewind, and it ended within a period or two
+
+
+@pytest.mark.parametrize("speed", [1e12, 1e37])
+def test_a_diverged_state_is_never_observed(speed: float) -> None:
+    """A huge but finite diverged state (over float32's range at 1e37) is not turned into an observation."""
+    env = SlipHopperEnv()
+    first, _ = env.reset(seed=0, options={"target_speed": 3.0})
+    env.sim.data.qvel[:] = speed
+    observation, _, terminated, _, info = env.step(np.array([8000.0, 0.3], dtype=np.float32))
+    assert terminated and info["termination"] == "unstable"
+    np.testing.assert_array_equal(observation, first)  # the last apex's observation
+    assert math.isnan(info["x_position"]) and math.isnan(info["body_pitch"])
