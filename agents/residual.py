@@ -12,7 +12,9 @@ so a zero residual gives exactly TMM's action. A residual outside [-1, 1] is cli
 base env flags that in ``info["action_clipped"]``).
 
 Observation: the base observation (:mod:`slip_env.observation`, SI units) followed by TMM's action
-``[k_TMM (N/m), theta_TMM (rad)]`` for this state. With ``normalize_observation=True`` (what training
+``[k_TMM (N/m), theta_TMM (rad)]`` for this state and the speed error ``target - forward speed`` (m/s),
+the quantity the reward scores, given on its own scale so the network need not learn the difference
+of two inputs scaled for their range (1 m/s in 10 m/s). With ``normalize_observation=True`` (what training
 uses) every element is divided by a fixed reference scale (:data:`OBSERVATION_SCALES`), so the
 network sees values of order one without running statistics that would have to ship with a model.
 
@@ -35,7 +37,7 @@ import numpy as np
 
 from baselines.config import from_mapping, require
 from baselines.policies import PolicyConfig, TMMPolicy, require_si_actions
-from slip_env.observation import OBSERVATION_NAMES, OBSERVATION_SIZE
+from slip_env.observation import FORWARD_SPEED, OBSERVATION_NAMES, TARGET_SPEED
 from slip_env.validation import action_vector
 
 #: The residual action's elements (named in errors about a malformed action).
@@ -55,7 +57,14 @@ OBSERVATION_SCALES: dict[str, float] = {
     "last_touchdown_vertical_speed": 2.0,
     "tmm_stiffness": 2.0e4,
     "tmm_touchdown_angle": 0.5,
+    "speed_error": 1.0,
 }
+
+#: The residual observation's elements, in order.
+RESIDUAL_OBSERVATION_NAMES: tuple[str, ...] = (
+    *OBSERVATION_NAMES, "tmm_stiffness", "tmm_touchdown_angle", "speed_error"
+)
+RESIDUAL_OBSERVATION_SIZE = len(RESIDUAL_OBSERVATION_NAMES)
 
 
 #: Messages of the Gymnasium and SB3 env checkers that the residual env earns on purpose (see
@@ -93,12 +102,14 @@ def residual_to_action(
     return np.array([stiffness, angle], dtype=np.float64)
 
 
-_SCALES = np.array([OBSERVATION_SCALES[n] for n in (*OBSERVATION_NAMES, "tmm_stiffness", "tmm_touchdown_angle")])
+_SCALES = np.array([OBSERVATION_SCALES[n] for n in RESIDUAL_OBSERVATION_NAMES])
 
 
 def residual_observation(base_observation: np.ndarray, tmm_action: np.ndarray, normalize: bool) -> np.ndarray:
-    """The residual agent's observation: base observation then TMM's action, optionally scaled."""
-    full = np.concatenate([np.asarray(base_observation, dtype=np.float64).reshape(-1), np.asarray(tmm_action, float)])
+    """The residual agent's observation (:data:`RESIDUAL_OBSERVATION_NAMES`), optionally scaled."""
+    base = np.asarray(base_observation, dtype=np.float64).reshape(-1)
+    speed_error = base[TARGET_SPEED] - base[FORWARD_SPEED]
+    full = np.concatenate([base, np.asarray(tmm_action, float), [speed_error]])
     return (full / _SCALES if normalize else full).astype(np.float32)
 
 
@@ -116,7 +127,7 @@ def _as_config(value: Any, cls: type, key: str) -> Any:
 class TMMResidualWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """``SlipHopper-v0`` with a residual action on top of :class:`TMMPolicy` (see the module docstring).
 
-    Action space: ``Box(-1, 1, (2,), float32)``. Observation space: ``Box(-inf, inf, (12,), float32)``.
+    Action space: ``Box(-1, 1, (2,), float32)``. Observation space: ``Box(-inf, inf, (13,), float32)``.
     Reward, termination and truncation are the base env's.
 
     ``env`` must take SI actions (``SlipHopper-v0`` with ``normalize_actions=False``, the default), else
@@ -128,7 +139,7 @@ class TMMResidualWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
     Checker warnings: ``gymnasium.utils.env_checker.check_env`` and
     ``stable_baselines3.common.env_checker.check_env`` pass with these only, all deliberate
     (:data:`DELIBERATE_CHECKER_WARNINGS`): "A Box observation space minimum value is -infinity" and "A
-    Box observation space maximum value is infinity" (the first ten elements are the base env's
+    Box observation space maximum value is infinity" (the base env's elements are
     physical quantities, with no hard bound), and Gymnasium's note that the env "is different from the
     unwrapped version" (this env *is* a wrapper; the spaces and the API the checker checks are its own).
     """
@@ -157,7 +168,7 @@ class TMMResidualWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         base = env.unwrapped
         self.tmm = TMMPolicy(robot=getattr(base, "robot", None), strategy=getattr(base, "strategy", None), gains=gains)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(OBSERVATION_SIZE + 2,), dtype=np.float32)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(RESIDUAL_OBSERVATION_SIZE,), dtype=np.float32)
         self._tmm_action = np.zeros(2)
 
     def _observe(self, base_observation: np.ndarray) -> np.ndarray:

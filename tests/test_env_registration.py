@@ -12,7 +12,12 @@ from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import slip_env
-from agents.residual import DELIBERATE_CHECKER_WARNINGS, ResidualConfig, TMMResidualWrapper
+from agents.residual import (
+    DELIBERATE_CHECKER_WARNINGS,
+    RESIDUAL_OBSERVATION_SIZE,
+    ResidualConfig,
+    TMMResidualWrapper,
+)
 from baselines.policies import TMMPolicy
 from slip_env.observation import OBSERVATION_SIZE
 
@@ -50,14 +55,14 @@ def test_registered_residual_env_at_zero_residual_is_tmm_exactly() -> None:
     env = gym.make("SlipHopperResidual-v0", normalize_observation=False)
     assert _wrapper_chain(env) == ["OrderEnforcing", "TMMResidualWrapper", "SlipHopperEnv"]
     assert env.action_space == gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
-    assert env.observation_space.shape == (OBSERVATION_SIZE + 2,)
+    assert env.observation_space.shape == (RESIDUAL_OBSERVATION_SIZE,)
     base = gym.make("SlipHopper-v0")
     tmm = TMMPolicy(robot=base.unwrapped.robot, strategy=base.unwrapped.strategy)
     obs_r, _ = env.reset(seed=7, options={"target_speed": 3.0})
     obs_b, _ = base.reset(seed=7, options={"target_speed": 3.0})
     for _ in range(3):
         action, _ = tmm.predict(obs_b)
-        np.testing.assert_array_equal(obs_r[OBSERVATION_SIZE:], action)
+        np.testing.assert_array_equal(obs_r[OBSERVATION_SIZE:-1], action)
         obs_r, reward_r, _, _, info_r = env.step(ZERO)
         obs_b, reward_b, _, _, info_b = base.step(action)
         assert info_r["stiffness"] == info_b["stiffness"] == float(action[0])
@@ -163,7 +168,7 @@ def test_cleanrl_env_id_string_steps_through_cleanrl_wrapper_stack() -> None:
         for _ in range(max_hops + 1):
             actions = np.stack([envs.single_action_space.sample() * 3.0 for _ in range(2)])  # some out of box
             obs, reward, terminations, truncations, infos = envs.step(actions)
-            assert obs.shape == (2, OBSERVATION_SIZE + 2) and np.isfinite(obs).all()
+            assert obs.shape == (2, RESIDUAL_OBSERVATION_SIZE) and np.isfinite(obs).all()
             assert np.all(np.abs(obs) <= 10) and np.isfinite(reward).all() and np.all(np.abs(reward) <= 10)
             if "final_info" in infos:
                 over = np.nonzero(infos["final_info"]["_episode"])[0]

@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 import slip_env  # noqa: F401
-from agents.residual import ResidualConfig, TMMResidualWrapper, residual_to_action
+from agents.residual import RESIDUAL_OBSERVATION_SIZE, ResidualConfig, TMMResidualWrapper, residual_to_action
 from baselines.policies import TMMPolicy
 from slip_env.observation import OBSERVATION_SIZE
 
@@ -39,7 +39,8 @@ def test_zero_residual_follows_tmm_exactly() -> None:
     for _ in range(6):
         np.testing.assert_array_equal(obs_w[:OBSERVATION_SIZE], obs_b)
         action_b, _ = tmm.predict(obs_b)
-        np.testing.assert_array_equal(obs_w[OBSERVATION_SIZE:], action_b)  # the obs carries TMM's action
+        np.testing.assert_array_equal(obs_w[OBSERVATION_SIZE:-1], action_b)  # the obs carries TMM's action
+        assert obs_w[-1] == np.float32(obs_b[2] - obs_b[0])  # and the speed error, target - forward speed
         obs_w, reward_w, term_w, _, info_w = wrapped.step(np.zeros(2, dtype=np.float32))
         obs_b, reward_b, term_b, _, info_b = base.step(action_b)
         assert info_w["stiffness"] == info_b["stiffness"] == float(action_b[0])
@@ -51,7 +52,7 @@ def test_spaces_and_bad_actions() -> None:
     env = make_env()
     assert env.action_space == gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
     obs, _ = env.reset(seed=0, options={"target_speed": 2.0})
-    assert obs.shape == (OBSERVATION_SIZE + 2,) and obs.dtype == np.float32
+    assert obs.shape == (RESIDUAL_OBSERVATION_SIZE,) and obs.dtype == np.float32
     assert np.all(np.abs(obs) < 10), "normalised observation should be of order one"
     with pytest.raises(ValueError, match="finite"):
         env.step(np.array([np.nan, 0.0], dtype=np.float32))
