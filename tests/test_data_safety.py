@@ -184,8 +184,13 @@ def test_ctrl_c_stops_workers_and_keeps_finished_runs(tmp_path: Path, monkeypatc
     monkeypatch.setenv("SLIP_TEST_CACHE", str(cache))
     monkeypatch.setenv("SLIP_TEST_PIDS", str(pids))
     specs = make_specs(["raibert"], "low", [0, 1])
-    with pytest.raises(KeyboardInterrupt):
-        run_all(specs, cache, workers=2, progress=False, execute=_interrupting_execute)
+    # Python's own Ctrl-C handler, whatever this process inherited (a shell's `cmd &` starts it ignoring SIGINT).
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            run_all(specs, cache, workers=2, progress=False, execute=_interrupting_execute)
+    finally:
+        signal.signal(signal.SIGINT, previous)
     assert (cache / "low__raibert__seed0.csv").is_file(), "a finished run was thrown away"
     assert not (cache / "low__raibert__seed1.csv").exists()
     for pid in (int(p.name) for p in pids.iterdir()):  # the workers are gone, not left running
