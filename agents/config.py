@@ -10,13 +10,10 @@ from typing import Any
 from agents.residual import ResidualConfig
 from slip_common.config import (
     ConfigError,
+    apply_overrides,
     from_mapping,
     load_yaml,
-    merge_sections,
-    nest_overrides,
     require,
-    section_keys,
-    sections_of,
 )
 from slip_model.params import Integer, Real, Text, parameters
 
@@ -134,10 +131,7 @@ def load_training_config(
         if not data:
             raise ConfigError(f"{path}: empty training config")
         config = from_mapping(ResidualTrainingConfig, data, str(path))
-    if overrides:
-        nested = nest_overrides(overrides, section_keys(ResidualTrainingConfig), "command line")
-        config = from_mapping(ResidualTrainingConfig, merge_sections(sections_of(config), nested), "command line")
-    return config
+    return apply_overrides(config, overrides)
 
 
 #: The name of the project config inside a model zip saved by ``slip-bench train`` (beside SB3's own files).

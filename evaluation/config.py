@@ -10,14 +10,11 @@ from typing import Any
 from baselines.policies import PolicyConfig
 from evaluation.metrics import MetricSettings
 from slip_common.config import (
+    apply_overrides,
     check_sections,
     from_mapping,
     load_yaml,
-    merge_sections,
-    nest_overrides,
     require,
-    section_keys,
-    sections_of,
 )
 from slip_model.params import Integer, Real, Text, parameters
 
@@ -74,10 +71,7 @@ def load_evaluation_file(path: str | Path | None = None, overrides: Mapping[str,
         check_sections(path, SECTIONS)
         data = load_yaml(path)
     loaded = from_mapping(EvaluationFile, data, str(path) if path is not None else "defaults")
-    if overrides:
-        nested = nest_overrides(overrides, section_keys(EvaluationFile), "command line")
-        loaded = from_mapping(EvaluationFile, merge_sections(sections_of(loaded), nested), "command line")
-    return loaded
+    return apply_overrides(loaded, overrides)
 
 
 def load_evaluation_config(path: str | Path | None = None) -> EvaluationConfig:

@@ -11,14 +11,11 @@ from typing import Any
 import numpy as np
 
 from slip_common.config import (
+    apply_overrides,
     check_sections,
     from_mapping,
     load_yaml,
-    merge_sections,
-    nest_overrides,
     require,
-    section_keys,
-    sections_of,
 )
 from slip_env.config import HopperConfig, load_hopper_config
 from slip_model.params import Integer, Real, RobotConfig, StrategyConfig, parameters
@@ -110,10 +107,7 @@ def load_paper_file(path: str | Path | None = None, overrides: Mapping[str, Any]
         check_sections(path, [f.name for f in dataclasses.fields(PaperFile)])  # a typo must not run the defaults
         data = load_yaml(path)
     paper = from_mapping(PaperFile, data, str(path) if path is not None else "defaults")
-    if overrides:
-        nested = nest_overrides(overrides, section_keys(PaperFile), "command line")
-        paper = from_mapping(PaperFile, merge_sections(sections_of(paper), nested), "command line")
-    return paper
+    return apply_overrides(paper, overrides)
 
 
 def study_robot(hopper: HopperConfig) -> RobotConfig:

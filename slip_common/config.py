@@ -218,6 +218,18 @@ def merge_sections(base: Mapping[str, Any], nested: Mapping[str, Mapping[str, An
     return merged
 
 
+def apply_overrides(config: T, overrides: Mapping[str, Any] | None, where: str = "command line") -> T:
+    """``config`` (a file-level parameter dataclass) with ``section.key`` ``overrides`` laid over it and checked.
+
+    The one override step every file loader shares. Raises :class:`ConfigError` naming ``where`` and the key.
+    """
+    if not overrides:
+        return config
+    cls = type(config)
+    nested = nest_overrides(overrides, section_keys(cls), where)
+    return from_mapping(cls, merge_sections(sections_of(config), nested), where)
+
+
 def add_override_argument(parser: Any, sections: Iterable[str]) -> None:
     """Add the positional ``SECTION.KEY=VALUE`` overrides every ``slip-bench`` subcommand shares."""
     parser.add_argument(

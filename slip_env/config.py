@@ -27,15 +27,12 @@ from typing import Any
 from slip_common.config import (
     CONFIG_DIR,
     ConfigError,
+    apply_overrides,
     check_sections,
     from_mapping,
     load_section,
     load_yaml,
-    merge_sections,
-    nest_overrides,
     require,
-    section_keys,
-    sections_of,
 )
 from slip_model.params import Integer, Real, StrategyConfig, Text, parameters
 
@@ -427,7 +424,4 @@ def load_hopper_config(path: str | Path | None = None, overrides: Mapping[str, A
         strategy = load_section(StrategyConfig, STRATEGY_CONFIG_PATH, "strategy")
         data["strategy"] = {f.name: getattr(strategy, f.name) for f in dataclasses.fields(strategy)}
     config = from_mapping(SlipHopperConfig, data, str(path) if path is not None else "defaults")
-    if not overrides:
-        return config
-    nested = nest_overrides(overrides, section_keys(SlipHopperConfig), "SlipHopperEnv options")
-    return from_mapping(SlipHopperConfig, merge_sections(sections_of(config), nested), "SlipHopperEnv options")
+    return apply_overrides(config, overrides, "SlipHopperEnv options")
