@@ -205,11 +205,16 @@ def tmm_omega_squared(L0, theta0, u, vy0, g):
     tau = 2.0 * L0 * math.sin(theta0) / u / 6.0
     A2 = -D * tau**3
     A1 = tau * (3.0 * D - E * tau * tau + 3.0 * F * tau)
-    A0 = 3.0 * E * tau - F
+    A0 = g * L0 * math.sin(theta0) / u - vy0  # = 3 E tau - F without its cancellation (see tmm_coefficients)
     disc = A1 * A1 - 4.0 * A2 * A0
     if not disc >= 0.0:
         return math.nan
-    W = 2.0 * A0 / (-A1 + math.sqrt(disc))
+    root = math.sqrt(disc)
+    # The cancellation-free form for either sign of A1 (as slip_model.stiffness._positive_tmm_root).
+    if A1 <= 0.0:
+        W = 2.0 * A0 / (-A1 + root) if -A1 + root != 0.0 else math.nan
+    else:
+        W = (A1 + root) / (-2.0 * A2) if A2 != 0.0 else math.nan
     if 0.0 < W < math.inf:
         return W
     return math.nan

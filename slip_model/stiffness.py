@@ -32,6 +32,16 @@ _FAST_TYPES = (float, int, np.float64)
 _HALF_PI = math.pi / 2
 #: Smallest normal float: a stiffness below it is underflow garbage, not a value.
 _TINY = float(np.finfo(float).tiny)
+
+
+class OutsideModelRangeError(ValueError):
+    """The closed form has no positive stiffness at this (valid) touchdown: the model does not apply there.
+
+    Why a subclass: a caller can fall back to another model on this one case without also swallowing
+    the named argument errors every other ``ValueError`` of this module is.
+    """
+
+
 _NO_TMM_ROOT = "the TMM quadratic has no positive real root for this touchdown (outside the model's range)"
 
 
@@ -112,7 +122,9 @@ def tmm_coefficients(
     tau = nominal_stance_time(L0, theta0, u) / 6.0
     A2 = -D * tau**3
     A1 = tau * (3.0 * D - E * tau**2 + 3.0 * F * tau)
-    A0 = 3.0 * E * tau - F
+    # 3 E tau - F (spec step 8) in closed form: two terms of ~u*theta0 cancel there, and at a
+    # huge speed their rounding left A0 <= 0, a TMM "without a root" where it always has one.
+    A0 = g * L0 * np.sin(theta0) / u - vy0
     return TMMCoefficients(D, E, F, tau, A2, A1, A0)
 
 
@@ -138,8 +150,9 @@ def tmm_stiffness(
         Stiffness in N/m (float for scalar input, ndarray otherwise).
 
     Raises:
-        ValueError: an argument is out of its domain (named), or the quadratic has no positive
-            real root at some input (the TMM does not apply there).
+        ValueError: an argument is out of its domain (named).
+        OutsideModelRangeError: the quadratic has no positive real root at some input (the TMM does
+            not apply there).
     """
     fast = fast_scalar_touchdown(mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
     if fast is not None:
@@ -148,13 +161,16 @@ def tmm_stiffness(
     with np.errstate(all="ignore"):
         c = tmm_coefficients(*td[:5], gravity=td.gravity)
         discriminant = c.A1**2 - 4.0 * c.A2 * c.A0
-        omega_squared = 2.0 * c.A0 / (-c.A1 + np.sqrt(discriminant))
+        root = np.sqrt(discriminant)
+        # The positive root in the form without cancellation for either sign of A1 (A2 < 0 < A0):
+        # -A1 + root loses every digit when A1 > 0 (touchdown angles beyond ~55 deg, huge speeds).
+        omega_squared = np.where(c.A1 <= 0, 2.0 * c.A0 / (-c.A1 + root), (c.A1 + root) / (-2.0 * c.A2))
     terms_finite = np.all([np.isfinite(term) for term in c], axis=0)
     if not np.all(terms_finite):
         index = tuple(np.argwhere(~terms_finite)[0])
         _check_result(math.nan, tuple(float(a[index]) for a in td), "TMM")
     if not np.all(np.isfinite(omega_squared) & (omega_squared > 0)):
-        raise ValueError(_NO_TMM_ROOT)
+        raise OutsideModelRangeError(_NO_TMM_ROOT)
     with np.errstate(over="ignore", under="ignore"):
         stiffness = td.mass * omega_squared
     return scalar_or_array(_check_results(stiffness, td, "TMM"))
@@ -169,15 +185,25 @@ def _tmm_scalar(m: float, L0: float, theta0: float, u: float, vy0: float, g: flo
     tau = 2.0 * L0 * sin0 / u / 6.0
     A2 = -D * (tau * tau * tau)
     A1 = tau * (3.0 * D - E * tau * tau + 3.0 * F * tau)
-    A0 = 3.0 * E * tau - F
+    A0 = g * L0 * sin0 / u - vy0  # = 3 E tau - F without its cancellation (see tmm_coefficients)
     if not all(math.isfinite(t) for t in (D, E, F, tau, A2, A1, A0)):
         _check_result(math.nan, (m, L0, theta0, u, vy0, g), "TMM")
     discriminant = A1 * A1 - 4.0 * A2 * A0
-    denominator = -A1 + math.sqrt(discriminant) if discriminant >= 0 else math.nan
-    omega_squared = 2.0 * A0 / denominator if denominator != 0 else math.nan
+    omega_squared = _positive_tmm_root(A2, A1, A0, discriminant)
     if not (math.isfinite(omega_squared) and omega_squared > 0):
-        raise ValueError(_NO_TMM_ROOT)
+        raise OutsideModelRangeError(_NO_TMM_ROOT)
     return _check_result(m * omega_squared, (m, L0, theta0, u, vy0, g), "TMM")
+
+
+def _positive_tmm_root(A2: float, A1: float, A0: float, discriminant: float) -> float:
+    """The positive root W of ``A2 W^2 + A1 W + A0`` (A2 < 0 < A0), NaN if none: the form without cancellation."""
+    if not discriminant >= 0:
+        return math.nan
+    root = math.sqrt(discriminant)
+    if A1 <= 0:
+        denominator = -A1 + root
+        return 2.0 * A0 / denominator if denominator != 0 else math.nan
+    return (A1 + root) / (-2.0 * A2) if A2 != 0 else math.nan
 
 
 def hmm_stiffness(
@@ -314,7 +340,7 @@ def tmm_implicit_stiffness(
     stance_time = 6.0 * c.tau
     omega_squared = _implicit_omega_squared(c.D.ravel(), c.E.ravel(), c.F.ravel(), stance_time.ravel())
     if not np.all(np.isfinite(omega_squared)):
-        raise ValueError(_NO_IMPLICIT_ROOT)
+        raise OutsideModelRangeError(_NO_IMPLICIT_ROOT)
     with np.errstate(all="ignore"):
         stiffness = td.mass * omega_squared.reshape(stance_time.shape)
     return scalar_or_array(_check_results(stiffness, td, "TMM-implicit"))
@@ -331,6 +357,6 @@ def _tmm_implicit_scalar(m: float, L0: float, theta0: float, u: float, vy0: floa
         _check_result(math.nan, values, "TMM-implicit")
     phase = _nearest_symmetry_phase(D, E, F, stance_time)
     if not math.isfinite(phase):
-        raise ValueError(_NO_IMPLICIT_ROOT)
+        raise OutsideModelRangeError(_NO_IMPLICIT_ROOT)
     omega = 2.0 * phase / stance_time
     return _check_result(m * omega * omega, values, "TMM-implicit")

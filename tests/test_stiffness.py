@@ -2,11 +2,13 @@
 
 import math
 
+import mpmath
 import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from slip_model.stance_compiled import tmm_omega_squared
 from slip_model.stiffness import hmm_stiffness, tmm_coefficients, tmm_implicit_stiffness, tmm_stiffness
 
 MASS, LEG, ANGLE, SPEED, VY, G = 30.0, 1.0, math.radians(30.0), 10.0, -1.0, 9.81
@@ -54,6 +56,41 @@ def test_tmm_implicit_solves_the_symmetry_equation() -> None:
     half = omega * 0.1 / 2
     assert C1 * math.sin(half) - C2 * math.cos(half) == pytest.approx(0.0, abs=1e-9)
     assert 0 < half < math.pi  # the branch nearest pi/2, not another half period
+
+
+def tmm_reference(mass: float, leg: float, angle: float, speed: float, vy: float, gravity: float) -> float:
+    """K_TMM from the spec's formulas (section 3, step 8) in 60-digit arithmetic: no rounding can cancel there."""
+    with mpmath.workdps(60):
+        m, L0, th, u, v, g = (mpmath.mpf(x) for x in (mass, leg, angle, speed, vy, gravity))
+        c, s, t = mpmath.cos(th), mpmath.sin(th), mpmath.tan(th)
+        D = L0 * (c - 1 + t**2 / 2)
+        E = g - u**2 / (L0 * c**2)
+        F = v - u * s / c**2
+        tau = 2 * L0 * s / u / 6
+        A2, A1, A0 = -D * tau**3, tau * (3 * D - E * tau**2 + 3 * F * tau), 3 * E * tau - F
+        return float(m * 2 * A0 / (-A1 + mpmath.sqrt(A1**2 - 4 * A2 * A0)))
+
+
+#: Touchdowns where double rounding broke the closed form: 3 E tau - F cancels at huge speed (A0 came
+#: out <= 0, "no root"), -A1 + sqrt(...) cancels where A1 > 0 (angles beyond ~55 deg).
+EXTREME_TOUCHDOWNS = [
+    (30.0, 0.79, 0.22, 3.24e8, 0.0, 9.81),
+    (30.0, 0.6, 0.35, 2.0e6, -1e-3, 0.1),
+    (30.0, 2.3, 1.5, 1.86e8, 0.0, 9.81),
+    (30.0, 0.6, math.radians(75.0), 5.0, -0.5, 9.81),
+    (30.0, 0.6, math.radians(85.0), 12.0, 0.0, 9.81),
+]
+
+
+@pytest.mark.parametrize(("mass", "leg", "angle", "speed", "vy", "gravity"), EXTREME_TOUCHDOWNS)
+def test_tmm_keeps_its_root_where_rounding_cancelled(mass, leg, angle, speed, vy, gravity) -> None:
+    expected = tmm_reference(mass, leg, angle, speed, vy, gravity)
+    assert expected > 0
+    scalar = tmm_stiffness(mass, leg, angle, speed, vy, gravity=gravity)
+    vector = tmm_stiffness(np.array([mass]), leg, angle, speed, vy, gravity=gravity)[0]
+    compiled = mass * tmm_omega_squared(leg, angle, speed, vy, gravity)
+    for value in (scalar, vector, compiled):
+        assert value == pytest.approx(expected, rel=1e-9)
 
 
 @pytest.mark.parametrize("function", FUNCTIONS)
