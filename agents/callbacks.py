@@ -61,6 +61,7 @@ class ResumableEvalCallback(EvalCallback):
 
     The best model goes to ``best/best_model.zip`` (temp file + rename) with its score in
     ``best/best_score.json``; after every evaluation the whole history goes to ``eval/history.json``.
+    The model at the end of training is evaluated as well (unless the last evaluation was at that step).
     ``history`` (from a checkpoint) pre-fills the evaluations and the best score, so a resumed run only
     replaces the best model with a better one.
     """
@@ -75,6 +76,17 @@ class ResumableEvalCallback(EvalCallback):
             self.evaluations_results = [list(r) for r in history["results"]]
             self.evaluations_length = [list(r) for r in history["ep_lengths"]]
             self.best_mean_reward = float(history["best_mean_reward"])
+
+    def _on_training_end(self) -> None:
+        # The model that training ends with (at the wall-time cap, usually between two scheduled
+        # evaluations) is evaluated too, so it can be chosen as the best like every other.
+        if self.evaluations_timesteps and self.evaluations_timesteps[-1] == self.num_timesteps:
+            return
+        every, self.eval_freq = self.eval_freq, 1
+        try:
+            self._on_step()
+        finally:
+            self.eval_freq = every
 
     def history(self) -> dict[str, Any]:
         """What a checkpoint records of the evaluations so far (JSON-serialisable)."""
@@ -113,7 +125,7 @@ class ResumableCheckpointCallback(CheckpointCallback):
 
     ``ppo_residual_<steps>_steps.json`` holds the config, the evaluation history and best score, and
     the random state of the training envs, torch and NumPy; it is written before the zip, so a zip
-    always has its state.
+    always has its state. One more is written when training ends, after the final evaluation.
     """
 
     def __init__(self, config: ResidualTrainingConfig, evaluation: ResumableEvalCallback, **kwargs: Any) -> None:
@@ -122,10 +134,19 @@ class ResumableCheckpointCallback(CheckpointCallback):
 
     def _on_step(self) -> bool:
         if self.n_calls % self.save_freq == 0:
-            path = Path(self._checkpoint_path(extension="zip"))
-            atomic_write_text(path.with_suffix(".json"), json.dumps(self.run_state()) + "\n")
-            _save_model_atomically(self.model, path, self.config)
+            self._save()
         return True
+
+    def _on_training_end(self) -> None:
+        # A last checkpoint where training stopped (the wall-time cap), after the evaluation of that
+        # model, so that a resume continues from the end with the whole history and best score.
+        self.num_timesteps = self.model.num_timesteps
+        self._save()
+
+    def _save(self) -> None:
+        path = Path(self._checkpoint_path(extension="zip"))
+        atomic_write_text(path.with_suffix(".json"), json.dumps(self.run_state()) + "\n")
+        _save_model_atomically(self.model, path, self.config)
 
     def run_state(self) -> dict[str, Any]:
         import torch

@@ -7,9 +7,10 @@ wall-time cap: :mod:`agents.callbacks`) -> ``learn`` -> save. PPO gets the ``ppo
 (:data:`agents.config.CONFIG_IN_ZIP`).
 
 Output folder (default ``runs/ppo_residual``):
-``checkpoints/ppo_residual_<steps>_steps.zip`` each with its ``.json`` run state, ``best/best_model.zip``
-and ``best/best_score.json`` (by the evaluation callback), ``final_model.zip`` and ``final_model.yaml``
-(the config it was trained with; the residual section is what
+``checkpoints/ppo_residual_<steps>_steps.zip`` each with its ``.json`` run state (every
+``checkpoint_every_steps`` and where training stopped), ``best/best_model.zip`` and
+``best/best_score.json`` (by the evaluation callback, which also evaluates the model training ends
+with), ``final_model.zip`` and ``final_model.yaml`` (the config it was trained with; the residual section is what
 :func:`agents.residual_policy.load_residual_policy` reads), ``tensorboard/``, ``eval/history.json``,
 ``training_curve.png`` (the rollout and evaluation returns read from the TensorBoard logs).
 Every model, checkpoint and state file is written to a temporary file and renamed into place.

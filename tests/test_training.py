@@ -43,7 +43,7 @@ def test_train_save_reload_predict_and_resume(tmp_path: Path, configs_dir: Path)
     from agents.residual import residual_observation, residual_to_action
     from slip_bench.cli import main
 
-    config = tiny_config(configs_dir, total_timesteps=256)
+    config = tiny_config(configs_dir, total_timesteps=384)
     run = tmp_path / "run"
     final = train(config, run, progress=False)
     assert final.is_file()
@@ -52,7 +52,7 @@ def test_train_save_reload_predict_and_resume(tmp_path: Path, configs_dir: Path)
 
     assert zip_config(final) == config  # and inside the model zip, beside SB3's own hyperparameters
     checkpoints = sorted((run / "checkpoints").glob("ppo_residual_*_steps.zip"))
-    assert [p.name for p in checkpoints] == ["ppo_residual_128_steps.zip", "ppo_residual_256_steps.zip"]
+    assert [p.name for p in checkpoints] == [f"ppo_residual_{n}_steps.zip" for n in (128, 256, 384)]
     assert all(p.with_suffix(".json").is_file() for p in checkpoints), "a checkpoint without its run state"
     assert any((run / "tensorboard").rglob("events.out.tfevents.*"))
     assert (run / "best" / "best_model.zip").is_file(), "the eval callback kept no best model"
@@ -73,6 +73,8 @@ def test_train_save_reload_predict_and_resume(tmp_path: Path, configs_dir: Path)
     # Resume from the last checkpoint through the CLI, without --config: the recorded config is used.
     last = checkpoints[-1]
     history = json.loads((run / "eval" / "history.json").read_text())
+    # Every 256 steps, and the model training ended with (384 steps) as well.
+    assert history["timesteps"] == [256, 384]
     best_before = json.loads((run / "best" / "best_score.json").read_text())["best_mean_reward"]
     best_bytes = (run / "best" / "best_model.zip").read_bytes()
     resumed_dir = tmp_path / "resumed"
@@ -91,10 +93,11 @@ def test_train_save_reload_predict_and_resume(tmp_path: Path, configs_dir: Path)
     assert best_after == pytest.approx(max(means)) and best_after >= best_before
     if best_after == best_before:
         assert (resumed_dir / "best" / "best_model.zip").read_bytes() == best_bytes
-    # The optimizer continues from the checkpoint's Adam state: 2 more rollouts x 2 epochs x 2 batches.
+    assert after["timesteps"] == [256, 384, 512]  # the resumed run's final model was evaluated too
+    # The optimizer continues from the checkpoint's Adam state: 1 more rollout x 2 epochs x 2 batches.
     start_steps = _adam_steps(PPO.load(last))
     assert start_steps > 0
-    assert _adam_steps(PPO.load(resumed)) == start_steps + 2 * 2 * 2
+    assert _adam_steps(PPO.load(resumed)) == start_steps + 1 * 2 * 2
 
 
 @pytest.mark.slow
