@@ -9,7 +9,7 @@ ppo:
   n_steps: 256
   batch_size: 128
   n_epochs: 10
-  learning_rate: 3.0e-4
+  learning_rate: 1.0e-3        # chosen on validation return: 188.0 vs 175.0 for 3e-4 in the same 9 min
   gamma: 0.9
   gae_lambda: 0.9
   clip_range: 0.2

@@ -7,7 +7,7 @@ ppo:
   n_steps: 256
   batch_size: 128
   n_epochs: 10
-  learning_rate: 0.0003
+  learning_rate: 0.001
   gamma: 0.9
   gae_lambda: 0.9
   clip_range: 0.2
