@@ -180,6 +180,13 @@ class TMMResidualWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         observation, info = self.env.reset(seed=seed, options=options)
+        # A wrapper below may rebuild the hopper on reset (a randomised leg in training): TMM plans
+        # for the robot it drives now, as it does for each robot of an evaluation or a sweep.
+        robot, strategy = env_robot_and_strategy(self.env.unwrapped)
+        if robot is not None:
+            self.tmm.robot = robot
+        if strategy is not None:
+            self.tmm.strategy = strategy
         self.tmm.reset()
         return self._observe(observation), info
 

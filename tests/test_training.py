@@ -9,7 +9,7 @@ import pytest
 
 from agents.config import load_training_config
 from agents.residual_policy import load_residual_policy
-from agents.training_envs import RandomTrainingEpisodes, _make_hopper, random_multistep_speeds
+from agents.training_envs import RandomTrainingEpisodes, _make_hopper, make_training_env, random_multistep_speeds
 from slip_common.config import ConfigError
 from slip_model.observation import OBSERVATION_SIZE
 
@@ -247,4 +247,21 @@ def test_randomised_leg_lengths_always_give_a_valid_robot(configs_dir: Path) -> 
         lengths.append(hopper.leg_rest_length_m)
         assert hopper.leg_compression_max_m < hopper.leg_rest_length_m - hopper.thigh_length_m
     assert min(lengths) < 0.55  # a leg the nominal 0.3 m thigh and 0.25 m travel do not fit
+    env.close()
+
+
+def test_the_residual_base_plans_for_the_randomised_leg(configs_dir: Path) -> None:
+    # TMM under the residual sized the spring for the nominal 0.6 m leg after the training wrapper
+    # had rebuilt the hopper with another: the residual then learned to correct a wrong base.
+    config = tiny_config(configs_dir, 64)
+    config = dataclasses.replace(config, training=dataclasses.replace(config.training,
+                                                                      randomize_leg_length_fraction=0.3))
+    env = make_training_env(config)
+    lengths = set()
+    for seed in range(4):
+        env.reset(seed=seed)
+        driven = env.unwrapped.robot.leg_rest_length_m
+        assert env.tmm.robot.leg_rest_length_m == driven
+        lengths.add(round(driven, 6))
+    assert len(lengths) == 4 and 0.6 not in lengths
     env.close()
