@@ -18,7 +18,7 @@ default_ppo: &ppo
   n_steps: 256
   batch_size: 128
   n_epochs: 10
-  learning_rate: !!float 3e-4
+  learning_rate: !!float 1e-3
   gamma: 0.9
   gae_lambda: 0.9
   clip_range: 0.2
