@@ -37,8 +37,8 @@ _TINY = float(np.finfo(float).tiny)
 class OutsideModelRangeError(ValueError):
     """The closed form has no positive stiffness at this (valid) touchdown: the model does not apply there.
 
-    Why a subclass: a caller can fall back to another model on this one case without also swallowing
-    the named argument errors every other ``ValueError`` of this module is.
+    Why a subclass: a caller can tell the model's own limit from the named argument errors that every
+    other ``ValueError`` of this module is.
     """
 
 
