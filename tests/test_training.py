@@ -112,7 +112,8 @@ def test_resume_refuses_a_changed_config(tmp_path: Path, configs_dir: Path) -> N
     with zipfile.ZipFile(checkpoint, "w") as archive:  # the config check comes before the zip is read
         archive.writestr("data", "{}")
     checkpoint.with_suffix(".json").write_text(json.dumps({"config": dump_training_config(config)}))
-    changed = dataclasses.replace(config, ppo=dataclasses.replace(config.ppo, learning_rate=1e-3))
+    doubled = 2 * config.ppo.learning_rate
+    changed = dataclasses.replace(config, ppo=dataclasses.replace(config.ppo, learning_rate=doubled))
     with pytest.raises(ConfigError, match=r"ppo\.learning_rate"):
         train(changed, tmp_path / "again", resume=checkpoint, progress=False)
     assert not (tmp_path / "again").exists()
