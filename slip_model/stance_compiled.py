@@ -196,6 +196,22 @@ def _residual(criterion, w, L0, theta0, u, vy0, g, nominal_time):
 
 
 @numba.njit(cache=True)
+def positive_tmm_root(A2, A1, A0):
+    """The positive root W of ``A2 W^2 + A1 W + A0`` (A2 < 0 < A0), NaN if none.
+
+    Why this form: ``2 A0 / (-A1 + sqrt(...))`` loses every digit when A1 > 0 (touchdown angles beyond
+    ~55 deg, huge speeds), so that sign takes the other, equivalent form.
+    """
+    disc = A1 * A1 - 4.0 * A2 * A0
+    if not disc >= 0.0:
+        return math.nan
+    root = math.sqrt(disc)
+    if A1 <= 0.0:
+        return 2.0 * A0 / (-A1 + root) if -A1 + root != 0.0 else math.nan
+    return (A1 + root) / (-2.0 * A2) if A2 != 0.0 else math.nan
+
+
+@numba.njit(cache=True)
 def tmm_omega_squared(L0, theta0, u, vy0, g):
     """The TMM ``W = k/m`` (1/s^2) of spec section 3 step 8, or NaN where it has no positive root."""
     cos0, tan0 = math.cos(theta0), math.tan(theta0)
@@ -206,15 +222,7 @@ def tmm_omega_squared(L0, theta0, u, vy0, g):
     A2 = -D * tau**3
     A1 = tau * (3.0 * D - E * tau * tau + 3.0 * F * tau)
     A0 = g * L0 * math.sin(theta0) / u - vy0  # = 3 E tau - F without its cancellation (see tmm_coefficients)
-    disc = A1 * A1 - 4.0 * A2 * A0
-    if not disc >= 0.0:
-        return math.nan
-    root = math.sqrt(disc)
-    # The cancellation-free form for either sign of A1 (as slip_model.stiffness._positive_tmm_root).
-    if A1 <= 0.0:
-        W = 2.0 * A0 / (-A1 + root) if -A1 + root != 0.0 else math.nan
-    else:
-        W = (A1 + root) / (-2.0 * A2) if A2 != 0.0 else math.nan
+    W = positive_tmm_root(A2, A1, A0)
     if 0.0 < W < math.inf:
         return W
     return math.nan

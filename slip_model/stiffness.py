@@ -25,6 +25,7 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from slip_model.stance_compiled import positive_tmm_root
 from slip_model.touchdown import extreme_argument, nominal_stance_time, scalar_or_array, validate_touchdown
 
 _NAMES = ("mass", "leg_length", "touchdown_angle", "forward_speed", "vertical_speed", "gravity")
@@ -162,8 +163,7 @@ def tmm_stiffness(
         c = tmm_coefficients(*td[:5], gravity=td.gravity)
         discriminant = c.A1**2 - 4.0 * c.A2 * c.A0
         root = np.sqrt(discriminant)
-        # The positive root in the form without cancellation for either sign of A1 (A2 < 0 < A0):
-        # -A1 + root loses every digit when A1 > 0 (touchdown angles beyond ~55 deg, huge speeds).
+        # positive_tmm_root's cancellation-free form, element-wise.
         omega_squared = np.where(c.A1 <= 0, 2.0 * c.A0 / (-c.A1 + root), (c.A1 + root) / (-2.0 * c.A2))
     terms_finite = np.all([np.isfinite(term) for term in c], axis=0)
     if not np.all(terms_finite):
@@ -188,22 +188,10 @@ def _tmm_scalar(m: float, L0: float, theta0: float, u: float, vy0: float, g: flo
     A0 = g * L0 * sin0 / u - vy0  # = 3 E tau - F without its cancellation (see tmm_coefficients)
     if not all(math.isfinite(t) for t in (D, E, F, tau, A2, A1, A0)):
         _check_result(math.nan, (m, L0, theta0, u, vy0, g), "TMM")
-    discriminant = A1 * A1 - 4.0 * A2 * A0
-    omega_squared = _positive_tmm_root(A2, A1, A0, discriminant)
+    omega_squared = positive_tmm_root(A2, A1, A0)
     if not (math.isfinite(omega_squared) and omega_squared > 0):
         raise OutsideModelRangeError(_NO_TMM_ROOT)
     return _check_result(m * omega_squared, (m, L0, theta0, u, vy0, g), "TMM")
-
-
-def _positive_tmm_root(A2: float, A1: float, A0: float, discriminant: float) -> float:
-    """The positive root W of ``A2 W^2 + A1 W + A0`` (A2 < 0 < A0), NaN if none: the form without cancellation."""
-    if not discriminant >= 0:
-        return math.nan
-    root = math.sqrt(discriminant)
-    if A1 <= 0:
-        denominator = -A1 + root
-        return 2.0 * A0 / denominator if denominator != 0 else math.nan
-    return (A1 + root) / (-2.0 * A2) if A2 != 0 else math.nan
 
 
 def hmm_stiffness(
