@@ -1,4 +1,4 @@
-"""Behaviour regression: a few hops per policy must match the committed reference bit for bit.
+"""Behaviour regression: a few hops per policy must match the committed reference (see the tolerances below).
 
 The reference ``tests/data/golden_hops.json`` was recorded by ``benchmarks/golden_hops.py`` before the
 layering refactor (issue 11), with the simulator build pinned in ``constraints-cpu.txt``. On that
@@ -35,7 +35,7 @@ def test_reference_covers_every_case() -> None:
 
 @pytest.mark.slow
 @pytest.mark.parametrize(("profile", "policy", "hops"), GOLDEN.CASES, ids=[f"{p}-{q}" for p, q, _ in GOLDEN.CASES])
-def test_hops_are_bitwise_identical(profile: str, policy: str, hops: int) -> None:
+def test_hops_match_the_reference(profile: str, policy: str, hops: int) -> None:
     rows = GOLDEN.record(profile, policy, hops)
     expected = REFERENCE[f"{profile}-{policy}"]
     assert len(rows) == len(expected)
