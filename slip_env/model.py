@@ -62,7 +62,7 @@ def build_model(config: HopperConfig) -> mujoco.MjModel:
 
 @dataclasses.dataclass(frozen=True)
 class HopperIndices:
-    """Addresses in ``qpos``/``qvel``/``ctrl`` and ids of the hopper's named elements."""
+    """Addresses in ``qpos``/``qvel``/``ctrl``/``sensordata`` and ids of the hopper's named elements."""
 
     qpos_x: int
     qpos_z: int
@@ -81,6 +81,7 @@ class HopperIndices:
     floor_geom: int
     torso_body: int
     camera: int
+    foot_contact_sensor: int
 
     @classmethod
     def of(cls, model: mujoco.MjModel) -> HopperIndices:
@@ -112,4 +113,5 @@ class HopperIndices:
             floor_geom=named(mujoco.mjtObj.mjOBJ_GEOM, "floor"),
             torso_body=named(mujoco.mjtObj.mjOBJ_BODY, "torso"),
             camera=named(mujoco.mjtObj.mjOBJ_CAMERA, "side_track"),
+            foot_contact_sensor=int(model.sensor_adr[named(mujoco.mjtObj.mjOBJ_SENSOR, "foot_contact")]),
         )

@@ -19,9 +19,10 @@ import math
 import mujoco
 import numpy as np
 
-from slip_env.config import EnvConfig, HopperConfig
-from slip_env.controller import LiftoffDetector, hip_extension_rate
+from slip_env.config import ControllerConfig, EnvConfig, HopperConfig
+from slip_env.controller import LiftoffDetector, controller_params, hip_extension_rate
 from slip_env.model import HopperIndices, build_model
+from slip_env.mujoco_native import views_of
 from slip_model.stance import NoStanceSolutionError, numerical_stiffness, simulate_stance
 
 #: Body : leg mass ratio that makes the leg's inertia negligible in the check.
@@ -118,6 +119,7 @@ def mujoco_stance(
     max_slip = 0.0
     max_pitch = 0.0
     liftoff = LiftoffDetector(model.opt.timestep)
+    params, views = controller_params(ControllerConfig(), config, ids)[0], views_of(model, data)
     outcome = "timeout"
     while data.time < max_time_s:
         mujoco.mj_step(model, data)
@@ -125,7 +127,7 @@ def mujoco_stance(
         max_compression = max(max_compression, compression)
         max_slip = max(max_slip, abs(float(data.geom_xpos[ids.foot_geom][0]) - foot_x0))
         max_pitch = max(max_pitch, abs(float(data.qpos[ids.qpos_pitch])))
-        if liftoff.update(data.ncon > 0, max_compression, hip_extension_rate(data, ids), data, compression):
+        if liftoff.update(data.ncon > 0, max_compression, hip_extension_rate(params, views), data, compression):
             outcome = "liftoff"
             break
         if data.qpos[ids.qpos_z] < 0.1 * leg_length:

@@ -59,4 +59,9 @@
          stance; the controller rewrites its gain and bias at phase changes -->
     <general name="leg_motor" joint="leg" gaintype="fixed" biastype="affine" gainprm="1" biasprm="0 0 0"/>
   </actuator>
+  <sensor>
+    <!-- contacts of the foot found in the step (the foot and the floor are the only colliding geoms, so
+         this is d.ncon): an array the compiled hop loop reads, where d.ncon is a struct field -->
+    <contact name="foot_contact" geom1="foot" data="found" num="1"/>
+  </sensor>
 </mujoco>

@@ -1,0 +1,381 @@
+"""The compiled physics loop of one hop, apex to apex: MuJoCo steps, events, measurements.
+
+:func:`hop_kernel` steps MuJoCo (its C ``mj_step``, :mod:`slip_env.mujoco_native`) and runs the
+three-part controller's laws (:mod:`slip_env.controller`) without coming back to Python until the
+hop is over, a video frame is due, or the next steps need another timestep (``m.opt.timestep`` is a
+struct field the compiled code cannot reach; a hop changes it at a handful of phase boundaries).
+It returns a code saying which (:data:`HOP_DONE`, :data:`HOP_FRAME`, :data:`HOP_SET_TIMESTEP`);
+the hop's whole state is in a :data:`HOP_STATE` record, so the caller does what the code asks and
+calls it again, and it resumes where it stopped (``resume``).
+
+Steps: far from any event the loop advances one control period at ``flight_timestep_s`` (``nstep``
+physics steps); near touchdown (the foot closer to the floor than it can travel in a period), during
+the soft landing (a few steps per update), in stance (every step, so that contact, dropouts and
+liftoff are seen at every step) and before the apex (the ballistic time to it under 1.5 periods) it
+steps at ``timestep_s``. Events are therefore located to one stance step; the slow checks (slip,
+termination) run once per control period. Contact is the foot's contact sensor (the contacts MuJoCo
+found in the step, as ``d.ncon`` counts them: the foot and the floor are the only colliding geoms).
+The clock is kept here as MuJoCo keeps ``d.time`` (``time += timestep`` each step).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from slip_env import controller as law
+from slip_env.controller import ASCENT, COMPRESSION, DESCENT, LOADED_COMPRESSION_M, REBOUND
+from slip_env.mujoco_native import UNSTABLE_WARNING_INDICES, MujocoViews, mj_step
+
+#: Update interval of the soft-landing servo in the last ``landing_window_s`` before touchdown, s.
+LANDING_UPDATE_S = 1e-4
+
+# What the kernel returns: the hop is over; a frame is due (render, then call again); set
+# ``m.opt.timestep`` to the record's ``requested_timestep_s``, then call again.
+HOP_DONE, HOP_FRAME, HOP_SET_TIMESTEP = 0, 1, 2
+
+# Where the kernel goes on when called: the hop's start; the top of a control pass; the flight
+# advance already planned; the stance steps; nowhere (the hop is over, a last frame was due).
+RESUME_START, RESUME_TOP, RESUME_FLIGHT_ADVANCE, RESUME_STANCE, RESUME_FINISHED = 0, 1, 2, 3, 4
+
+#: The hop's ``termination`` codes, in the order of their names (0 = none).
+TERMINATION_NAMES: tuple[str | None, ...] = (None, "unstable", "fall_height", "fall_pitch", "no_apex", "foot_slip")
+NO_TERMINATION, UNSTABLE, FALL_HEIGHT, FALL_PITCH, NO_APEX, FOOT_SLIP = range(len(TERMINATION_NAMES))
+
+#: Fixed per env: the loop's step sizes and thresholds, and where the foot and its sensor are.
+LOOP_PARAMS = np.dtype(
+    [
+        ("stance_timestep_s", "f8"),
+        ("flight_timestep_s", "f8"),
+        ("steps_per_period", "i8"),
+        ("period_s", "f8"),
+        ("landing_steps", "i8"),
+        ("foot_geom", "i8"),
+        ("foot_radius_m", "f8"),
+        ("contact_sensor", "i8"),
+        ("fall_height_m", "f8"),
+        ("fall_pitch_rad", "f8"),
+        ("foot_slip_max_m", "f8"),
+        ("apex_time_cap_s", "f8"),
+    ]
+)
+
+#: One hop: its command, the loop's place and clock, the stance's running values, and the
+#: measurements (NaN = not reached; ``termination`` a code of :data:`TERMINATION_NAMES`).
+HOP_STATE = np.dtype(
+    [
+        # the command and the hop's inputs
+        ("stiffness_n_per_m", "f8"),
+        ("touchdown_angle_rad", "f8"),
+        ("apex_height_error_m", "f8"),
+        # the loop
+        ("resume", "i8"),
+        ("phase", "i8"),
+        ("period_due", "?"),
+        ("pending_steps", "i8"),
+        ("time_s", "f8"),
+        ("start_time_s", "f8"),
+        ("next_update_s", "f8"),
+        ("current_timestep_s", "f8"),
+        ("requested_timestep_s", "f8"),
+        ("frame_period_s", "f8"),
+        ("next_frame_s", "f8"),
+        ("physics_steps", "i8"),
+        # the stance
+        ("touchdown_time_s", "f8"),
+        ("touchdown_foot_x_m", "f8"),
+        ("touchdown_leg_angle_rad", "f8"),
+        ("stance_steps_without_contact", "i8"),
+        ("running_max_compression_m", "f8"),
+        ("running_peak_force_n", "f8"),
+        ("running_max_slip_m", "f8"),
+        # the measurements
+        ("stance_time_s", "f8"),
+        ("touchdown_angle_measured_rad", "f8"),
+        ("liftoff_angle_rad", "f8"),
+        ("touchdown_vertical_speed_m_per_s", "f8"),
+        ("max_compression_m", "f8"),
+        ("peak_leg_force_n", "f8"),
+        ("thrust_force_n", "f8"),
+        ("foot_slip_m", "f8"),
+        ("contact_dropouts", "i8"),
+        ("apex_height_m", "f8"),
+        ("forward_speed_m_per_s", "f8"),
+        ("termination", "i8"),
+    ]
+)
+
+
+def start_hop(
+    hop: np.ndarray,
+    stiffness_n_per_m: float,
+    touchdown_angle_rad: float,
+    apex_height_error_m: float,
+    time_s: float,
+    timestep_s: float,
+    frame_period_s: float | None,
+) -> None:
+    """Set the one-row :data:`HOP_STATE` array ``hop`` for a hop from the apex at ``time_s`` (MuJoCo's
+    clock) with the model at ``timestep_s``; frames every ``frame_period_s`` (None = none)."""
+    hop[0] = np.zeros(1, HOP_STATE)[0]
+    h = hop[0]
+    for name in (
+        "stance_time_s",
+        "touchdown_angle_measured_rad",
+        "liftoff_angle_rad",
+        "touchdown_vertical_speed_m_per_s",
+        "max_compression_m",
+        "peak_leg_force_n",
+        "thrust_force_n",
+        "foot_slip_m",
+        "apex_height_m",
+        "forward_speed_m_per_s",
+    ):
+        h[name] = math.nan
+    h["stiffness_n_per_m"] = stiffness_n_per_m
+    h["touchdown_angle_rad"] = touchdown_angle_rad
+    h["apex_height_error_m"] = apex_height_error_m
+    h["resume"] = RESUME_START
+    h["phase"] = DESCENT
+    h["time_s"] = h["start_time_s"] = time_s
+    h["next_update_s"] = -math.inf
+    h["current_timestep_s"] = timestep_s
+    h["frame_period_s"] = frame_period_s if frame_period_s else math.inf
+    h["next_frame_s"] = time_s if frame_period_s else math.inf
+
+
+@njit(cache=True)
+def has_unstable_warning(v: MujocoViews) -> bool:
+    """Whether MuJoCo has flagged an unstable or overflowing state (:data:`UNSTABLE_WARNING_INDICES`)."""
+    for index in UNSTABLE_WARNING_INDICES:  # noqa: SIM110 (a loop compiles; any() over a generator may not)
+        if v.warning_counts[index] > 0:
+            return True
+    return False
+
+
+@njit(cache=True)
+def state_is_finite(v: MujocoViews) -> bool:
+    """Whether every position and velocity is finite (one reduction: any NaN or inf makes the sum so)."""
+    return math.isfinite(v.qpos.sum() + v.qvel.sum())
+
+
+@njit(cache=True)
+def termination(p, lp, h, v: MujocoViews) -> int:
+    """The hop's termination code now (:data:`NO_TERMINATION` while it may go on)."""
+    if has_unstable_warning(v) or not state_is_finite(v):
+        return UNSTABLE
+    if v.qpos[p.qpos_z] < lp.fall_height_m:
+        return FALL_HEIGHT
+    if abs(v.qpos[p.qpos_pitch]) > lp.fall_pitch_rad:
+        return FALL_PITCH
+    if h.time_s - h.start_time_s > lp.apex_time_cap_s:
+        return NO_APEX
+    return NO_TERMINATION
+
+
+@njit(cache=True)
+def _in_contact(lp, v: MujocoViews) -> bool:
+    return v.sensordata[lp.contact_sensor] > 0.0
+
+
+@njit(cache=True)
+def _step(h, v: MujocoViews, steps: int) -> None:
+    """``steps`` physics steps at the model's timestep, the clock kept as MuJoCo keeps ``d.time``."""
+    dt = h.current_timestep_s
+    for _ in range(steps):
+        mj_step(v.model_address, v.data_address)
+        h.time_s += dt
+    h.physics_steps += steps
+
+
+@njit(cache=True)
+def flight_step_size(p, lp, c, h, v: MujocoViews) -> tuple[float, int]:
+    """``(timestep s, steps)`` of the next flight advance: a whole control period at the flight step
+    far from any event, the stance step (a few at a time) near touchdown, the landing and the apex."""
+    qvel, period = v.qvel, lp.period_s
+    nstep = 1
+    if h.phase == DESCENT:
+        clearance = v.geom_xpos[lp.foot_geom, 2] - lp.foot_radius_m
+        approach = abs(qvel[p.dof_z]) + abs(qvel[p.dof_leg])
+        far = clearance > approach * period * 1.5 + 0.002 and math.isnan(c.landing_window_s)
+        if not far and clearance > approach * LANDING_UPDATE_S * 1.5 + 5e-4:
+            # The soft landing is servoed every LANDING_UPDATE_S, single steps at the floor.
+            nstep = lp.landing_steps
+    else:
+        far = qvel[p.dof_z] > 1.5 * period * p.gravity_m_per_s2
+    if far:
+        return lp.flight_timestep_s, lp.steps_per_period
+    return lp.stance_timestep_s, nstep
+
+
+@njit(cache=True)
+def on_touchdown(p, lp, c, h, v: MujocoViews) -> None:
+    """Enter stance: record the touchdown and hand over to the stance laws at once."""
+    qpos = v.qpos
+    h.phase = COMPRESSION
+    h.touchdown_time_s = h.time_s
+    h.touchdown_foot_x_m = v.geom_xpos[lp.foot_geom, 0]
+    h.touchdown_angle_measured_rad = -(qpos[p.qpos_pitch] + qpos[p.qpos_hip])
+    h.touchdown_vertical_speed_m_per_s = v.qvel[p.dof_z]
+    h.touchdown_leg_angle_rad = qpos[p.qpos_pitch] + qpos[p.qpos_hip]
+    h.stance_steps_without_contact = 0
+    law.on_touchdown(p, c, v, h.apex_height_error_m)
+    h.next_update_s = -math.inf  # the stance laws take over at once
+
+
+@njit(cache=True)
+def flight_advance(p, lp, c, h, v: MujocoViews) -> bool:
+    """Flight: the planned advance, then touchdown, apex or termination; True = the hop is over."""
+    _step(h, v, h.pending_steps)
+    if h.phase == DESCENT:
+        if _in_contact(lp, v):
+            on_touchdown(p, lp, c, h, v)
+    elif v.qvel[p.dof_z] <= 0.0:  # ascent -> apex
+        h.apex_height_m = v.qpos[p.qpos_z]
+        h.forward_speed_m_per_s = v.qvel[p.dof_x]
+        return True
+    if h.termination == NO_TERMINATION and h.period_due:
+        h.termination = termination(p, lp, h, v)
+    return h.termination != NO_TERMINATION
+
+
+@njit(cache=True)
+def on_liftoff(p, c, h, detector, liftoff_qpos: np.ndarray, v: MujocoViews) -> None:
+    """Record the stance in the hop's measurements at the liftoff the detector confirmed."""
+    # The confirming absence is the liftoff itself, not a dropout.
+    h.contact_dropouts = h.stance_steps_without_contact - detector.steps_without_contact
+    h.stance_time_s = detector.liftoff_time_s - h.touchdown_time_s
+    h.liftoff_angle_rad = liftoff_qpos[p.qpos_pitch] + liftoff_qpos[p.qpos_hip]
+    h.max_compression_m = h.running_max_compression_m
+    h.peak_leg_force_n = h.running_peak_force_n
+    h.thrust_force_n = c.thrust_force_n
+    h.foot_slip_m = h.running_max_slip_m
+    law.on_liftoff(p, c, v, liftoff_qpos[p.qpos_leg], law.mechanical_energy(v))
+
+
+# What one stance step ends in: go on stepping; back to the top of the loop (a control update is
+# due, or the stance is over); the hop is over.
+_STANCE_GOES_ON, _STANCE_PASS_OVER, _STANCE_HOP_OVER = 0, 1, 2
+
+
+@njit(cache=True)
+def stance_step(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: np.ndarray, v: MujocoViews) -> int:
+    """One stance physics step and its bookkeeping: contact, compression, force, slip, the phase
+    events (maximum compression, thrust on and off, liftoff) and the checks; a ``_STANCE_*`` code."""
+    _step(h, v, 1)
+    qpos = v.qpos
+    in_contact = _in_contact(lp, v)
+    compression = qpos[p.qpos_leg]
+    if compression > h.running_max_compression_m:
+        h.running_max_compression_m = compression
+        if c.spring_slack and compression >= 0.0:
+            law.take_up_slack(p, c, v)
+    force = law.leg_force_n(p, c, v)
+    if force > h.running_peak_force_n:
+        h.running_peak_force_n = force
+    if not in_contact:
+        h.stance_steps_without_contact += 1
+    elif h.period_due:
+        # Sliding only: a rolling sphere's centre travels foot_radius * (leg rotation).
+        rolled = lp.foot_radius_m * ((qpos[p.qpos_pitch] + qpos[p.qpos_hip]) - h.touchdown_leg_angle_rad)
+        slip = abs(v.geom_xpos[lp.foot_geom, 0] - h.touchdown_foot_x_m - rolled)
+        h.running_max_slip_m = law.py_max(h.running_max_slip_m, slip)
+    if h.phase == COMPRESSION:
+        if h.running_max_compression_m > LOADED_COMPRESSION_M and law.hip_extension_rate(p, v) > 0.0:
+            h.phase = REBOUND
+            law.on_max_compression(p, c, v, h.apex_height_error_m)
+    else:
+        if c.thrust_on != in_contact:
+            law.set_thrust(p, c, v, in_contact)
+        # The extension rate only matters until the detector has seen the rebound.
+        extension_rate = 1.0 if detector.rebounding else law.hip_extension_rate(p, v)
+        if law.liftoff_update(
+            detector,
+            in_contact,
+            h.running_max_compression_m,
+            extension_rate,
+            compression,
+            h.time_s,
+            qpos,
+            v.qvel,
+            liftoff_qpos,
+            liftoff_qvel,
+        ):
+            on_liftoff(p, c, h, detector, liftoff_qpos, v)
+            h.phase = ASCENT
+    if h.running_max_slip_m > lp.foot_slip_max_m:
+        h.foot_slip_m = h.running_max_slip_m
+        h.termination = FOOT_SLIP
+    if h.termination == NO_TERMINATION and h.period_due:
+        h.termination = termination(p, lp, h, v)
+    h.period_due = False
+    if h.termination != NO_TERMINATION:
+        return _STANCE_HOP_OVER
+    if h.phase == ASCENT or h.time_s >= h.next_update_s:
+        return _STANCE_PASS_OVER
+    return _STANCE_GOES_ON
+
+
+@njit(cache=True)
+def _frame_due(h) -> bool:
+    if h.time_s >= h.next_frame_s:
+        h.next_frame_s += h.frame_period_s
+        return True
+    return False
+
+
+@njit(cache=True)
+def hop_kernel(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: np.ndarray, v: MujocoViews) -> int:
+    """Run the hop of the :data:`HOP_STATE` record ``h`` (see :func:`start_hop`) until it is over or the
+    caller is needed; returns :data:`HOP_DONE`, :data:`HOP_FRAME` or :data:`HOP_SET_TIMESTEP`.
+
+    ``p``, ``c``: the controller's params and state (:mod:`slip_env.controller`); ``lp`` a
+    :data:`LOOP_PARAMS` record; ``detector`` a ``LIFTOFF_STATE`` record with its state arrays.
+
+    Each pass of the loop runs the controller when due (the stance laws and the slow checks every
+    control period; the flight laws before every advance, the soft landing being servoed every few
+    steps), then the flight advance or the stance steps up to the next update.
+    """
+    if h.resume == RESUME_START:
+        law.on_apex(p, c, v, h.stiffness_n_per_m, h.touchdown_angle_rad)
+        law.liftoff_reset(detector)
+        h.resume = RESUME_TOP
+    while True:
+        if h.resume == RESUME_TOP:
+            stance = h.phase == COMPRESSION or h.phase == REBOUND
+            period_due = h.time_s >= h.next_update_s
+            if period_due:
+                h.next_update_s = h.time_s + lp.period_s - 0.5 * lp.stance_timestep_s
+            if period_due or not stance:
+                law.update(p, c, v, h.phase)
+            h.period_due = period_due
+            if stance:
+                timestep = lp.stance_timestep_s
+                h.resume = RESUME_STANCE
+            else:
+                timestep, h.pending_steps = flight_step_size(p, lp, c, h, v)
+                h.resume = RESUME_FLIGHT_ADVANCE
+            if h.current_timestep_s != timestep:
+                h.requested_timestep_s = timestep
+                return HOP_SET_TIMESTEP
+        elif h.resume == RESUME_FLIGHT_ADVANCE:
+            over = flight_advance(p, lp, c, h, v)
+            h.resume = RESUME_FINISHED if over else RESUME_TOP
+            if _frame_due(h):
+                return HOP_FRAME
+            if over:
+                return HOP_DONE
+        elif h.resume == RESUME_STANCE:
+            outcome = stance_step(p, lp, c, h, detector, liftoff_qpos, liftoff_qvel, v)
+            if outcome == _STANCE_HOP_OVER:
+                h.resume = RESUME_FINISHED
+            elif outcome == _STANCE_PASS_OVER:
+                h.resume = RESUME_TOP
+            if _frame_due(h):
+                return HOP_FRAME
+            if outcome == _STANCE_HOP_OVER:
+                return HOP_DONE
+        else:
+            return HOP_DONE
