@@ -16,6 +16,7 @@ from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
 
 from slip_env import validation
 from slip_env.config import load_hopper_config
+from slip_env.display import require_window_for_human_render
 from slip_env.profiles import ConstantProfile, SpeedProfile, checked_profile
 from slip_env.simulation import HopMeasurement, HopSimulator
 from slip_model import observation as obs_layout
@@ -161,7 +162,10 @@ class SlipHopperEnv(gym.Env):
       fps=env.metadata["render_fps"])``. Call it at least once per episode: the frames are kept
       until then. Gymnasium's ``RecordVideo`` keeps only the last frame of each step's list (one
       frame per hop); :class:`slip_env.wrappers.RecordHopVideo` records them all.
-    - ``"human"``: the window is refreshed at ``render_fps`` of simulated time during the hop.
+    - ``"human"``: the window is refreshed at ``render_fps`` of simulated time during the hop. Where no
+      window can be opened (no ``DISPLAY`` / ``WAYLAND_DISPLAY`` on Linux, or ``MUJOCO_GL`` set to
+      ``egl`` / ``osmesa``) the constructor raises :class:`slip_env.display.HumanRenderUnavailableError`
+      (a ``ValueError``) instead of letting GLFW abort the process.
 
     Rendering never changes the simulation: the physics steps are the same in every mode.
 
@@ -174,8 +178,9 @@ class SlipHopperEnv(gym.Env):
     ("we recommend using a symmetric and normalized space", "We recommend you to use a symmetric and
     normalized Box action space"), because N/m and rad are what the analytic policies command
     (``normalize_actions=True`` or ``SlipHopperResidual-v0`` give a normalised one). The render check
-    opens a window for ``"human"``; the tests run Gymnasium's passive render checker on the off-screen
-    modes instead.
+    opens a window for ``"human"``, so a headless machine runs
+    ``check_env(env.unwrapped, skip_render_check=True)``; the tests run Gymnasium's passive render checker
+    on the off-screen modes instead.
 
     ## Arguments
     ``SlipHopperEnv(render_mode=None, config_path=None, normalize_actions=False, **overrides)``:
@@ -214,6 +219,8 @@ class SlipHopperEnv(gym.Env):
         self.metadata = {**type(self).metadata, "render_fps": env_cfg.render_fps}
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(f"render_mode must be one of {self.metadata['render_modes']} or None, got {render_mode!r}")
+        # Before any GLFW call: GLFW without a display aborts the process instead of raising.
+        require_window_for_human_render(render_mode)
         self.render_mode = render_mode
         self.normalize_actions = bool(normalize_actions)
         self.sim = HopSimulator(self.config.hopper, self.config.controller, env_cfg)
