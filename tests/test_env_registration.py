@@ -130,7 +130,8 @@ def test_residual_env_passes_both_checkers_with_only_its_documented_warnings() -
 
 
 def _cleanrl_make_env(env_id: str, gamma: float, **env_kwargs):
-    """CleanRL's ``make_env`` of ``cleanrl/ppo_continuous_action.py`` (vwxyzjn/cleanrl, commit 016ca33),
+    """CleanRL's ``make_env`` of ``cleanrl/ppo_continuous_action.py`` (vwxyzjn/cleanrl, the Gymnasium 1.x port
+    of its open pull request #516, head 016ca33; master is still written for Gymnasium 0.29),
     without its video branch, with two differences, both needed on Gymnasium 1.4:
 
     - ``TransformObservation`` gets ``observation_space=None`` (the same space): CleanRL calls it with
