@@ -1,5 +1,5 @@
 # The paper's touchdown strategy and stiffness study. SI units; keys ending in _deg are degrees.
-# These values override the defaults of the Python models (slip_model/params.py, evaluation/study_config.py),
+# These values override the defaults of the Python models (slip_model/params.py, evaluation/study/study_config.py),
 # the one source of defaults. The strategy lives here only (the env, the policies and the study read it);
 # the robot's mass, leg length and gravity live in configs/hopper.yaml (hopper section) only.
 strategy:

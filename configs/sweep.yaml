@@ -1,5 +1,5 @@
 # slip-bench sweep: robustness maps, policies x constant target speeds x robot parameters x seeds.
-# SI units. Every key is checked (evaluation/sweep_config.py); an unknown one is an error naming it.
+# SI units. Every key is checked (evaluation/sweep/sweep_config.py); an unknown one is an error naming it.
 sweep:
   policies: [tmm, hmm, numerical, table, ppo-residual]
   speeds_m_per_s: [1.0, 3.0, 5.0, 7.0, 9.0, 11.0, 13.0, 15.0]

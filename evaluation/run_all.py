@@ -17,10 +17,10 @@ import dataclasses
 import time
 from pathlib import Path
 
-from evaluation.commands import DEFAULT_CONFIG, ENV_SECTIONS, evaluate
-from evaluation.config import load_evaluation_file
-from evaluation.report import metrics_table
-from evaluation.study_config import load_study_inputs
+from evaluation.runs.config import load_evaluation_file
+from evaluation.runs.evaluate import DEFAULT_CONFIG, ENV_SECTIONS, evaluate
+from evaluation.runs.report import metrics_table
+from evaluation.study.study_config import load_study_inputs
 from slip_common.atomic_io import atomic_write_text, claim_output_dir
 from slip_common.config import (
     add_override_argument,
@@ -57,7 +57,7 @@ def available_policies(requested: tuple[str, ...]) -> tuple[str, ...]:
 
 
 def run(args: argparse.Namespace) -> int:
-    from evaluation.study import run_study
+    from evaluation.study.study import run_study
 
     force = bool(args.force or args.resume)
     out = claim_output_dir(args.out, force=force, kind="run")

@@ -18,10 +18,10 @@ from collections.abc import Sequence
 
 #: subcommand -> (module, one-line help)
 SUBCOMMANDS: dict[str, tuple[str, str]] = {
-    "stiffness": ("evaluation.study", "the paper's numerical stiffness study (Figures 5 and 6)"),
+    "stiffness": ("evaluation.study.study", "the paper's numerical stiffness study (Figures 5 and 6)"),
     "build-table": ("evaluation.build_table", "rebuild the tabulated exact stiffness (slip_model/data/*.npz)"),
-    "evaluate": ("evaluation.commands", "run policies on speed profiles and write a report"),
-    "sweep": ("evaluation.sweep", "robustness maps: policies x speeds x robot parameters, local or on Ray"),
+    "evaluate": ("evaluation.runs.evaluate", "run policies on speed profiles and write a report"),
+    "sweep": ("evaluation.sweep.sweep", "robustness maps: policies x speeds x robot parameters, local or on Ray"),
     "run": ("evaluation.run_all", "the main job: stiffness study + evaluation into one report"),
     "train": ("agents.train", "train the PPO residual policy on top of TMM"),
     "video": ("evaluation.video", "save a video or GIF of a policy running the hopper"),

@@ -4,7 +4,7 @@ from pathlib import Path
 
 import pytest
 
-from evaluation.study_config import load_paper_file, load_study_inputs
+from evaluation.study.study_config import load_paper_file, load_study_inputs
 from slip_common.config import ConfigError, from_mapping, nest_overrides, parse_override, replace_checked
 from slip_model.params import RobotConfig, StrategyConfig
 
@@ -122,8 +122,8 @@ def test_the_study_takes_its_robot_from_the_hopper_and_overrides_from_the_comman
 def test_every_shipped_yaml_file_loads(configs_dir: Path) -> None:
     from agents.config import load_training_config
     from baselines.policies import load_policy_config
-    from evaluation.config import load_evaluation_config
-    from evaluation.sweep_config import load_sweep_file
+    from evaluation.runs.config import load_evaluation_config
+    from evaluation.sweep.sweep_config import load_sweep_file
     from slip_env.config import load_hopper_config
 
     load_paper_file(configs_dir / "paper.yaml")

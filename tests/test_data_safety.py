@@ -8,7 +8,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from evaluation.runner import LOG_COLUMNS, RunLog, make_specs, read_run_csv, run_all
+from evaluation.runs.run_cache import read_run_csv
+from evaluation.runs.run_spec import RunLog, make_specs
+from evaluation.runs.runner import run_all
+from evaluation.shared.episode import LOG_COLUMNS
 from slip_bench.cli import main
 from slip_common import atomic_io
 from slip_common.atomic_io import REPORT_MARKER, OutputError, atomic_directory, is_report
@@ -202,7 +205,7 @@ def test_ctrl_c_stops_workers_and_keeps_finished_runs(tmp_path: Path, monkeypatc
 
 
 def test_a_failed_evaluation_leaves_no_empty_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
-    import evaluation.commands as commands
+    import evaluation.runs.evaluate as commands
 
     def failing(*args, **kwargs):
         raise RuntimeError("worker crashed")
@@ -215,7 +218,7 @@ def test_a_failed_evaluation_leaves_no_empty_cache(tmp_path: Path, monkeypatch: 
 
 
 def test_a_foreign_cache_folder_is_not_removed(tmp_path: Path) -> None:
-    from evaluation.commands import remove_cache
+    from evaluation.shared.work_dirs import remove_cache
 
     cache = tmp_path / ".out.runs"
     cache.mkdir()

@@ -10,8 +10,10 @@ import pytest
 import slip_env  # noqa: F401
 from baselines.policies import POLICIES
 from baselines.registry import make_policy
-from evaluation.metrics import METRIC_NAMES
-from evaluation.runner import LOG_COLUMNS, RunLog, make_specs, run_all, run_episode
+from evaluation.runs.run_spec import RunLog, make_specs
+from evaluation.runs.runner import run_all
+from evaluation.shared.episode import LOG_COLUMNS, run_episode
+from evaluation.shared.metrics import METRIC_NAMES
 from slip_bench.cli import main
 from slip_common.config import ConfigError
 from slip_env.profiles import make_profile
@@ -89,8 +91,8 @@ def test_evaluate_rejects_bad_input_by_name(tmp_path: Path, capsys: pytest.Captu
         assert message in capsys.readouterr().err
     assert not (tmp_path / "x").exists()
     with pytest.raises(ConfigError, match="'pid'"):  # the Python API raises instead of printing
-        from evaluation.commands import evaluate
-        from evaluation.config import EvaluationConfig
+        from evaluation.runs.config import EvaluationConfig
+        from evaluation.runs.evaluate import evaluate
 
         evaluate(EvaluationConfig(policies=("pid",)), tmp_path / "y")
 
@@ -98,8 +100,8 @@ def test_evaluate_rejects_bad_input_by_name(tmp_path: Path, capsys: pytest.Captu
 def test_command_line_overrides_reach_the_gains_and_every_run_env(configs_dir: Path) -> None:
     import argparse
 
-    from evaluation.commands import configure_parser, resolve_config
-    from evaluation.runner import make_specs
+    from evaluation.runs.evaluate import configure_parser, resolve_config
+    from evaluation.runs.run_spec import make_specs
 
     parser = argparse.ArgumentParser()
     configure_parser(parser)
@@ -123,7 +125,7 @@ def test_shipped_model_joins_the_main_job() -> None:
 @pytest.mark.slow
 def test_clipped_actions_of_a_run_are_counted_in_its_metrics() -> None:
     """A policy that asks for a too-stiff leg on hop 1 of 3: the env clips it, the log and metrics count one."""
-    from evaluation.metrics import episode_metrics
+    from evaluation.shared.metrics import episode_metrics
     from slip_env.profiles import ConstantProfile
 
     env = gym.make("SlipHopper-v0", max_hops=3)

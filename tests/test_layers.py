@@ -8,9 +8,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import grimp
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
+#: The project's packages (``[tool.importlinter] root_packages``).
+PACKAGES = ("slip_bench", "evaluation", "agents", "baselines", "slip_env", "slip_model", "slip_common")
 
 
 def _python(*args: str) -> subprocess.CompletedProcess[str]:
@@ -56,7 +59,7 @@ def test_lower_layers_import_light_and_plots_set_no_matplotlib_backend() -> None
         f"model = {_top_level_modules()}\n"
         "import baselines.registry\n"
         f"policies = {_top_level_modules()}\n"
-        "import matplotlib\nimport evaluation.plots, evaluation.study_plots, evaluation.sweep_report\n"
+        "import matplotlib\nimport evaluation.runs.plots, evaluation.study.study_plots, evaluation.sweep.sweep_report\n"
         "print(json.dumps([layout, model, policies, matplotlib.rcParams._get_backend_or_none()]))"
     )
     layout, model, policies, backend = json.loads(_python("-c", code).stdout)
@@ -75,3 +78,64 @@ def test_import_contracts_hold() -> None:
     result = subprocess.run([str(lint_imports)], capture_output=True, text=True, env=env, cwd=ROOT)
     assert result.returncode == 0, result.stdout + result.stderr
     assert "0 broken" in result.stdout
+
+
+def import_cycles(graph: grimp.ImportGraph) -> list[list[str]]:
+    """Every circle of files in ``graph``: its strongly connected components of more than one module, sorted.
+
+    Every import counts, a function-level or ``TYPE_CHECKING`` one too: a circle that only lazy imports
+    close is still a pair of files that cannot be read, or moved, one without the other.
+    """
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    cycles: list[list[str]] = []
+    for root in sorted(graph.modules):
+        if root in index:
+            continue
+        # Tarjan's algorithm without recursion: (module, its imports not visited yet).
+        work = [(root, iter(sorted(graph.find_modules_directly_imported_by(root))))]
+        index[root] = low[root] = len(index)
+        stack.append(root)
+        on_stack.add(root)
+        while work:
+            module, imported = work[-1]
+            step = next(imported, None)
+            if step is not None:
+                if step not in index:
+                    index[step] = low[step] = len(index)
+                    stack.append(step)
+                    on_stack.add(step)
+                    work.append((step, iter(sorted(graph.find_modules_directly_imported_by(step)))))
+                elif step in on_stack:
+                    low[module] = min(low[module], index[step])
+                continue
+            work.pop()
+            if work:
+                low[work[-1][0]] = min(low[work[-1][0]], low[module])
+            if low[module] == index[module]:
+                component = []
+                while True:
+                    member = stack.pop()
+                    on_stack.discard(member)
+                    component.append(member)
+                    if member == module:
+                        break
+                if len(component) > 1:
+                    cycles.append(sorted(component))
+    return sorted(cycles)
+
+
+def test_the_cycle_finder_finds_a_direct_circle_and_one_around_a_loop() -> None:
+    graph = grimp.ImportGraph()
+    for importer, imported in (("a", "b"), ("b", "a"), ("c", "d"), ("d", "e"), ("e", "c"), ("e", "f"), ("g", "a")):
+        graph.add_import(importer=importer, imported=imported)
+    assert import_cycles(graph) == [["a", "b"], ["c", "d", "e"]]
+
+
+def test_no_circle_of_files_anywhere_in_the_house() -> None:
+    """No module imports another that imports it back, directly or around a loop (issue 20)."""
+    graph = grimp.build_graph(*PACKAGES, cache_dir=None)
+    assert "evaluation.sweep.sweep_report" in graph.modules  # the graph holds the whole tree
+    assert import_cycles(graph) == []

@@ -5,7 +5,7 @@ import math
 import numpy as np
 import pytest
 
-from evaluation.metrics import (
+from evaluation.shared.metrics import (
     METRIC_NAMES,
     aggregate,
     episode_metrics,

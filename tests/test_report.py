@@ -6,9 +6,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from evaluation.metrics import METRIC_NAMES
-from evaluation.report import write_report
-from evaluation.runner import LOG_COLUMNS, RunLog, RunSpec, read_run_csv, write_run_csv
+from evaluation.runs.report import write_report
+from evaluation.runs.run_cache import read_run_csv, write_run_csv
+from evaluation.runs.run_spec import RunLog, RunSpec
+from evaluation.shared.episode import LOG_COLUMNS
+from evaluation.shared.metrics import METRIC_NAMES
 
 
 def fake_log(policy: str, seed: int, speed_offset: float, termination: str | None = None) -> RunLog:

@@ -5,9 +5,9 @@ from pathlib import Path
 
 import pytest
 
-from evaluation import study as study_module
-from evaluation.study import run_study, study_touchdowns
-from evaluation.study_config import StudyConfig, StudyInputs, load_study_inputs
+from evaluation.study import study as study_module
+from evaluation.study.study import run_study, study_touchdowns
+from evaluation.study.study_config import StudyConfig, StudyInputs, load_study_inputs
 from slip_bench.cli import main
 from slip_common.atomic_io import REPORT_MARKER
 from slip_common.config import ConfigError, from_mapping

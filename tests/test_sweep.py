@@ -20,17 +20,11 @@ import pytest
 
 import slip_env  # noqa: F401
 from baselines.registry import make_policy
-from evaluation.sweep import (
-    DETERMINISTIC_COLUMNS,
-    SWEEP_COLUMNS,
-    CellJournal,
-    execute_cell,
-    make_cells,
-    run_sweep,
-    work_dir_for,
-)
-from evaluation.sweep_config import load_sweep_file, robot_points, with_overrides
-from evaluation.sweep_report import heatmap_grid, where_it_falls
+from evaluation.sweep.sweep import run_sweep, work_dir_for
+from evaluation.sweep.sweep_cells import execute_cell, make_cells
+from evaluation.sweep.sweep_config import load_sweep_file, robot_points, with_overrides
+from evaluation.sweep.sweep_report import heatmap_grid, where_it_falls
+from evaluation.sweep.sweep_rows import DETERMINISTIC_COLUMNS, SWEEP_COLUMNS, CellJournal
 from slip_bench.cli import main
 from slip_common.atomic_io import is_report
 from slip_common.config import ConfigError

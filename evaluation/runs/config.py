@@ -8,7 +8,7 @@ from pathlib import Path
 from typing import Any
 
 from baselines.policies import PolicyConfig
-from evaluation.metrics import MetricSettings
+from evaluation.shared.metrics import MetricSettings
 from slip_common.config import (
     apply_overrides,
     check_sections,

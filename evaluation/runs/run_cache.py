@@ -8,9 +8,9 @@ from pathlib import Path
 
 import numpy as np
 
-from evaluation.episode import RunLog
-from evaluation.run_spec import LOG_COLUMNS, RunSpec, StaleRunError
-from slip_common.atomic_io import REPORT_MARKER, OutputError, atomic_write_text, write_marker
+from evaluation.runs.run_spec import RunLog, RunSpec, StaleRunError
+from evaluation.shared.episode import LOG_COLUMNS
+from slip_common.atomic_io import atomic_write_text
 
 
 def write_run_csv(log: RunLog, path: Path) -> None:
@@ -46,15 +46,3 @@ def read_run_csv(spec: RunSpec, path: Path) -> RunLog:
         raise ValueError(f"run log {path} has columns {header}, expected {list(LOG_COLUMNS)}")
     data = np.array(body, dtype=float).reshape(len(body), len(header))
     return RunLog(spec, {name: data[:, i] for i, name in enumerate(header)}, termination)
-
-
-def prepare_cache_dir(cache_dir: Path) -> None:
-    """Create the run cache (marked as the tool's); an existing folder must be one the tool made."""
-    foreign = cache_dir.exists() and not (cache_dir / REPORT_MARKER).is_file()
-    if foreign and (not cache_dir.is_dir() or any(cache_dir.iterdir())):
-        raise OutputError(f"run cache {cache_dir} exists and is not a slip-bench run cache; refusing to use it")
-    try:
-        cache_dir.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise OutputError(f"cannot create the run cache {cache_dir} ({exc.strerror})") from exc
-    write_marker(cache_dir, "runs")

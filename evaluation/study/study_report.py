@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 
-from evaluation.study_config import StudyInputs
-from evaluation.study_points import REFERENCES, TABLE_ESTIMATES, StudyPoint
+from evaluation.study.study_config import StudyInputs
+from evaluation.study.study_points import REFERENCES, TABLE_ESTIMATES, StudyPoint
 
 ESTIMATE_LABELS = {"tmm": "TMM", "tmm_implicit": "TMM-implicit", "hmm": "HMM", "table": "table"}
 REFERENCE_LABELS = {"time": "K_time", "symmetric": "K_sym"}

@@ -10,17 +10,18 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
-import shutil
-import zipfile
 from pathlib import Path
 from typing import Any
 
 from baselines.policies import PolicyConfig
 from baselines.registry import known_policies
-from evaluation.config import SECTIONS, EvaluationConfig, load_evaluation_file
-from evaluation.report import metrics_table, write_report
-from evaluation.runner import make_specs, prepare_cache_dir, run_all
-from slip_common.atomic_io import REPORT_MARKER, OutputError, check_output_dir
+from evaluation.runs.config import SECTIONS, EvaluationConfig, load_evaluation_file
+from evaluation.runs.report import metrics_table, write_report
+from evaluation.runs.run_spec import make_specs
+from evaluation.runs.runner import run_all
+from evaluation.shared.model_file import check_model_file
+from evaluation.shared.work_dirs import prepare_cache_dir, remove_cache
+from slip_common.atomic_io import check_output_dir
 from slip_common.config import (
     ConfigError,
     add_override_argument,
@@ -128,26 +129,6 @@ def evaluate(
     )
     remove_cache(cache_dir)
     return metrics
-
-
-def check_model_file(path: Path) -> None:
-    """A ``--model`` must be an existing zip file (what SB3 saves); the error names the file."""
-    if not Path(path).is_file():
-        raise ConfigError(f"--model: no such model file: {path}")
-    if not zipfile.is_zipfile(path):
-        raise ConfigError(f"--model: {path} is not a model zip (stable-baselines3 saves models as .zip)")
-
-
-def remove_cache(cache_dir: Path) -> None:
-    """Delete a run cache, but only one the tool made (it holds the marker, or nothing at all)."""
-    if not (cache_dir.exists() or cache_dir.is_symlink()):
-        return
-    if cache_dir.is_dir() and not cache_dir.is_symlink() and (cache_dir / REPORT_MARKER).is_file():
-        shutil.rmtree(cache_dir)
-    elif cache_dir.is_dir() and not cache_dir.is_symlink() and not any(cache_dir.iterdir()):
-        cache_dir.rmdir()
-    else:
-        raise OutputError(f"{cache_dir} is not a slip-bench run cache; refusing to remove it")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -15,37 +15,30 @@ import threading
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
+import gymnasium as gym
 from tqdm import tqdm
 
-from evaluation.episode import RunLog, desired_stance_time, execute_run, run_episode
-from evaluation.pool import run_in_pool
-from evaluation.run_cache import prepare_cache_dir, read_run_csv, write_run_csv
-from evaluation.run_spec import (
-    LOG_COLUMNS,
-    RunSpec,
-    StaleRunError,
-    fingerprint_parts,
-    make_specs,
-    run_fingerprint,
-)
+from evaluation.runs.run_cache import read_run_csv, write_run_csv
+from evaluation.runs.run_spec import RunLog, RunSpec, run_fingerprint
+from evaluation.shared.episode import run_episode
+from evaluation.shared.pool import run_in_pool
+from evaluation.shared.work_dirs import prepare_cache_dir
 
-__all__ = [
-    "LOG_COLUMNS",
-    "RunLog",
-    "RunSpec",
-    "StaleRunError",
-    "desired_stance_time",
-    "execute_run",
-    "fingerprint_parts",
-    "make_specs",
-    "prepare_cache_dir",
-    "read_run_csv",
-    "run_all",
-    "run_episode",
-    "run_fingerprint",
-    "run_in_pool",
-    "write_run_csv",
-]
+
+def execute_run(spec: RunSpec) -> RunLog:
+    """Make the env and the policy of ``spec`` in this process and run it (what a pool worker runs)."""
+    # Imported here so that worker processes register the env and build their own policy.
+    import slip_env  # noqa: F401
+    from baselines.registry import make_policy
+    from slip_env.profiles import make_profile
+
+    env = gym.make("SlipHopper-v0", **dict(spec.env_kwargs))
+    try:
+        policy = make_policy(spec.policy, env, gains=spec.gains, model_path=spec.model_path)
+        columns, termination = run_episode(env, policy, make_profile(spec.profile), spec.seed)
+    finally:
+        env.close()
+    return RunLog(spec, columns, termination)
 
 
 def run_all(

@@ -11,16 +11,13 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 import numpy as np
 from matplotlib.figure import Figure
 
-from evaluation.sweep_config import SweepFile, nominal_config
+from evaluation.sweep.sweep_config import SweepFile, nominal_config
+from evaluation.sweep.sweep_rows import Row, SweepOutcome, format_csv
 from slip_common.atomic_io import atomic_directory
-
-if TYPE_CHECKING:
-    from evaluation.sweep import Row, SweepOutcome
 
 #: The robot parameters a heatmap can run down: column, grid key, label, unit.
 AXES: dict[str, tuple[str, str, str, str]] = {
@@ -170,8 +167,6 @@ def text_heatmap(rows: Sequence[Row], policy: str, axis: str, config: SweepFile)
 
 def write_sweep_report(outcome: SweepOutcome, config: SweepFile, *, force: bool, command: str) -> None:
     """Write ``sweep.csv``, ``summary.md`` and ``heatmap_POLICY.png`` into ``outcome.out_dir``, whole or not at all."""
-    from evaluation.sweep import format_csv
-
     sweep, rows = config.sweep, outcome.rows
     nominal = nominal_config(config).hopper
     with atomic_directory(outcome.out_dir, force=force) as staging:
@@ -196,7 +191,7 @@ def write_sweep_report(outcome: SweepOutcome, config: SweepFile, *, force: bool,
             f"(seeds {list(sweep.seed_values)}); settled RMSE skips the first {sweep.settle_hops} hops. Robots "
             f"(`grid: {sweep.grid}`) around the nominal leg {nominal.leg_rest_length_m:g} m and mass "
             f"{nominal.mass_kg:g} kg; with the leg scale {', '.join(sweep.scale_with_leg) or 'nothing'}. "
-            f"Every cell's row is in [sweep.csv](sweep.csv) (columns: `evaluation/sweep.py`).\n\n"
+            f"Every cell's row is in [sweep.csv](sweep.csv) (columns: `evaluation/sweep/sweep_rows.py`).\n\n"
             f"## Per policy (tracking figures over the cells that did not fall)\n\n{summary_table(rows, config)}\n\n"
             f"## Maps (hops survived of {sweep.hops}; bold: fell)\n\n" + "\n".join(figures)
         )

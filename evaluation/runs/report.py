@@ -1,7 +1,7 @@
 """Evaluation report: policy x metric table (markdown), ``metrics.json``, per-hop CSVs and plots.
 
 ``metrics.json`` maps policy name -> metric name -> ``{"mean": .., "std": ..}`` over seeds, with the
-metric names of :data:`evaluation.metrics.METRIC_NAMES`. Units: speeds and speed errors m/s, angles
+metric names of :data:`evaluation.shared.metrics.METRIC_NAMES`. Units: speeds and speed errors m/s, angles
 rad, ``sweep_utilisation`` and ``stance_time_error`` dimensionless, ``contact_dropouts`` physics steps
 and ``action_clipped_hops`` hops per run (each with a ``total`` over the seeds), ``falls`` the fall
 rate per run (its ``total`` is the count).
@@ -14,9 +14,10 @@ import math
 from collections.abc import Callable
 from pathlib import Path
 
-from evaluation.metrics import METRIC_NAMES, MetricSettings, aggregate, episode_metrics
-from evaluation.plots import write_plots
-from evaluation.runner import RunLog, write_run_csv
+from evaluation.runs.plots import write_plots
+from evaluation.runs.run_cache import write_run_csv
+from evaluation.runs.run_spec import RunLog
+from evaluation.shared.metrics import METRIC_NAMES, MetricSettings, aggregate, episode_metrics
 from slip_common.atomic_io import atomic_directory
 
 #: How each metric is shown in the markdown table: (column header, scale, decimals).
@@ -92,7 +93,7 @@ def write_report(
         figures = "\n".join(f"![{p.stem}]({p.name})" for p in plots)
         body = (
             f"# {title}\n\n{notes}\n\n## Metrics (mean ± std over seeds)\n\n{metrics_table(metrics)}\n\n"
-            f"Definitions: `evaluation/metrics.py`. Machine-readable: [metrics.json](metrics.json).\n\n"
+            f"Definitions: `evaluation/shared/metrics.py`. Machine-readable: [metrics.json](metrics.json).\n\n"
             f"## Runs\n\n{runs}\n\n## Figures\n\n{figures}\n"
         )
         (staging / "report.md").write_text(body)

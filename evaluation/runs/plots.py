@@ -9,7 +9,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
-from evaluation.runner import RunLog
+from evaluation.runs.run_spec import RunLog
 
 
 def _per_hop_panels(

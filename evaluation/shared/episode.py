@@ -1,35 +1,45 @@
-"""The episode loop: one run of a policy on the env, from reset to the end of its profile, as per-hop columns."""
+"""The episode loop every job runs: a policy on the env from reset to the end of a profile, as per-hop columns.
+
+Shared by the policy x profile runs (:mod:`evaluation.runs`) and the sweep cells (:mod:`evaluation.sweep.sweep`):
+one loop and one log schema, so a run and a cell of the same policy, profile and seed log the same hops.
+"""
 
 from __future__ import annotations
 
-import dataclasses
 from typing import Any
 
 import gymnasium as gym
 import numpy as np
 
 from baselines.protocol import env_robot_and_strategy
-from evaluation.run_spec import LOG_COLUMNS, RunSpec
 from slip_model.observation import FORWARD_SPEED
 from slip_model.strategy import theta_max
 from slip_model.touchdown import nominal_stance_time
 
-
-@dataclasses.dataclass
-class RunLog:
-    """A finished run: its spec, its per-hop columns, and how it ended."""
-
-    spec: RunSpec
-    columns: dict[str, np.ndarray]
-    termination: str | None
-
-    @property
-    def fell(self) -> bool:
-        return self.termination is not None
-
-    @property
-    def hops(self) -> int:
-        return int(self.columns["hop"].size)
+#: The per-hop columns of a log, in CSV order. Angles in rad, times in s, speeds in m/s.
+LOG_COLUMNS: tuple[str, ...] = (
+    "hop",
+    "time",
+    "target_speed",
+    "forward_speed",
+    "apex_height",
+    "stiffness",
+    "commanded_touchdown_angle",
+    "touchdown_angle",
+    "liftoff_angle",
+    "sweep_angle",
+    "asymmetry",
+    "theta_max",
+    "stance_time",
+    "desired_stance_time",
+    "touchdown_vertical_speed",
+    "max_compression",
+    "peak_leg_force",
+    "contact_dropouts",
+    "foot_slip",
+    "reward",
+    "action_clipped",
+)
 
 
 def desired_stance_time(touchdown_angle_rad: float, forward_speed: float, leg_length_m: float) -> float:
@@ -70,19 +80,3 @@ def run_episode(env: gym.Env, policy: Any, profile: Any, seed: int) -> tuple[dic
             break
     columns = {name: np.array([row.get(name, np.nan) for row in rows], dtype=float) for name in LOG_COLUMNS}
     return columns, termination
-
-
-def execute_run(spec: RunSpec) -> RunLog:
-    """Make the env and the policy of ``spec`` in this process and run it (what a pool worker runs)."""
-    # Imported here so that worker processes register the env and build their own policy.
-    import slip_env  # noqa: F401
-    from baselines.registry import make_policy
-    from slip_env.profiles import make_profile
-
-    env = gym.make("SlipHopper-v0", **dict(spec.env_kwargs))
-    try:
-        policy = make_policy(spec.policy, env, gains=spec.gains, model_path=spec.model_path)
-        columns, termination = run_episode(env, policy, make_profile(spec.profile), spec.seed)
-    finally:
-        env.close()
-    return RunLog(spec, columns, termination)

@@ -13,14 +13,14 @@ import logging
 from collections.abc import Callable, Sequence
 from typing import Any, Protocol, TypeVar
 
-from evaluation.runner import run_in_pool
+from evaluation.shared.pool import run_in_pool
 
 TaskT = TypeVar("TaskT")
 ResultT = TypeVar("ResultT")
 
 
 class Backend(Protocol):
-    """What :func:`evaluation.sweep.run_sweep` needs from a backend."""
+    """What :func:`evaluation.sweep.sweep.run_sweep` needs from a backend."""
 
     def describe(self) -> str:
         """One line for reports: which backend, how many workers or CPUs."""
@@ -34,7 +34,7 @@ class Backend(Protocol):
 
 
 class LocalBackend:
-    """A pool of ``workers`` processes on this machine (:func:`evaluation.runner.run_in_pool`); 1 = in-process."""
+    """A pool of ``workers`` processes on this machine (:func:`evaluation.shared.pool.run_in_pool`); 1 = in-process."""
 
     def __init__(self, workers: int) -> None:
         self.workers = workers

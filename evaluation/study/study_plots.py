@@ -9,7 +9,7 @@ import matplotlib
 import numpy as np
 from matplotlib.figure import Figure
 
-from evaluation.study_points import StudyPoint
+from evaluation.study.study_points import StudyPoint
 
 _SERIES = (
     ("k_time", "numerical K_time", "tab:blue", "-"),

@@ -20,10 +20,10 @@ from pathlib import Path
 
 from tqdm import tqdm
 
-from evaluation.study_config import StudyInputs, load_study_inputs
-from evaluation.study_plots import plot_figure5, plot_figure6
-from evaluation.study_points import StudyPoint, evaluate_point
-from evaluation.study_report import errors_markdown, write_points_csv
+from evaluation.study.study_config import StudyInputs, load_study_inputs
+from evaluation.study.study_plots import plot_figure5, plot_figure6
+from evaluation.study.study_points import StudyPoint, evaluate_point
+from evaluation.study.study_report import errors_markdown, write_points_csv
 from slip_common.atomic_io import atomic_directory, check_output_dir
 from slip_common.config import add_override_argument, default_config_path, parse_overrides
 from slip_model.strategy import touchdown_plan

@@ -1,0 +1,131 @@
+"""The cells of a sweep: what one cell is, the grid of them, and running one (what a backend's worker does).
+
+Each *cell* (:class:`Cell`) is one policy holding one constant target speed
+(:class:`slip_env.profiles.ConstantProfile`) for ``hops`` hops on one robot (leg rest length, body
+mass: ``SlipHopperEnv`` keyword overrides, which the analytic policies read back from the env) from
+``reset(seed)``; its row (:data:`evaluation.sweep.sweep_rows.SWEEP_COLUMNS`) says whether it fell,
+after how many hops, how well it tracked the speed and the stance time, and how long it took. A cell
+is deterministic from its seed and carries everything it needs, so it runs alike on any backend.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import math
+import os
+import time
+from typing import Any
+
+import numpy as np
+
+from baselines.policies import PolicyConfig
+from evaluation.sweep.sweep_config import SweepFile, robot_overrides, robot_points
+from evaluation.sweep.sweep_rows import SWEEP_COLUMNS, Row
+
+
+@dataclasses.dataclass(frozen=True)
+class Cell:
+    """One cell of the grid, with everything a worker needs to run it (picklable, for any backend)."""
+
+    policy: str
+    speed_m_per_s: float
+    leg_rest_length_m: float
+    mass_kg: float
+    seed: int
+    hops: int
+    settle_hops: int
+    env_kwargs: tuple[tuple[str, Any], ...]
+    #: The analytic policies' gains, resolved here: a worker (on another node too) reads no config file.
+    gains: PolicyConfig = dataclasses.field(default_factory=PolicyConfig)
+    #: A ppo-residual model zip (absolute; it must exist at that path on every worker), None = the shipped one.
+    model_path: str | None = None
+    #: SHA-256 of everything that determines the cell's row (:func:`make_cells` fills it in).
+    fingerprint: str = ""
+
+
+def make_cells(config: SweepFile, model_path: str | None = None) -> list[Cell]:
+    """Every cell of the grid, in report order: policy (as listed), leg length, mass, speed, seed."""
+    from evaluation.shared.fingerprint import fingerprint_parts
+    from slip_env.config import load_hopper_config
+
+    sweep = config.sweep
+    gains = config.gains
+    model_path = None if model_path is None else os.path.abspath(model_path)
+    robots = [(leg, mass, tuple(sorted(robot_overrides(config, leg, mass).items())))
+              for leg, mass in robot_points(config)]
+    env_configs = {kwargs: dataclasses.asdict(load_hopper_config(None, dict(kwargs))) for _, _, kwargs in robots}
+    cells = []
+    for policy in sweep.policies:
+        parts = fingerprint_parts(policy, gains, model_path)
+        for leg, mass, kwargs in robots:
+            for speed in sweep.speeds_m_per_s:
+                for seed in sweep.seed_values:
+                    identity = {
+                        **parts, "env_config": env_configs[kwargs], "speed": speed, "hops": sweep.hops,
+                        "settle_hops": sweep.settle_hops, "seed": seed, "columns": SWEEP_COLUMNS,
+                    }
+                    digest = hashlib.sha256(json.dumps(identity, sort_keys=True, default=repr).encode()).hexdigest()
+                    cells.append(Cell(policy, float(speed), float(leg), float(mass), int(seed), sweep.hops,
+                                      sweep.settle_hops, kwargs, gains, model_path, digest))
+    return cells
+
+
+def cell_metrics(columns: dict[str, np.ndarray], termination: str | None, settle_hops: int) -> dict[str, Any]:
+    """The measured columns of :data:`RESULT_COLUMNS` (no ``hops``, no wall time) from one episode's log."""
+    from evaluation.shared.metrics import MetricSettings, episode_metrics
+
+    fell = termination is not None
+    metrics = episode_metrics(columns, fell, MetricSettings(settle_hops=settle_hops))
+    measured = np.isfinite(columns["forward_speed"]) & np.isfinite(columns["stance_time"])
+    sweep = columns["sweep_angle"][measured]
+    return {
+        "fell": int(fell),
+        "termination": termination or "",
+        "hops_survived": int(columns["hop"].size) - int(fell),
+        "speed_rmse_m_per_s": metrics["speed_rmse"],
+        "speed_rmse_settled_m_per_s": metrics["speed_rmse_settled"],
+        "stance_time_error": metrics["stance_time_error"],
+        "sweep_angle_mean_rad": float(np.mean(sweep)) if sweep.size else math.nan,
+        "sweep_utilisation": metrics["sweep_utilisation"],
+    }
+
+
+def _text(value: Any) -> str:
+    if isinstance(value, str):
+        return value
+    if isinstance(value, (bool, int, np.integer)):
+        return str(int(value))
+    return repr(float(value))
+
+
+def execute_cell(cell: Cell) -> Row:
+    """Run one cell in this process (a backend's worker) and return its row of :data:`SWEEP_COLUMNS`."""
+    import gymnasium as gym
+
+    import slip_env  # noqa: F401  (registers the env in a fresh worker)
+    from baselines.registry import LEARNED_POLICIES, make_policy
+    from evaluation.shared.episode import run_episode
+    from slip_env.profiles import ConstantProfile
+
+    if cell.policy in LEARNED_POLICIES:
+        import torch
+
+        # One cell is one core's work: the policy's small MLP gains nothing from threads, and torch's default
+        # (a thread per core in every worker) oversubscribes the cores. Results do not depend on it.
+        torch.set_num_threads(1)
+    started = time.perf_counter()
+    env = gym.make("SlipHopper-v0", **dict(cell.env_kwargs))
+    try:
+        policy = make_policy(cell.policy, env, gains=cell.gains, model_path=cell.model_path)
+        columns, termination = run_episode(env, policy, ConstantProfile(cell.speed_m_per_s, cell.hops), cell.seed)
+    finally:
+        env.close()
+    values = {
+        "policy": cell.policy, "speed_m_per_s": cell.speed_m_per_s, "leg_rest_length_m": cell.leg_rest_length_m,
+        "mass_kg": cell.mass_kg, "seed": cell.seed, "hops": cell.hops,
+        **cell_metrics(columns, termination, cell.settle_hops),
+        "wall_time_s": time.perf_counter() - started, "fingerprint": cell.fingerprint,
+    }
+    return {name: _text(values[name]) for name in SWEEP_COLUMNS}
