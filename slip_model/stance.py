@@ -31,7 +31,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from slip_model import stance_compiled
-from slip_model.touchdown import extreme_argument, nominal_stance_time, positive_scalar, validate_touchdown
+from slip_model.touchdown import extreme_argument, nominal_stance_time, positive_scalar, scalar_touchdown
 
 #: Relative and absolute tolerances of the stance integration (DOP853): tight enough that the
 #: Newton search's finite-difference derivative (relative step 1e-6) stays clean.
@@ -85,22 +85,6 @@ class StanceResult:
         return self.outcome is StanceOutcome.LIFTOFF
 
 
-def _scalar_touchdown(
-    mass: float, leg_length: float, touchdown_angle: float, forward_speed: float, vertical_speed: float, gravity: float
-) -> tuple[float, float, float, float, float, float]:
-    from slip_model.stiffness import fast_scalar_touchdown  # local: stiffness does not import stance
-
-    raw = (mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
-    fast = fast_scalar_touchdown(*raw)
-    if fast is not None:
-        return fast  # plain in-domain floats: numpy's validation would cost more than a compiled stance
-    td = validate_touchdown(*raw)
-    for name, value in zip(td._fields, raw, strict=True):
-        if np.ndim(value) != 0:
-            raise ValueError(f"{name} must be a scalar for a single stance, got shape {np.shape(value)}")
-    return tuple(float(v) for v in td)  # type: ignore[return-value]
-
-
 def simulate_stance(
     mass: float,
     leg_length: float,
@@ -132,7 +116,7 @@ def simulate_stance(
         ValueError: naming a bad argument.
     """
     stiffness = positive_scalar("stiffness", stiffness, "N/m")
-    mass, L0, theta0, u, vy0, g = _scalar_touchdown(
+    mass, L0, theta0, u, vy0, g = scalar_touchdown(
         mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity
     )
     omega_squared = stiffness / mass
@@ -320,6 +304,30 @@ class StiffnessMethod(enum.StrEnum):
 MAX_ITERATIONS_LIMIT = 1000
 
 
+def stiffness_criterion(value: str) -> StiffnessCriterion:
+    """``value`` as a :class:`StiffnessCriterion`, or a ``ValueError`` listing the choices (every solver's check)."""
+    try:
+        return StiffnessCriterion(value)
+    except ValueError as exc:
+        choices = ", ".join(repr(c.value) for c in StiffnessCriterion)
+        raise ValueError(f"criterion must be one of {choices}, got {value!r}") from exc
+
+
+def check_search_budget(rtol: float, max_iterations: int) -> None:
+    """A ``ValueError`` unless ``rtol`` is a number in (0, 0.1) and ``max_iterations`` an int in [1, 1000].
+
+    Why: the scalar and the batch search take the same budget, and must refuse it alike.
+    """
+    if isinstance(rtol, bool) or not (isinstance(rtol, (int, float)) and 0 < rtol < 0.1):
+        raise ValueError(f"rtol must be a number in (0, 0.1), got {rtol!r}")
+    if (
+        isinstance(max_iterations, bool)
+        or not isinstance(max_iterations, int)
+        or not 1 <= max_iterations <= MAX_ITERATIONS_LIMIT
+    ):
+        raise ValueError(f"max_iterations must be an integer in [1, {MAX_ITERATIONS_LIMIT}], got {max_iterations!r}")
+
+
 def numerical_stiffness(
     mass: float,
     leg_length: float,
@@ -375,27 +383,16 @@ def numerical_stiffness(
     """
     from slip_model.stiffness import hmm_stiffness, tmm_stiffness  # local: stiffness does not import stance
 
-    try:
-        criterion = StiffnessCriterion(criterion)
-    except ValueError as exc:
-        choices = ", ".join(repr(c.value) for c in StiffnessCriterion)
-        raise ValueError(f"criterion must be one of {choices}, got {criterion!r}") from exc
+    criterion = stiffness_criterion(criterion)
     try:
         method = StiffnessMethod(method)
     except ValueError as exc:
         choices = ", ".join(repr(c.value) for c in StiffnessMethod)
         raise ValueError(f"method must be one of {choices}, got {method!r}") from exc
-    mass, L0, theta0, u, vy0, g = _scalar_touchdown(
+    mass, L0, theta0, u, vy0, g = scalar_touchdown(
         mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity
     )
-    if isinstance(rtol, bool) or not (isinstance(rtol, (int, float)) and 0 < rtol < 0.1):
-        raise ValueError(f"rtol must be a number in (0, 0.1), got {rtol!r}")
-    if (
-        isinstance(max_iterations, bool)
-        or not isinstance(max_iterations, int)
-        or not 1 <= max_iterations <= MAX_ITERATIONS_LIMIT
-    ):
-        raise ValueError(f"max_iterations must be an integer in [1, {MAX_ITERATIONS_LIMIT}], got {max_iterations!r}")
+    check_search_budget(rtol, max_iterations)
     touchdown_args = {"mass": mass, "leg_length": L0, "touchdown_angle": theta0, "forward_speed": u,
                       "vertical_speed": vy0, "gravity": g}
     if initial is None:

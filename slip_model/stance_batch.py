@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from slip_model import stance_compiled
-from slip_model.stance import MAX_ITERATIONS_LIMIT, StiffnessCriterion
+from slip_model.stance import StiffnessCriterion, check_search_budget, stiffness_criterion
 from slip_model.touchdown import validate_touchdown
 
 #: ``status`` values of :class:`BatchStiffness`, by code.
@@ -75,19 +75,8 @@ def numerical_stiffness_batch(
     Raises:
         ValueError: naming a bad argument.
     """
-    try:
-        criterion = StiffnessCriterion(criterion)
-    except ValueError as exc:
-        choices = ", ".join(repr(c.value) for c in StiffnessCriterion)
-        raise ValueError(f"criterion must be one of {choices}, got {criterion!r}") from exc
-    if isinstance(rtol, bool) or not (isinstance(rtol, (int, float)) and 0 < rtol < 0.1):
-        raise ValueError(f"rtol must be a number in (0, 0.1), got {rtol!r}")
-    if (
-        isinstance(max_iterations, bool)
-        or not isinstance(max_iterations, int)
-        or not 1 <= max_iterations <= MAX_ITERATIONS_LIMIT
-    ):
-        raise ValueError(f"max_iterations must be an integer in [1, {MAX_ITERATIONS_LIMIT}], got {max_iterations!r}")
+    criterion = stiffness_criterion(criterion)
+    check_search_budget(rtol, max_iterations)
     td = validate_touchdown(mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
     shape = td.mass.shape
     if initial is None:

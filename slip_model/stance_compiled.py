@@ -25,6 +25,8 @@ import math
 import numba
 import numpy as np
 
+from slip_model.closed_form_kernels import OK, hmm_kernel, tmm_kernel
+
 #: RK4 steps per fastest time scale of the stance: sets the stance-time accuracy (~1e-10 relative).
 STEPS_PER_TIME_SCALE = 100.0
 #: A stance falls when the mass drops below this fraction of the leg rest length (as the scipy path).
@@ -196,34 +198,10 @@ def _residual(criterion, w, L0, theta0, u, vy0, g, nominal_time):
 
 
 @numba.njit(cache=True)
-def positive_tmm_root(A2, A1, A0):
-    """The positive root W of ``A2 W^2 + A1 W + A0`` (A2 < 0 < A0), NaN if none.
-
-    Why this form: ``2 A0 / (-A1 + sqrt(...))`` loses every digit when A1 > 0 (touchdown angles beyond
-    ~55 deg, huge speeds), so that sign takes the other, equivalent form.
-    """
-    disc = A1 * A1 - 4.0 * A2 * A0
-    if not disc >= 0.0:
-        return math.nan
-    root = math.sqrt(disc)
-    if A1 <= 0.0:
-        return 2.0 * A0 / (-A1 + root) if -A1 + root != 0.0 else math.nan
-    return (A1 + root) / (-2.0 * A2) if A2 != 0.0 else math.nan
-
-
-@numba.njit(cache=True)
 def tmm_omega_squared(L0, theta0, u, vy0, g):
     """The TMM ``W = k/m`` (1/s^2) of spec section 3 step 8, or NaN where it has no positive root."""
-    cos0, tan0 = math.cos(theta0), math.tan(theta0)
-    D = L0 * (cos0 - 1.0 + 0.5 * tan0 * tan0)
-    E = g - u * u / (L0 * cos0 * cos0)
-    F = vy0 - u * math.sin(theta0) / (cos0 * cos0)
-    tau = 2.0 * L0 * math.sin(theta0) / u / 6.0
-    A2 = -D * tau**3
-    A1 = tau * (3.0 * D - E * tau * tau + 3.0 * F * tau)
-    A0 = g * L0 * math.sin(theta0) / u - vy0  # = 3 E tau - F without its cancellation (see tmm_coefficients)
-    W = positive_tmm_root(A2, A1, A0)
-    if 0.0 < W < math.inf:
+    status, W = tmm_kernel(1.0, L0, theta0, u, vy0, g)
+    if status == OK and math.isfinite(W):
         return W
     return math.nan
 
@@ -239,7 +217,7 @@ def solve_kernel(criterion, w_init, L0, theta0, u, vy0, g, rtol, max_iterations)
     if not w_init > 0.0:
         w_init = tmm_omega_squared(L0, theta0, u, vy0, g)
         if not w_init > 0.0:
-            w_init = (math.pi / nominal_time) ** 2
+            w_init = hmm_kernel(1.0, L0, theta0, u, vy0, g)[1]
     scale = max(g, 1.0) / L0
     z_min, z_max = math.log(_DIMENSIONLESS_RANGE[0] * scale), math.log(_DIMENSIONLESS_RANGE[1] * scale)
     z = math.log(w_init)

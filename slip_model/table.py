@@ -33,9 +33,9 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from slip_model.stance import StiffnessCriterion
-from slip_model.stiffness import fast_scalar_touchdown
-from slip_model.touchdown import validate_touchdown
+from slip_model.closed_form_kernels import hmm_kernel
+from slip_model.stance import StiffnessCriterion, stiffness_criterion
+from slip_model.touchdown import fast_scalar_touchdown, validate_touchdown
 
 DEFAULT_TABLE_PATH = Path(__file__).resolve().parent / "data" / "stiffness_table.npz"
 TABLE_FORMAT_VERSION = 1
@@ -306,8 +306,7 @@ def _interpolate_elements(m, L0, theta, u, vy0, g, q, codes, ranges, out, reason
                     wb = tj if dj == 1 else 1.0 - tj
                     row = q[i + di, j + dj]
                     total += wa * wb * ((1.0 - tk) * row[k] + tk * row[k + 1])
-        rate = math.pi * u[e] / (2.0 * L0[e] * math.sin(a))
-        out[e] = m[e] * rate * rate * math.exp(total)
+        out[e] = hmm_kernel(m[e], L0[e], a, u[e], vy0[e], g[e])[1] * math.exp(total)
         reason[e] = OK
 
 
@@ -354,11 +353,7 @@ def table_stiffness(
     Raises:
         ValueError: naming a bad argument; or the table file fails its content-hash check.
     """
-    try:
-        criterion = StiffnessCriterion(criterion)
-    except ValueError as exc:
-        choices = ", ".join(repr(c.value) for c in StiffnessCriterion)
-        raise ValueError(f"criterion must be one of {choices}, got {criterion!r}") from exc
+    criterion = stiffness_criterion(criterion)
     if not isinstance(return_reason, bool):
         raise ValueError(f"return_reason must be a bool, got {return_reason!r}")
     fast = fast_scalar_touchdown(mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)

@@ -14,6 +14,9 @@ from typing import NamedTuple
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+_FAST_TYPES = (float, int, np.float64)
+_HALF_PI = math.pi / 2
+
 
 class Touchdown(NamedTuple):
     """Validated touchdown arrays, broadcast to one common shape (SI units, radians)."""
@@ -107,6 +110,40 @@ def validate_touchdown(
         shapes = ", ".join(f"{name}{np.shape(v)}" for name, v in values.items())
         raise ValueError(f"touchdown arguments do not broadcast together: {shapes}") from exc
     return Touchdown(*(np.array(b, dtype=float) for b in broadcast))
+
+
+def fast_scalar_touchdown(
+    m: object, L0: object, theta0: object, u: object, vy0: object, g: object
+) -> tuple[float, float, float, float, float, float] | None:
+    """The six touchdown scalars as floats when all are plain in-domain numbers, else None.
+
+    Why: validating six Python floats with comparisons costs well under a microsecond; out-of-domain or
+    non-float input returns None so that :func:`validate_touchdown` raises its usual named error.
+    """
+    types = _FAST_TYPES
+    if not (type(m) in types and type(L0) in types and type(theta0) in types and type(u) in types
+            and type(vy0) in types and type(g) in types):
+        return None
+    # Chained comparisons are False for NaN; the upper bounds reject inf.
+    if (0 < m < math.inf and 0 < L0 < math.inf and 0 < theta0 < _HALF_PI and 0 < u < math.inf
+            and -math.inf < vy0 <= 0 and 0 <= g < math.inf):
+        return float(m), float(L0), float(theta0), float(u), float(vy0), float(g)
+    return None
+
+
+def scalar_touchdown(
+    mass: float, leg_length: float, touchdown_angle: float, forward_speed: float, vertical_speed: float, gravity: float
+) -> tuple[float, float, float, float, float, float]:
+    """One touchdown of six scalars, validated, as floats; a ``ValueError`` names a bad or non-scalar argument."""
+    raw = (mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
+    fast = fast_scalar_touchdown(*raw)
+    if fast is not None:
+        return fast  # plain in-domain floats: numpy's validation would cost more than a compiled stance
+    td = validate_touchdown(*raw)
+    for name, value in zip(td._fields, raw, strict=True):
+        if np.ndim(value) != 0:
+            raise ValueError(f"{name} must be a scalar for a single stance, got shape {np.shape(value)}")
+    return tuple(float(v) for v in td)  # type: ignore[return-value]
 
 
 def nominal_stance_time(leg_length: ArrayLike, touchdown_angle: ArrayLike, forward_speed: ArrayLike) -> ArrayLike:
