@@ -15,7 +15,7 @@ import numpy as np
 
 from agents.residual import ResidualConfig, residual_observation, residual_to_action
 from baselines.policies import ClosedFormPolicy, PolicyConfig
-from baselines.protocol import env_robot_and_strategy, require_si_actions, unbatch_observation
+from baselines.protocol import Policy, env_robot_and_strategy, require_si_actions
 from slip_common.config import ConfigError, load_section
 
 PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
@@ -26,7 +26,7 @@ def shipped_model_path() -> Path:
     return PRETRAINED_DIR / "ppo_residual.zip"
 
 
-class ResidualPolicy:
+class ResidualPolicy(Policy):
     """TMM plus a learned residual; ``predict`` takes the base env's observation."""
 
     name = "ppo-residual"
@@ -45,19 +45,12 @@ class ResidualPolicy:
         """TMM's plan for the last hop (its desired stance time is what the residual corrects around)."""
         return self.tmm.last_decision
 
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: Any = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, None]:
-        base, batched = unbatch_observation(observation, episode_start, self)
-        tmm_action = self.tmm.predict(base)[0]
-        features = residual_observation(base, tmm_action, self.normalize_observation)
+    def act(self, observation: np.ndarray, deterministic: bool = True) -> np.ndarray:
+        """TMM's action on the base env's ``observation`` corrected by the model's residual (float32 SI action)."""
+        tmm_action = self.tmm.act(observation)
+        features = residual_observation(observation, tmm_action, self.normalize_observation)
         residual, _ = self.model.predict(features, deterministic=deterministic)
-        action = residual_to_action(np.asarray(residual).reshape(2), tmm_action, self.config).astype(np.float32)
-        return (action[None, :] if batched else action), None
+        return residual_to_action(np.asarray(residual).reshape(2), tmm_action, self.config).astype(np.float32)
 
 
 def _residual_config(path: Path) -> ResidualConfig:

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from baselines.protocol import Decision, unbatch_observation
+from baselines.protocol import Decision, Policy
 from slip_common.config import ConfigError, load_section, require
 from slip_model import observation as obs_index
 from slip_model.observation import touchdown_vertical_speed
@@ -78,7 +78,7 @@ def load_policy_config(path: str | Path | None = None) -> PolicyConfig:
 StiffnessModel = Callable[[float, float, float, float, float, float], float]
 
 
-class AnalyticPolicy:
+class AnalyticPolicy(Policy):
     """Neutral-point foot placement with PID, and a stiffness model for a symmetric stance.
 
     Subclasses set :attr:`name` and implement :meth:`stiffness`.
@@ -171,23 +171,10 @@ class AnalyticPolicy:
         self.last_decision = decision
         return decision
 
-    def predict(
-        self,
-        observation: np.ndarray,
-        state: Any = None,
-        episode_start: np.ndarray | None = None,
-        deterministic: bool = True,
-    ) -> tuple[np.ndarray, None]:
-        """SB3-style: ``observation`` of shape (obs_dim,) or (1, obs_dim) -> (action, None).
-
-        The action is ``[stiffness (N/m), touchdown angle (rad)]`` as float32, shaped like the input
-        batch. ``episode_start`` (if given and true) resets the PID state first. ``deterministic`` is
-        accepted for interface compatibility: analytic policies are always deterministic.
-        """
-        single, batched = unbatch_observation(observation, episode_start, self)
-        decision = self.decide(single)
-        action = np.array([decision.stiffness_n_per_m, decision.touchdown_angle_rad], dtype=np.float32)
-        return (action[None, :] if batched else action), None
+    def act(self, observation: np.ndarray, deterministic: bool = True) -> np.ndarray:
+        """``[stiffness (N/m), touchdown angle (rad)]`` as float32 for one observation (:meth:`decide`)."""
+        decision = self.decide(observation)
+        return np.array([decision.stiffness_n_per_m, decision.touchdown_angle_rad], dtype=np.float32)
 
     def _model_args(self, touchdown_angle_rad: float, forward_speed: float, vertical_speed: float) -> tuple:
         robot = self.robot

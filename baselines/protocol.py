@@ -27,18 +27,24 @@ class Decision:
 class Policy(Protocol):
     """An apex observation -> ``[stiffness N/m, touchdown angle rad]`` controller with per-episode state.
 
+    Any object with these members is a Policy. The benchmark's policies subclass it for its
+    :meth:`predict`, SB3's batch-of-one handling written once, and implement :meth:`act` on one
+    observation (why: three copies of the same adapter had started to differ in their docstrings).
+
     Attributes:
         name: the registry name (:func:`baselines.registry.known_policies`).
         last_decision: what the policy planned for the last hop (None before the first one).
     """
 
     name: str
-
-    @property
-    def last_decision(self) -> Decision | None: ...
+    last_decision: Decision | None
 
     def reset(self) -> None:
         """Forget the per-episode state; call at the start of every episode."""
+
+    def act(self, observation: np.ndarray, deterministic: bool) -> np.ndarray:
+        """One 1-D apex observation -> the SI action ``[stiffness N/m, touchdown angle rad]``, float32 of shape (2,)."""
+        ...
 
     def predict(
         self,
@@ -47,7 +53,14 @@ class Policy(Protocol):
         episode_start: np.ndarray | None = None,
         deterministic: bool = True,
     ) -> tuple[np.ndarray, None]:
-        """SB3-style: observation of shape (obs_dim,) or (1, obs_dim) -> (SI action shaped alike, None)."""
+        """SB3-style: observation of shape (obs_dim,) or (1, obs_dim) -> (SI action shaped alike, None).
+
+        ``episode_start`` (if given and true) calls :meth:`reset` first; ``state`` is unused (the policy
+        keeps its own); ``deterministic`` goes to :meth:`act` (the analytic policies always are).
+        """
+        single, batched = unbatch_observation(observation, episode_start, self)
+        action = self.act(single, deterministic)
+        return (action[None, :] if batched else action), None
 
 
 def unbatch_observation(observation: np.ndarray, episode_start: Any, policy: Any) -> tuple[np.ndarray, bool]:

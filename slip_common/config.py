@@ -114,6 +114,22 @@ def check_sections(path: str | Path, known: typing.Iterable[str]) -> None:
         raise ConfigError(unknown_keys_message(str(path), unknown, known, what="section"))
 
 
+def load_sections_file(cls: type[T], path: str | Path | None, overrides: Mapping[str, Any] | None = None) -> T:
+    """A file of sections (``cls``'s fields): the Python defaults, then ``path``'s sections, then ``section.key``
+    ``overrides``; ``path`` None: the defaults and the overrides.
+
+    Raises :class:`ConfigError` naming the file (or the command line) and the key: an unknown section
+    (a typo must not run the defaults silently), an unknown key or a bad value. Why one loader: every
+    file of sections is read by the same steps, so each refuses bad input alike.
+    """
+    data: dict[str, Any] = {}
+    if path is not None:
+        check_sections(path, [f.name for f in dataclasses.fields(cls)])
+        data = load_yaml(path)
+    loaded = from_mapping(cls, data, str(path) if path is not None else "defaults")
+    return apply_overrides(loaded, overrides)
+
+
 def load_section(cls: type[T], path: str | Path, section: str, *, required: bool = False) -> T:
     """Load one top-level ``section`` of the YAML file at ``path`` into ``cls``."""
     data = load_yaml(path)

@@ -475,12 +475,26 @@ def numerical_stiffness(
             k = k_high / _MAX_STEP_FACTOR
             bisections += 1
         if not k_min <= k <= k_max:
-            raise NoStanceSolutionError(
-                f"no stiffness in [{k_min:.4g}, {k_max:.4g}] N/m gives a liftoff stance meeting the "
-                f"{criterion.value!r} criterion (u={u} m/s, theta0={theta0} rad, vy0={vy0} m/s): "
-                f"the search left that range at k={k:.4g} N/m"
-            )
-    raise StiffnessConvergenceError(
+            raise _left_the_range(criterion, k_min, k_max, k, u, theta0, vy0)
+    raise _not_converged(criterion, rtol, max_iterations, k_low, k_high)
+
+
+def _left_the_range(
+    criterion: StiffnessCriterion, k_min: float, k_max: float, k: float, u: float, theta0: float, vy0: float
+) -> NoStanceSolutionError:
+    """The error of a search (either method) whose k (N/m) left the searched range ``[k_min, k_max]``."""
+    return NoStanceSolutionError(
+        f"no stiffness in [{k_min:.4g}, {k_max:.4g}] N/m gives a liftoff stance meeting the "
+        f"{criterion.value!r} criterion (u={u} m/s, theta0={theta0} rad, vy0={vy0} m/s): "
+        f"the search left that range at k={k:.4g} N/m"
+    )
+
+
+def _not_converged(
+    criterion: StiffnessCriterion, rtol: float, max_iterations: int, k_low: float, k_high: float
+) -> StiffnessConvergenceError:
+    """The error of a search (either method) that spent its ``max_iterations`` updates; the bracket in N/m."""
+    return StiffnessConvergenceError(
         f"numerical_stiffness ({criterion.value!r}) did not reach rtol={rtol} in {max_iterations} updates "
         f"(bracket [{k_low:.6g}, {k_high:.6g}] N/m)"
     )
@@ -550,12 +564,5 @@ def _compiled_search(
         raise NoStanceSolutionError(_no_solution_message(criterion, k_low, k_high, low, high))
     if status == stance_compiled.OUT_OF_RANGE:
         k_min, k_max = (f * mass * max(g, 1.0) / L0 for f in _DIMENSIONLESS_STIFFNESS_RANGE)
-        raise NoStanceSolutionError(
-            f"no stiffness in [{k_min:.4g}, {k_max:.4g}] N/m gives a liftoff stance meeting the "
-            f"{criterion.value!r} criterion (u={u} m/s, theta0={theta0} rad, vy0={vy0} m/s): "
-            f"the search left that range at k={k:.4g} N/m"
-        )
-    raise StiffnessConvergenceError(
-        f"numerical_stiffness ({criterion.value!r}) did not reach rtol={rtol} in {max_iterations} updates "
-        f"(bracket [{k_low:.6g}, {k_high:.6g}] N/m)"
-    )
+        raise _left_the_range(criterion, k_min, k_max, k, u, theta0, vy0)
+    raise _not_converged(criterion, rtol, max_iterations, k_low, k_high)

@@ -9,13 +9,7 @@ from typing import Any
 
 from baselines.policies import PolicyConfig
 from evaluation.shared.metrics import MetricSettings
-from slip_common.config import (
-    apply_overrides,
-    check_sections,
-    from_mapping,
-    load_yaml,
-    require,
-)
+from slip_common.config import load_sections_file, require
 from slip_model.params import Integer, Real, Text, parameters
 
 #: The top-level sections an evaluation YAML may hold (the policy gains and the evaluation itself).
@@ -66,12 +60,7 @@ def load_evaluation_file(path: str | Path | None = None, overrides: Mapping[str,
     Raises:
         ConfigError: an unknown section or key or a bad value, naming the file (or the command line) and key.
     """
-    data: dict[str, Any] = {}
-    if path is not None:
-        check_sections(path, SECTIONS)
-        data = load_yaml(path)
-    loaded = from_mapping(EvaluationFile, data, str(path) if path is not None else "defaults")
-    return apply_overrides(loaded, overrides)
+    return load_sections_file(EvaluationFile, path, overrides)
 
 
 def load_evaluation_config(path: str | Path | None = None) -> EvaluationConfig:

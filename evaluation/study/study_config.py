@@ -10,13 +10,7 @@ from typing import Any
 
 import numpy as np
 
-from slip_common.config import (
-    apply_overrides,
-    check_sections,
-    from_mapping,
-    load_yaml,
-    require,
-)
+from slip_common.config import load_sections_file, require
 from slip_env.config import HopperConfig, load_hopper_config
 from slip_model.params import Integer, Real, RobotConfig, StrategyConfig, parameters
 
@@ -102,12 +96,7 @@ def load_paper_file(path: str | Path | None = None, overrides: Mapping[str, Any]
     Raises:
         ConfigError: an unknown section or key or a bad value, naming the file (or the command line) and key.
     """
-    data: dict[str, Any] = {}
-    if path is not None:
-        check_sections(path, [f.name for f in dataclasses.fields(PaperFile)])  # a typo must not run the defaults
-        data = load_yaml(path)
-    paper = from_mapping(PaperFile, data, str(path) if path is not None else "defaults")
-    return apply_overrides(paper, overrides)
+    return load_sections_file(PaperFile, path, overrides)
 
 
 def study_robot(hopper: HopperConfig) -> RobotConfig:
