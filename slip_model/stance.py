@@ -79,6 +79,19 @@ class StanceResult:
     stiffness: float
     solution: Any = dataclasses.field(default=None, repr=False, compare=False)
 
+    @classmethod
+    def at_end(
+        cls, outcome: StanceOutcome, stance_time: float, end_state: tuple[float, float, float, float],
+        max_compression: float, min_height: float, stiffness: float, solution: Any = None,
+    ) -> StanceResult:
+        """The result of a stance whose terminal event left the mass at ``end_state = (x, y, vx, vy)`` (m, m/s).
+
+        Why: both integrators (scipy's and the compiled one) derive the angle, force and vectors alike.
+        """
+        x, y, vx, vy = end_state
+        return cls(outcome, stance_time, math.atan2(x, y), (vx, vy), (x, y), max_compression,
+                   stiffness * max_compression, min_height, stiffness, solution)
+
     @property
     def is_liftoff(self) -> bool:
         """True when the stance ended in a forward liftoff."""
@@ -195,18 +208,8 @@ def simulate_stance(
     max_compression = max(0.0, L0 - min(leg_lengths))
     heights = [float(s[1]) for s in solution.y_events[3]] + [initial_state[1], y_end]
 
-    return StanceResult(
-        outcome=outcome,
-        stance_time=end_time,
-        liftoff_angle=math.atan2(x_end, y_end),
-        liftoff_velocity=(vx_end, vy_end),
-        liftoff_position=(x_end, y_end),
-        max_compression=max_compression,
-        peak_leg_force=stiffness * max_compression,
-        min_height=min(heights),
-        stiffness=stiffness,
-        solution=solution,
-    )
+    return StanceResult.at_end(outcome, end_time, (x_end, y_end, vx_end, vy_end), max_compression, min(heights),
+                               stiffness, solution)
 
 
 def stance_energy(mass: float, leg_length: float, stiffness: float, state: np.ndarray, *, gravity: float = 9.81):
@@ -532,17 +535,7 @@ def _no_solution_message(
 def _compiled_stance(mass: float, L0: float, k: float, theta0: float, u: float, vy0: float, g: float) -> StanceResult:
     outcome, t, x, y, vx, vy, min_leg, min_y = stance_compiled.stance_kernel(k / mass, L0, theta0, u, vy0, g)
     compression = max(0.0, L0 - min_leg)
-    return StanceResult(
-        outcome=list(StanceOutcome)[outcome],
-        stance_time=t,
-        liftoff_angle=math.atan2(x, y),
-        liftoff_velocity=(vx, vy),
-        liftoff_position=(x, y),
-        max_compression=compression,
-        peak_leg_force=k * compression,
-        min_height=min_y,
-        stiffness=k,
-    )
+    return StanceResult.at_end(list(StanceOutcome)[outcome], t, (x, y, vx, vy), compression, min_y, k)
 
 
 def _compiled_search(
