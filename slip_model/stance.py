@@ -31,7 +31,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from slip_model import stance_compiled
-from slip_model.touchdown import extreme_argument, nominal_stance_time, positive_scalar, validate_touchdown
+from slip_model.touchdown import extreme_argument, nominal_stance_time, positive_scalar, scalar_touchdown
 
 #: Relative and absolute tolerances of the stance integration (DOP853): tight enough that the
 #: Newton search's finite-difference derivative (relative step 1e-6) stays clean.
@@ -79,26 +79,23 @@ class StanceResult:
     stiffness: float
     solution: Any = dataclasses.field(default=None, repr=False, compare=False)
 
+    @classmethod
+    def at_end(
+        cls, outcome: StanceOutcome, stance_time: float, end_state: tuple[float, float, float, float],
+        max_compression: float, min_height: float, stiffness: float, solution: Any = None,
+    ) -> StanceResult:
+        """The result of a stance whose terminal event left the mass at ``end_state = (x, y, vx, vy)`` (m, m/s).
+
+        Why: both integrators (scipy's and the compiled one) derive the angle, force and vectors alike.
+        """
+        x, y, vx, vy = end_state
+        return cls(outcome, stance_time, math.atan2(x, y), (vx, vy), (x, y), max_compression,
+                   stiffness * max_compression, min_height, stiffness, solution)
+
     @property
     def is_liftoff(self) -> bool:
         """True when the stance ended in a forward liftoff."""
         return self.outcome is StanceOutcome.LIFTOFF
-
-
-def _scalar_touchdown(
-    mass: float, leg_length: float, touchdown_angle: float, forward_speed: float, vertical_speed: float, gravity: float
-) -> tuple[float, float, float, float, float, float]:
-    from slip_model.stiffness import fast_scalar_touchdown  # local: stiffness does not import stance
-
-    raw = (mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity)
-    fast = fast_scalar_touchdown(*raw)
-    if fast is not None:
-        return fast  # plain in-domain floats: numpy's validation would cost more than a compiled stance
-    td = validate_touchdown(*raw)
-    for name, value in zip(td._fields, raw, strict=True):
-        if np.ndim(value) != 0:
-            raise ValueError(f"{name} must be a scalar for a single stance, got shape {np.shape(value)}")
-    return tuple(float(v) for v in td)  # type: ignore[return-value]
 
 
 def simulate_stance(
@@ -132,7 +129,7 @@ def simulate_stance(
         ValueError: naming a bad argument.
     """
     stiffness = positive_scalar("stiffness", stiffness, "N/m")
-    mass, L0, theta0, u, vy0, g = _scalar_touchdown(
+    mass, L0, theta0, u, vy0, g = scalar_touchdown(
         mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity
     )
     omega_squared = stiffness / mass
@@ -211,18 +208,8 @@ def simulate_stance(
     max_compression = max(0.0, L0 - min(leg_lengths))
     heights = [float(s[1]) for s in solution.y_events[3]] + [initial_state[1], y_end]
 
-    return StanceResult(
-        outcome=outcome,
-        stance_time=end_time,
-        liftoff_angle=math.atan2(x_end, y_end),
-        liftoff_velocity=(vx_end, vy_end),
-        liftoff_position=(x_end, y_end),
-        max_compression=max_compression,
-        peak_leg_force=stiffness * max_compression,
-        min_height=min(heights),
-        stiffness=stiffness,
-        solution=solution,
-    )
+    return StanceResult.at_end(outcome, end_time, (x_end, y_end, vx_end, vy_end), max_compression, min(heights),
+                               stiffness, solution)
 
 
 def stance_energy(mass: float, leg_length: float, stiffness: float, state: np.ndarray, *, gravity: float = 9.81):
@@ -320,6 +307,30 @@ class StiffnessMethod(enum.StrEnum):
 MAX_ITERATIONS_LIMIT = 1000
 
 
+def stiffness_criterion(value: str) -> StiffnessCriterion:
+    """``value`` as a :class:`StiffnessCriterion`, or a ``ValueError`` listing the choices (every solver's check)."""
+    try:
+        return StiffnessCriterion(value)
+    except ValueError as exc:
+        choices = ", ".join(repr(c.value) for c in StiffnessCriterion)
+        raise ValueError(f"criterion must be one of {choices}, got {value!r}") from exc
+
+
+def check_search_budget(rtol: float, max_iterations: int) -> None:
+    """A ``ValueError`` unless ``rtol`` is a number in (0, 0.1) and ``max_iterations`` an int in [1, 1000].
+
+    Why: the scalar and the batch search take the same budget, and must refuse it alike.
+    """
+    if isinstance(rtol, bool) or not (isinstance(rtol, (int, float)) and 0 < rtol < 0.1):
+        raise ValueError(f"rtol must be a number in (0, 0.1), got {rtol!r}")
+    if (
+        isinstance(max_iterations, bool)
+        or not isinstance(max_iterations, int)
+        or not 1 <= max_iterations <= MAX_ITERATIONS_LIMIT
+    ):
+        raise ValueError(f"max_iterations must be an integer in [1, {MAX_ITERATIONS_LIMIT}], got {max_iterations!r}")
+
+
 def numerical_stiffness(
     mass: float,
     leg_length: float,
@@ -375,27 +386,16 @@ def numerical_stiffness(
     """
     from slip_model.stiffness import hmm_stiffness, tmm_stiffness  # local: stiffness does not import stance
 
-    try:
-        criterion = StiffnessCriterion(criterion)
-    except ValueError as exc:
-        choices = ", ".join(repr(c.value) for c in StiffnessCriterion)
-        raise ValueError(f"criterion must be one of {choices}, got {criterion!r}") from exc
+    criterion = stiffness_criterion(criterion)
     try:
         method = StiffnessMethod(method)
     except ValueError as exc:
         choices = ", ".join(repr(c.value) for c in StiffnessMethod)
         raise ValueError(f"method must be one of {choices}, got {method!r}") from exc
-    mass, L0, theta0, u, vy0, g = _scalar_touchdown(
+    mass, L0, theta0, u, vy0, g = scalar_touchdown(
         mass, leg_length, touchdown_angle, forward_speed, vertical_speed, gravity
     )
-    if isinstance(rtol, bool) or not (isinstance(rtol, (int, float)) and 0 < rtol < 0.1):
-        raise ValueError(f"rtol must be a number in (0, 0.1), got {rtol!r}")
-    if (
-        isinstance(max_iterations, bool)
-        or not isinstance(max_iterations, int)
-        or not 1 <= max_iterations <= MAX_ITERATIONS_LIMIT
-    ):
-        raise ValueError(f"max_iterations must be an integer in [1, {MAX_ITERATIONS_LIMIT}], got {max_iterations!r}")
+    check_search_budget(rtol, max_iterations)
     touchdown_args = {"mass": mass, "leg_length": L0, "touchdown_angle": theta0, "forward_speed": u,
                       "vertical_speed": vy0, "gravity": g}
     if initial is None:
@@ -478,12 +478,26 @@ def numerical_stiffness(
             k = k_high / _MAX_STEP_FACTOR
             bisections += 1
         if not k_min <= k <= k_max:
-            raise NoStanceSolutionError(
-                f"no stiffness in [{k_min:.4g}, {k_max:.4g}] N/m gives a liftoff stance meeting the "
-                f"{criterion.value!r} criterion (u={u} m/s, theta0={theta0} rad, vy0={vy0} m/s): "
-                f"the search left that range at k={k:.4g} N/m"
-            )
-    raise StiffnessConvergenceError(
+            raise _left_the_range(criterion, k_min, k_max, k, u, theta0, vy0)
+    raise _not_converged(criterion, rtol, max_iterations, k_low, k_high)
+
+
+def _left_the_range(
+    criterion: StiffnessCriterion, k_min: float, k_max: float, k: float, u: float, theta0: float, vy0: float
+) -> NoStanceSolutionError:
+    """The error of a search (either method) whose k (N/m) left the searched range ``[k_min, k_max]``."""
+    return NoStanceSolutionError(
+        f"no stiffness in [{k_min:.4g}, {k_max:.4g}] N/m gives a liftoff stance meeting the "
+        f"{criterion.value!r} criterion (u={u} m/s, theta0={theta0} rad, vy0={vy0} m/s): "
+        f"the search left that range at k={k:.4g} N/m"
+    )
+
+
+def _not_converged(
+    criterion: StiffnessCriterion, rtol: float, max_iterations: int, k_low: float, k_high: float
+) -> StiffnessConvergenceError:
+    """The error of a search (either method) that spent its ``max_iterations`` updates; the bracket in N/m."""
+    return StiffnessConvergenceError(
         f"numerical_stiffness ({criterion.value!r}) did not reach rtol={rtol} in {max_iterations} updates "
         f"(bracket [{k_low:.6g}, {k_high:.6g}] N/m)"
     )
@@ -521,17 +535,7 @@ def _no_solution_message(
 def _compiled_stance(mass: float, L0: float, k: float, theta0: float, u: float, vy0: float, g: float) -> StanceResult:
     outcome, t, x, y, vx, vy, min_leg, min_y = stance_compiled.stance_kernel(k / mass, L0, theta0, u, vy0, g)
     compression = max(0.0, L0 - min_leg)
-    return StanceResult(
-        outcome=list(StanceOutcome)[outcome],
-        stance_time=t,
-        liftoff_angle=math.atan2(x, y),
-        liftoff_velocity=(vx, vy),
-        liftoff_position=(x, y),
-        max_compression=compression,
-        peak_leg_force=k * compression,
-        min_height=min_y,
-        stiffness=k,
-    )
+    return StanceResult.at_end(list(StanceOutcome)[outcome], t, (x, y, vx, vy), compression, min_y, k)
 
 
 def _compiled_search(
@@ -553,12 +557,5 @@ def _compiled_search(
         raise NoStanceSolutionError(_no_solution_message(criterion, k_low, k_high, low, high))
     if status == stance_compiled.OUT_OF_RANGE:
         k_min, k_max = (f * mass * max(g, 1.0) / L0 for f in _DIMENSIONLESS_STIFFNESS_RANGE)
-        raise NoStanceSolutionError(
-            f"no stiffness in [{k_min:.4g}, {k_max:.4g}] N/m gives a liftoff stance meeting the "
-            f"{criterion.value!r} criterion (u={u} m/s, theta0={theta0} rad, vy0={vy0} m/s): "
-            f"the search left that range at k={k:.4g} N/m"
-        )
-    raise StiffnessConvergenceError(
-        f"numerical_stiffness ({criterion.value!r}) did not reach rtol={rtol} in {max_iterations} updates "
-        f"(bracket [{k_low:.6g}, {k_high:.6g}] N/m)"
-    )
+        raise _left_the_range(criterion, k_min, k_max, k, u, theta0, vy0)
+    raise _not_converged(criterion, rtol, max_iterations, k_low, k_high)
