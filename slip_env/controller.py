@@ -24,9 +24,11 @@ import math
 import numpy as np
 from numba import njit
 
+from slip_env import mujoco_native
 from slip_env.config import ControllerConfig, HopperConfig
 from slip_env.model import HopperIndices
 from slip_env.mujoco_native import MujocoViews, mj_energy_pos, mj_energy_vel, mj_subtree_vel
+from slip_model.numba_cache import drop_stale_cache
 
 #: A stance counts as loaded (its contact losses are liftoffs, not impact chatter) past this compression, m.
 LOADED_COMPRESSION_M = 1e-3
@@ -745,3 +747,7 @@ class LiftoffDetector:
                 self._qvel,
             )
         )
+
+
+# The laws call MuJoCo through mujoco_native's declarations: their cache follows that file too.
+drop_stale_cache(globals(), depends_on=[mujoco_native.__file__])

@@ -26,8 +26,10 @@ import numpy as np
 from numba import njit
 
 from slip_env import controller as law
+from slip_env import mujoco_native
 from slip_env.controller import ASCENT, COMPRESSION, DESCENT, LOADED_COMPRESSION_M, REBOUND
 from slip_env.mujoco_native import UNSTABLE_WARNING_INDICES, MujocoViews, mj_step
+from slip_model.numba_cache import drop_stale_cache
 
 #: Update interval of the soft-landing servo in the last ``landing_window_s`` before touchdown, s.
 LANDING_UPDATE_S = 1e-4
@@ -379,3 +381,7 @@ def hop_kernel(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: np
                 return HOP_DONE
         else:
             return HOP_DONE
+
+
+# The loop calls the controller's compiled laws and MuJoCo: its cache follows those files too.
+drop_stale_cache(globals(), depends_on=[law.__file__, mujoco_native.__file__])

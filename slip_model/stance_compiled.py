@@ -25,7 +25,9 @@ import math
 import numba
 import numpy as np
 
+from slip_model import closed_form_kernels
 from slip_model.closed_form_kernels import OK, hmm_kernel, tmm_kernel
+from slip_model.numba_cache import drop_stale_cache
 
 #: RK4 steps per fastest time scale of the stance: sets the stance-time accuracy (~1e-10 relative).
 STEPS_PER_TIME_SCALE = 100.0
@@ -279,3 +281,7 @@ def solve_batch_kernel(criterion, w_init, L0, theta0, u, vy0, g, rtol, max_itera
         w[i] = wi
         iterations[i] = it
     return status, w, iterations
+
+
+# Its kernels call closed_form_kernels': their cache must follow that file too (slip_model.numba_cache).
+drop_stale_cache(globals(), depends_on=[closed_form_kernels.__file__])

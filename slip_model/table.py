@@ -33,7 +33,9 @@ import numba
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
+from slip_model import closed_form_kernels
 from slip_model.closed_form_kernels import hmm_kernel
+from slip_model.numba_cache import drop_stale_cache
 from slip_model.stance import StiffnessCriterion, stiffness_criterion
 from slip_model.touchdown import fast_scalar_touchdown, validate_touchdown
 
@@ -382,3 +384,7 @@ def table_stiffness(
     if return_reason:
         return stiffness, np.array(REASONS)[reason].reshape(shape)
     return stiffness
+
+
+# Its kernels call closed_form_kernels': their cache must follow that file too (slip_model.numba_cache).
+drop_stale_cache(globals(), depends_on=[closed_form_kernels.__file__])
