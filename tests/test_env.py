@@ -1,11 +1,11 @@
 """SlipHopper-v0 conventions: checkers, determinism, vector envs, pickling, actions, resets, info."""
 
 import pickle
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from checker_messages import checker_messages, deliberate_fragments
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
@@ -32,21 +32,8 @@ def test_gym_make_and_registration() -> None:
     env.close()
 
 
-def _checker_messages(check) -> list[str]:
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        check()
-    return [str(w.message) for w in caught]
-
-
 def _fragments_of(messages: list[str]) -> list[str]:
-    """The deliberate fragment each message contains; a message with none fails the test by name."""
-    found = []
-    for message in messages:
-        matches = [f for f in DELIBERATE_CHECKER_WARNINGS if f in message]
-        assert matches, f"undocumented checker warning: {message}"
-        found.extend(matches)
-    return found
+    return deliberate_fragments(messages, DELIBERATE_CHECKER_WARNINGS)
 
 
 def test_checker_warnings_are_documented_in_the_env_docstring() -> None:
@@ -63,14 +50,14 @@ def test_checker_warnings_are_documented_in_the_env_docstring() -> None:
 def test_gymnasium_checker(normalize_actions: bool, expected: list[int]) -> None:
     # The render check would open a window for "human" mode; test_env_video.py checks the off-screen modes.
     env = gym.make("SlipHopper-v0", normalize_actions=normalize_actions).unwrapped
-    messages = _checker_messages(lambda: check_env(env, skip_render_check=True))
+    messages = checker_messages(lambda: check_env(env, skip_render_check=True))
     assert _fragments_of(messages) == [DELIBERATE_CHECKER_WARNINGS[i] for i in expected]
 
 
 @pytest.mark.parametrize(("normalize_actions", "expected"), [(False, [1]), (True, [])], ids=["si", "normalized"])
 def test_sb3_checker(normalize_actions: bool, expected: list[int]) -> None:
     env = SlipHopperEnv(normalize_actions=normalize_actions)
-    messages = _checker_messages(lambda: sb3_check_env(env, warn=True))
+    messages = checker_messages(lambda: sb3_check_env(env, warn=True))
     assert _fragments_of(messages) == [DELIBERATE_CHECKER_WARNINGS[i] for i in expected]
 
 

@@ -3,11 +3,11 @@ and the env id strings other tools use (CleanRL's ``--env-id``)."""
 
 import subprocess
 import sys
-import warnings
 
 import gymnasium as gym
 import numpy as np
 import pytest
+from checker_messages import checker_messages, deliberate_fragments
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
@@ -106,15 +106,7 @@ def test_spec_recreates_the_residual_env() -> None:
 
 
 def _fragments_of(check) -> list[str]:
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        check()
-    found = []
-    for message in (str(w.message) for w in caught):
-        matches = [f for f in DELIBERATE_CHECKER_WARNINGS if f in message]
-        assert matches, f"undocumented checker warning: {message}"
-        found.extend(matches)
-    return found
+    return deliberate_fragments(checker_messages(check), DELIBERATE_CHECKER_WARNINGS)
 
 
 def test_residual_env_passes_both_checkers_with_only_its_documented_warnings() -> None:
