@@ -4,7 +4,7 @@ residual:
   angle_scale_deg: 3.0        # angle = theta_TMM + 3 deg * a_theta
 
 ppo:
-  total_timesteps: 100000     # hops (the wall-time cap below ends the run first)
+  total_timesteps: 23040      # hops: 45 rollouts of n_envs x n_steps = 512 (the shipped model's budget)
   n_envs: 2                   # one per core (SubprocVecEnv)
   n_steps: 256
   batch_size: 128
@@ -33,4 +33,4 @@ training:
   eval_episodes: 1
   eval_profile: validation       # 1.5..13.5..1.5 m/s: model selection never sees a test profile
   eval_seed: 10000
-  max_wall_time_s: 540.0         # stop learning after 9 min (a <= 10 min run on 2 cores)
+  max_wall_time_s: 7200.0        # a safety net only: the shipped run ends at total_timesteps, on any machine
