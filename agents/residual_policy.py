@@ -7,6 +7,7 @@ harness as the analytic policies (SB3-style ``predict`` and ``reset``).
 
 from __future__ import annotations
 
+import hashlib
 import zipfile
 from pathlib import Path
 from typing import Any
@@ -21,9 +22,25 @@ from slip_common.config import ConfigError, load_section
 PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 
 
+#: SHA-256 of the shipped ``ppo_residual.zip``: an SB3 zip can carry pickled code, so the one zip this
+#: project loads without the user naming it is loaded only if it is the file that was committed.
+SHIPPED_MODEL_SHA256 = "0ba7c63e4e9a92452da3b4e715efcf0438769d3c0dc3d47e5ccc8a020be29a3d"
+
+
 def shipped_model_path() -> Path:
     """The model zip that ships with the project (``agents/pretrained/ppo_residual.zip``)."""
     return PRETRAINED_DIR / "ppo_residual.zip"
+
+
+def check_shipped_model(path: Path) -> None:
+    """Raise ``ValueError`` unless ``path`` holds the shipped model's bytes (:data:`SHIPPED_MODEL_SHA256`)."""
+    digest = hashlib.sha256(path.read_bytes()).hexdigest()
+    if digest != SHIPPED_MODEL_SHA256:
+        raise ValueError(
+            f"the shipped residual model {path} is not the committed file (SHA-256 {digest[:16]}..., expected "
+            f"{SHIPPED_MODEL_SHA256[:16]}...); it is not loaded: an SB3 zip can run code. Pass a model you trust "
+            "by its path instead"
+        )
 
 
 class ResidualPolicy(Policy):
@@ -67,7 +84,10 @@ def _residual_config(path: Path) -> ResidualConfig:
 def load_residual_policy(
     model_path: str | Path | None = None, env: Any = None, gains: PolicyConfig | None = None
 ) -> ResidualPolicy:
-    """Load a trained residual model (default: the shipped one) with the residual config saved beside it.
+    """Load a trained residual model (default: the shipped one, checked by its hash) with its residual config.
+
+    Only the zip the caller names, or the shipped one when it is byte for byte the committed file, is
+    loaded: SB3 zips are pickles and can carry code (:func:`check_shipped_model`).
 
     The config is the one saved inside the zip by ``slip-bench train``, else the ``residual`` section of
     ``<model stem>.yaml`` next to the zip (models saved before the config went into the zip). The
@@ -82,7 +102,9 @@ def load_residual_policy(
         raise ConfigError(
             f"residual model not found: {path}; train one with `slip-bench train` or pass its path"
         )
-    config = _residual_config(path)
+    if model_path is None:
+        check_shipped_model(path)
+    config = _residual_config(path)  # a YAML member of the zip, read without unpickling
     robot, strategy = env_robot_and_strategy(env)
     tmm = ClosedFormPolicy("tmm", robot=robot, strategy=strategy, gains=gains)
     model = PPO.load(path, device="cpu")

@@ -68,3 +68,23 @@ def test_config_bounds_are_checked() -> None:
         from_mapping(ResidualConfig, {"stiffness_scale": 1.5}, "residual")
     with pytest.raises(ConfigError, match="angle_scale_deg"):
         from_mapping(ResidualConfig, {"angle_scale_deg": -1.0}, "residual")
+
+
+def test_a_tampered_shipped_model_is_not_unpickled(tmp_path, monkeypatch) -> None:
+    import agents.residual_policy as residual_policy
+
+    tampered = tmp_path / "ppo_residual.zip"
+    data = bytearray(residual_policy.shipped_model_path().read_bytes())
+    data[-1] ^= 0xFF  # one byte of the zip's end record: still a file, not the committed one
+    tampered.write_bytes(bytes(data))
+    monkeypatch.setattr(residual_policy, "shipped_model_path", lambda: tampered)
+
+    def never(*args, **kwargs):
+        raise AssertionError("PPO.load was reached")
+
+    monkeypatch.setattr("stable_baselines3.PPO.load", never)
+    with pytest.raises(ValueError, match="not the committed file"):
+        residual_policy.load_residual_policy()
+    # A zip the user names is theirs to trust: the same bytes load when passed by path (up to PPO.load).
+    with pytest.raises(AssertionError, match="PPO.load was reached"):
+        residual_policy.load_residual_policy(tampered)
