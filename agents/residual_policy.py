@@ -24,7 +24,7 @@ PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 
 #: SHA-256 of the shipped ``ppo_residual.zip``: an SB3 zip can carry pickled code, so the one zip this
 #: project loads without the user naming it is loaded only if it is the file that was committed.
-SHIPPED_MODEL_SHA256 = "c77f71af72931f60df80f5cb92c3cc772c3d34b582435b0537430970fa3d4e9d"
+SHIPPED_MODEL_SHA256 = "0ba7c63e4e9a92452da3b4e715efcf0438769d3c0dc3d47e5ccc8a020be29a3d"
 
 
 def shipped_model_path() -> Path:

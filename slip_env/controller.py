@@ -89,6 +89,8 @@ CONTROLLER_PARAMS = np.dtype(
         ("thigh_com_m", "f8"),
         ("leg_inertia_fixed_kg_m2", "f8"),
         ("inverse_body_inertia_per_kg_m2", "f8"),
+        # 2.0, read at run time: see squared()
+        ("square_exponent", "f8"),
         # where its parts are in MuJoCo's arrays (HopperIndices)
         ("qpos_x", "i8"),
         ("qpos_z", "i8"),
@@ -181,6 +183,7 @@ def controller_params(config: ControllerConfig, hopper: HopperConfig, ids: Hoppe
     thigh_length = hopper.thigh_length_m
     p["leg_inertia_fixed_kg_m2"] = hopper.segment_mass_kg * (thigh_length**2 / 3.0 + shank_length**2 / 12.0)
     p["inverse_body_inertia_per_kg_m2"] = 1.0 / hopper.body_pitch_inertia_kg_m2
+    p["square_exponent"] = 2.0
     for name in (
         "qpos_x",
         "qpos_z",
@@ -217,6 +220,17 @@ def py_max(a: float, b: float) -> float:
 @njit(cache=True)
 def py_min(a: float, b: float) -> float:
     return b if b < a else a
+
+
+@njit(cache=True)
+def squared(p, x: float) -> float:
+    """``x ** 2`` as Python computes it: libm's ``pow(x, 2)``, which differs from ``x * x`` in the last bit
+    about once in a thousand; with the exponent a run-time value, LLVM cannot turn it into ``x * x``.
+
+    Why: the laws were Python first, and the hops they gave are the benchmark's reference; a last-bit
+    difference in a landing grows over some 40 hops into a different run (docs/design.md).
+    """
+    return x**p.square_exponent
 
 
 # --- the body -----------------------------------------------------------------------------------
@@ -407,7 +421,7 @@ def swing_torque_n_m(
     horizon = py_max(time_to_touchdown, last_plan_s)
     gap = touchdown_leg_angle_rad - leg_angle_rad
     # Cubic Hermite from (angle, rate) now to (touchdown angle, retraction rate) after `horizon`.
-    acceleration = 2.0 * (3.0 * gap - (2.0 * leg_rate_rad_per_s + rate) * horizon) / (horizon * horizon)
+    acceleration = 2.0 * (3.0 * gap - (2.0 * leg_rate_rad_per_s + rate) * horizon) / squared(p, horizon)
     return leg_inertia_kg_m2(p, v.qpos[p.qpos_leg]) * acceleration
 
 
@@ -453,8 +467,8 @@ def update_landing(p, c, v: MujocoViews, touchdown_leg_angle_rad: float, time_to
         set_leg_servo(p, c, v, qpos[p.qpos_leg], p.landing_late_speed_ratio * shortening, centrifugal_n)
         return
     tau = py_min(tau, window)
-    window_squared = window * window
-    extension = shortening * tau * ((window - tau) * (window - tau)) / window_squared
+    window_squared = squared(p, window)
+    extension = shortening * tau * squared(p, window - tau) / window_squared
     extension_slope = shortening * (window_squared - 4.0 * tau * window + 3.0 * tau * tau) / window_squared
     extension_curvature = shortening * (6.0 * tau - 4.0 * window) / window_squared
     # compression q = -extension; d/dt = -d/dtau.
@@ -575,7 +589,7 @@ def thrust_for_now(p, c, v: MujocoViews, energy_now_j: float) -> float:
     """The constant push (N) that would finish the stance with the target apex energy (docs/design.md)."""
     compression = v.qpos[p.qpos_leg]
     forward_speed = v.qvel[p.dof_x]
-    target_j = c.energy_target_base_j + 0.5 * p.total_mass_kg * (forward_speed * forward_speed)
+    target_j = c.energy_target_base_j + 0.5 * p.total_mass_kg * squared(p, forward_speed)
     remaining_loss_j = c.rebound_loss_j * py_max(compression, 0.0) / c.compression_at_max_m
     work_j = target_j - energy_now_j + remaining_loss_j
     # The actuator pushes, never pulls: a pull would lift the foot and unload the stance leg.
@@ -591,7 +605,7 @@ def on_max_compression(p, c, v: MujocoViews, apex_height_error_m: float) -> None
     c.energy_target_base_j = (
         c.energy_apex_j
         + p.thrust_height_gain * p.total_weight_n * apex_height_error_m
-        - 0.5 * p.total_mass_kg * (c.apex_speed_m_per_s * c.apex_speed_m_per_s)
+        - 0.5 * p.total_mass_kg * squared(p, c.apex_speed_m_per_s)
     )
     c.thrust_work_j = 0.0
     c.last_thrust_compression_m = c.compression_at_max_m

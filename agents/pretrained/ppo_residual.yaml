@@ -2,7 +2,7 @@ residual:
   stiffness_scale: 0.3
   angle_scale_deg: 3.0
 ppo:
-  total_timesteps: 23040
+  total_timesteps: 100000
   n_envs: 2
   n_steps: 256
   batch_size: 128
@@ -34,4 +34,4 @@ training:
   eval_episodes: 1
   eval_profile: validation
   eval_seed: 10000
-  max_wall_time_s: 7200.0
+  max_wall_time_s: 540.0
