@@ -75,3 +75,13 @@ env:
   render_fps: 30
   render_width: 480
   render_height: 360
+
+# Disturbances (slip_env/disturbances.py): the world is not the model. All off (0) by default; each is
+# drawn per hop from the reset(seed) generator and reported in info (see DisturbanceConfig).
+disturbances:
+  terrain_step_std_m: 0.0              # ground height under each landing: normal, this std, clipped +-3 sigma
+  push_impulse_n_s: 0.0                # horizontal impulse on the body, random sign and moment ...
+  push_probability: 0.0                # ... with this probability per hop
+  observation_noise_std: 0.0           # relative noise on the measured apex observation elements
+  stiffness_error_std: 0.0             # realised spring = command * (1 + std * z)
+  touchdown_angle_error_std_deg: 0.0   # landed angle = command + offset (deg std)

@@ -27,7 +27,9 @@ from slip_model.params import ConfigError, describe_validation_error, require, u
 __all__ = [
     "CONFIG_DIR",
     "add_override_argument",
+    "Bounds",
     "check_override_sections",
+    "check_range",
     "ConfigError",
     "check_sections",
     "default_config_path",
@@ -150,6 +152,24 @@ def replace_checked(instance: T, overrides: Mapping[str, Any], where: str) -> T:
     return from_mapping(type(instance), merged, where)
 
 
+
+
+#: ``(low, high, low_is_open)`` per numeric key: the physical range a value may take (units of the key's name).
+Bounds = dict[str, tuple[float, float, bool]]
+
+
+def check_range(config: Any, bounds: Bounds) -> None:
+    """Raise :class:`ConfigError` naming the first key of ``config`` outside its range in ``bounds``.
+
+    (A NaN is outside every range.) The form of ``slip_env.config.check_bounds``, here so that a section
+    module that ``slip_env.config`` itself imports (``slip_env.disturbances``) can check its own keys.
+    """
+    for name, (low, high, low_is_open) in bounds.items():
+        value = getattr(config, name)
+        inside = (low < value if low_is_open else low <= value) and value <= high
+        if not inside:
+            opening = "(" if low_is_open else "["
+            raise ConfigError(f"{name} must be in {opening}{low:g}, {high:g}], got {value!r}")
 
 
 def parse_override(text: str) -> tuple[str, Any]:

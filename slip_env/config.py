@@ -34,6 +34,7 @@ from slip_common.config import (
     load_yaml,
     require,
 )
+from slip_env.disturbances import DisturbanceConfig
 from slip_model.params import Integer, Real, StrategyConfig, Text, parameters
 
 #: The env's default YAML file (present in a source checkout): overrides of the Python defaults.
@@ -382,6 +383,7 @@ class SlipHopperConfig:
     hopper: HopperConfig = dataclasses.field(default_factory=HopperConfig)
     controller: ControllerConfig = dataclasses.field(default_factory=ControllerConfig)
     env: EnvConfig = dataclasses.field(default_factory=EnvConfig)
+    disturbances: DisturbanceConfig = dataclasses.field(default_factory=DisturbanceConfig)
     strategy: StrategyConfig = dataclasses.field(default_factory=StrategyConfig)
 
     def __post_init__(self) -> None:
@@ -396,7 +398,7 @@ class SlipHopperConfig:
 
 
 #: The sections of the env's YAML file (``configs/hopper.yaml``).
-FILE_SECTIONS = ("hopper", "controller", "env")
+FILE_SECTIONS = ("hopper", "controller", "env", "disturbances")
 #: The file the env's ``strategy`` section comes from: the paper's strategy has one place, ``configs/paper.yaml``.
 STRATEGY_CONFIG_PATH = CONFIG_DIR / "paper.yaml"
 

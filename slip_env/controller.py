@@ -128,6 +128,7 @@ CONTROLLER_STATE = np.dtype(
         ("leg_retracted", "?"),
         ("spring_slack", "?"),
         ("landing_window_s", "f8"),
+        ("landing_released", "?"),
     ]
 )
 
@@ -318,6 +319,7 @@ def reset(p, c, v: MujocoViews) -> None:
     c.leg_retracted = False
     c.spring_slack = False
     c.landing_window_s = math.nan
+    c.landing_released = False
     set_leg_servo(p, c, v, 0.0, 0.0, 0.0)
     v.ctrl[p.hip_actuator] = 0.0
 
@@ -428,9 +430,12 @@ def update_landing(p, c, v: MujocoViews, touchdown_leg_angle_rad: float, time_to
     leg_angle = qpos[p.qpos_pitch] + qpos[p.qpos_hip]
     centre_distance = p.pivot_length_m - qpos[p.qpos_leg]
     foot_height = qpos[p.qpos_z] - centre_distance * math.cos(leg_angle) - p.foot_radius_m
-    if not math.isnan(c.landing_window_s) and foot_height < p.landing_release_height_m:
+    if not math.isnan(c.landing_window_s) and (c.landing_released or foot_height < p.landing_release_height_m):
         # Let go just above the floor: a servo still pulling the shank up in the contact step
-        # would throw the foot back off the floor.
+        # would throw the foot back off the floor. Once let go, for good until touchdown: where the
+        # ground is lower than the controller assumes (an unseen drop), a servo that took the shank
+        # back each time the foot passed the release height would hold the foot hovering there.
+        c.landing_released = True
         set_leg_force(p, c, v, 0.0)
         return
     shortening = landing_rates(p, v, touchdown_leg_angle_rad, time_to_touchdown)[1]
@@ -530,6 +535,7 @@ def on_apex(p, c, v: MujocoViews, stiffness_n_per_m: float, touchdown_angle_rad:
     set_leg_servo(p, c, v, p.leg_retraction_m, 0.0, 0.0)
     c.leg_retracted = True
     c.landing_window_s = math.nan
+    c.landing_released = False
 
 
 @njit(cache=True)

@@ -70,6 +70,12 @@ HOP_STATE = np.dtype(
         ("stiffness_n_per_m", "f8"),
         ("touchdown_angle_rad", "f8"),
         ("apex_height_error_m", "f8"),
+        # the world (slip_env.disturbances): the floor's height this hop, and a push of the body
+        # (impulse N s along x at the first step that starts at or after push_time_s; inf = none)
+        ("ground_height_m", "f8"),
+        ("push_time_s", "f8"),
+        ("push_impulse_n_s", "f8"),
+        ("push_applied_time_s", "f8"),
         # the loop
         ("resume", "i8"),
         ("phase", "i8"),
@@ -116,9 +122,16 @@ def start_hop(
     time_s: float,
     timestep_s: float,
     frame_period_s: float | None,
+    ground_height_m: float = 0.0,
+    push_time_s: float = math.inf,
+    push_impulse_n_s: float = 0.0,
 ) -> None:
     """Set the one-row :data:`HOP_STATE` array ``hop`` for a hop from the apex at ``time_s`` (MuJoCo's
-    clock) with the model at ``timestep_s``; frames every ``frame_period_s`` (None = none)."""
+    clock) with the model at ``timestep_s``; frames every ``frame_period_s`` (None = none).
+
+    ``ground_height_m``: where the floor is this hop (the caller has moved it there); falls and the
+    apex height are measured from it. ``push_impulse_n_s`` (signed, along x) is applied to the torso in
+    the first physics step that starts at or after ``push_time_s`` (MuJoCo's clock; inf = no push)."""
     hop[0] = np.zeros(1, HOP_STATE)[0]
     h = hop[0]
     for name in (
@@ -132,11 +145,15 @@ def start_hop(
         "foot_slip_m",
         "apex_height_m",
         "forward_speed_m_per_s",
+        "push_applied_time_s",
     ):
         h[name] = math.nan
     h["stiffness_n_per_m"] = stiffness_n_per_m
     h["touchdown_angle_rad"] = touchdown_angle_rad
     h["apex_height_error_m"] = apex_height_error_m
+    h["ground_height_m"] = ground_height_m
+    h["push_time_s"] = push_time_s
+    h["push_impulse_n_s"] = push_impulse_n_s
     h["resume"] = RESUME_START
     h["phase"] = DESCENT
     h["time_s"] = h["start_time_s"] = time_s
@@ -166,7 +183,7 @@ def termination(p, lp, h, v: MujocoViews) -> int:
     """The hop's termination code now (:data:`NO_TERMINATION` while it may go on)."""
     if has_unstable_warning(v) or not state_is_finite(v):
         return UNSTABLE
-    if v.qpos[p.qpos_z] < lp.fall_height_m:
+    if v.qpos[p.qpos_z] - h.ground_height_m < lp.fall_height_m:
         return FALL_HEIGHT
     if abs(v.qpos[p.qpos_pitch]) > lp.fall_pitch_rad:
         return FALL_PITCH
@@ -181,11 +198,21 @@ def _in_contact(lp, v: MujocoViews) -> bool:
 
 
 @njit(cache=True)
-def _step(h, v: MujocoViews, steps: int) -> None:
-    """``steps`` physics steps at the model's timestep, the clock kept as MuJoCo keeps ``d.time``."""
+def _step(p, h, v: MujocoViews, steps: int) -> None:
+    """``steps`` physics steps at the model's timestep, the clock kept as MuJoCo keeps ``d.time``.
+
+    A push due (:func:`start_hop`) is applied within one step, whatever the step size: a force of
+    ``impulse / dt`` on the torso for exactly that step of known ``dt``, then zero again.
+    """
     dt = h.current_timestep_s
     for _ in range(steps):
-        mj_step(v.model_address, v.data_address)
+        if h.time_s >= h.push_time_s and math.isnan(h.push_applied_time_s):
+            v.xfrc_applied[p.torso_body, 0] = h.push_impulse_n_s / dt
+            mj_step(v.model_address, v.data_address)
+            v.xfrc_applied[p.torso_body, 0] = 0.0
+            h.push_applied_time_s = h.time_s
+        else:
+            mj_step(v.model_address, v.data_address)
         h.time_s += dt
     h.physics_steps += steps
 
@@ -197,7 +224,7 @@ def flight_step_size(p, lp, c, h, v: MujocoViews) -> tuple[float, int]:
     qvel, period = v.qvel, lp.period_s
     nstep = 1
     if h.phase == DESCENT:
-        clearance = v.geom_xpos[lp.foot_geom, 2] - lp.foot_radius_m
+        clearance = v.geom_xpos[lp.foot_geom, 2] - lp.foot_radius_m - h.ground_height_m
         approach = abs(qvel[p.dof_z]) + abs(qvel[p.dof_leg])
         far = clearance > approach * period * 1.5 + 0.002 and math.isnan(c.landing_window_s)
         if not far and clearance > approach * LANDING_UPDATE_S * 1.5 + 5e-4:
@@ -228,12 +255,12 @@ def on_touchdown(p, lp, c, h, v: MujocoViews) -> None:
 @njit(cache=True)
 def flight_advance(p, lp, c, h, v: MujocoViews) -> bool:
     """Flight: the planned advance, then touchdown, apex or termination; True = the hop is over."""
-    _step(h, v, h.pending_steps)
+    _step(p, h, v, h.pending_steps)
     if h.phase == DESCENT:
         if _in_contact(lp, v):
             on_touchdown(p, lp, c, h, v)
     elif v.qvel[p.dof_z] <= 0.0:  # ascent -> apex
-        h.apex_height_m = v.qpos[p.qpos_z]
+        h.apex_height_m = v.qpos[p.qpos_z] - h.ground_height_m
         h.forward_speed_m_per_s = v.qvel[p.dof_x]
         return True
     if h.termination == NO_TERMINATION and h.period_due:
@@ -264,7 +291,7 @@ _STANCE_GOES_ON, _STANCE_PASS_OVER, _STANCE_HOP_OVER = 0, 1, 2
 def stance_step(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: np.ndarray, v: MujocoViews) -> int:
     """One stance physics step and its bookkeeping: contact, compression, force, slip, the phase
     events (maximum compression, thrust on and off, liftoff) and the checks; a ``_STANCE_*`` code."""
-    _step(h, v, 1)
+    _step(p, h, v, 1)
     qpos = v.qpos
     in_contact = _in_contact(lp, v)
     compression = qpos[p.qpos_leg]

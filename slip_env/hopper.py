@@ -17,6 +17,7 @@ from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
 from slip_env import validation
 from slip_env.config import load_hopper_config
 from slip_env.display import require_window_for_human_render
+from slip_env.disturbances import NO_DISTURBANCE, DisturbanceDraws, HopDisturbance
 from slip_env.profiles import ConstantProfile, SpeedProfile, checked_profile
 from slip_env.simulation import HopMeasurement, HopSimulator
 from slip_model import observation as obs_layout
@@ -146,7 +147,19 @@ class SlipHopperEnv(gym.Env):
     ``stiffness`` (N/m, applied), ``commanded_touchdown_angle`` (rad, the action after clipping, in SI
     whatever the action mode), ``action_clipped`` (this env clipped the action: see Action Space),
     ``termination``, ``reward_speed``, ``reward_sweep``, ``reward_height``, ``reward_alive``,
-    ``reward_termination``, ``x_position`` (m), ``body_pitch`` (rad).
+    ``reward_termination``, ``x_position`` (m), ``body_pitch`` (rad); the disturbances of the hop
+    (:mod:`slip_env.disturbances`, all 0 when off): ``ground_height_m`` (the floor this hop landed on),
+    ``push_impulse_n_s`` (signed, 0.0 = none) and ``push_time_s`` (MuJoCo's clock, inf = none: a NaN
+    would make two equal infos unequal), ``realised_stiffness`` (N/m, the spring MuJoCo integrated;
+    ``stiffness`` is the command), ``touchdown_angle_error_rad`` (the aim's offset from the command).
+
+    ## Disturbances
+    Section ``disturbances`` (:class:`~slip_env.disturbances.DisturbanceConfig`, also keywords), all off
+    by default, drawn per hop from a generator seeded by ``reset(seed)``: the ground under each landing
+    (the floor plane moved in MuJoCo at the apex; heights, falls and the observation are measured from the
+    ground the hopper stands on), pushes (a force on the torso for one physics step inside the compiled
+    hop loop), relative noise on the measured apex observation, and a spring and aim that differ from the
+    command (the in-hop controller works with the realised spring, the robot's own).
 
     ## Rendering
     Through Gymnasium's ``MujocoRenderer``, from the model's ``side_track`` camera (tracks the body's
@@ -244,6 +257,11 @@ class SlipHopperEnv(gym.Env):
         self._hop = 0
         self._last = HopMeasurement()
         self._observation = np.zeros(obs_layout.OBSERVATION_SIZE, dtype=np.float32)
+        #: The exact apex observation (what the in-hop controller's thrust law uses); ``_observation`` is
+        #: what the policy sees (the same unless ``observation_noise_std`` > 0).
+        self._clean_observation = self._observation
+        self._draws: DisturbanceDraws | None = None
+        self._expected_hop_s = 0.0
 
     # --- gymnasium API ----------------------------------------------------------------------
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
@@ -290,6 +308,18 @@ class SlipHopperEnv(gym.Env):
         leg_angle, stiffness = start_pose(initial_speed, robot.mass_kg, robot.leg_rest_length_m, strategy)
         stiffness = float(np.clip(stiffness, cfg.stiffness_min_n_per_m, cfg.stiffness_max_n_per_m))
         self.sim.reset_to_apex(height, initial_speed, -leg_angle, stiffness)
+        # The disturbances' own generator, seeded from the reset generator after the start's draws and
+        # only when a disturbance is on: with all off the env draws what it always drew.
+        disturbances = self.config.disturbances
+        self._draws = (
+            DisturbanceDraws(disturbances, np.random.default_rng(int(self.np_random.integers(2**63))))
+            if disturbances.any_on
+            else None
+        )
+        # A push moment is uniform over the hop's expected duration: the last hop's, and for the first
+        # the ballistic flight from this apex to a touchdown at the start angle and back, plus a stance.
+        drop = max(height - robot.leg_rest_length_m * math.cos(leg_angle), 0.0)
+        self._expected_hop_s = 2.0 * math.sqrt(2.0 * drop / robot.gravity_m_per_s2) + strategy.stance_time_specified_s
         self._hop = 0
         vy = obs_layout.touchdown_vertical_speed(height, leg_angle, robot.leg_rest_length_m, robot.gravity_m_per_s2)
         self._last = HopMeasurement(
@@ -298,7 +328,7 @@ class SlipHopperEnv(gym.Env):
             liftoff_angle=leg_angle,
             touchdown_vertical_speed=vy,
         )
-        self._observation = self._observe()
+        self._observe_apex()
         self._frames = []
         if self.render_mode in IN_HOP_RENDER_MODES:
             self._next_frame_time = float(self.sim.data.time)
@@ -317,13 +347,25 @@ class SlipHopperEnv(gym.Env):
 
         cfg = self.config.env
         target = self._profile.target_speed(self._hop)
-        apex_height = float(self._observation[obs_layout.APEX_HEIGHT])
+        apex_height = float(self._clean_observation[obs_layout.APEX_HEIGHT])
         frame_period, on_frame = None, None
         if self.render_mode in IN_HOP_RENDER_MODES:
             frame_period, on_frame = min(FRAME_CLOCK_TICK_S, 1.0 / cfg.render_fps), self._on_frame_tick
+        disturbance = self._next_disturbance()
+        # The robot's real spring and aim: its controller (the spring-cancelling servo included) works
+        # with the realised spring, the policy and info keep the command.
+        realised_stiffness = stiffness * disturbance.stiffness_factor
+        start_time = float(self.sim.data.time)
         hop = self.sim.run_hop(
-            stiffness, touchdown_angle, cfg.apex_height_target_m - apex_height, frame_period, on_frame
+            realised_stiffness,
+            touchdown_angle + disturbance.touchdown_angle_error_rad,
+            cfg.apex_height_target_m - apex_height,
+            frame_period,
+            on_frame,
+            disturbance.push_delay_s,
+            disturbance.push_impulse_n_s,
         )
+        self._expected_hop_s = float(self.sim.data.time) - start_time
         terminated = hop.termination is not None
         rewards = self._reward_terms(hop, target)
         hop_index = self._hop
@@ -332,11 +374,18 @@ class SlipHopperEnv(gym.Env):
             self._last = hop
         diverged = hop.termination == "unstable"
         if not diverged and self.sim.state_is_finite():  # a diverged state may be huge though finite
-            self._observation = self._observe()
+            self._observe_apex()
         truncated = not terminated and (
             self._hop >= cfg.max_hops or (self._profile.num_hops is not None and self._hop >= self._profile.num_hops)
         )
         info = self._info(hop, hop_index, target, stiffness, touchdown_angle, action_clipped, rewards)
+        info.update(
+            ground_height_m=self.sim.ground_height_m,
+            push_impulse_n_s=hop.push_impulse_n_s,
+            push_time_s=hop.push_time_s,
+            realised_stiffness=realised_stiffness,
+            touchdown_angle_error_rad=disturbance.touchdown_angle_error_rad,
+        )
         if diverged:
             info["x_position"] = info["body_pitch"] = math.nan
         if self.render_mode == "human":
@@ -440,9 +489,33 @@ class SlipHopperEnv(gym.Env):
         else:
             self.mujoco_renderer.render(self.render_mode)
 
+    def _next_disturbance(self) -> HopDisturbance:
+        """Draw the coming hop's disturbances and move the floor under it (in flight, at this apex).
+
+        A step up higher than the foot's clearance now is cut to 1 mm below the foot: a plane floor
+        cannot rise through the foot (a taller obstacle would be a wall, which this ground has not).
+        """
+        if self._draws is None:
+            return NO_DISTURBANCE
+        disturbance = self._draws.hop(self._expected_hop_s)
+        if self.config.disturbances.terrain_step_std_m > 0.0:
+            ground = min(disturbance.ground_height_m, self.sim.foot_bottom_height_m() - 1e-3)
+            self.sim.set_ground_height(ground)
+        return disturbance
+
+    def _observe_apex(self) -> None:
+        """Take the apex observation: the exact one, and the policy's (with sensing noise when on)."""
+        values = self._observe()
+        self._clean_observation = values.astype(np.float32)
+        if self._draws is not None:
+            robot = self.config.hopper
+            values = self._draws.noisy_observation(values, robot.leg_rest_length_m, robot.gravity_m_per_s2)
+        self._observation = values.astype(np.float32)
+
     def _observe(self) -> np.ndarray:
+        """The exact apex observation (float64); heights from the ground the hopper stands on."""
         d, ids, robot = self.sim.data, self.sim.ids, self.config.hopper
-        height = float(d.qpos[ids.qpos_z])
+        height = float(d.qpos[ids.qpos_z]) - self.sim.ground_height_m
         values = np.zeros(obs_layout.OBSERVATION_SIZE, dtype=np.float64)
         values[obs_layout.FORWARD_SPEED] = d.qvel[ids.dof_x]
         values[obs_layout.APEX_HEIGHT] = height
@@ -456,7 +529,7 @@ class SlipHopperEnv(gym.Env):
             height, self._last.touchdown_angle, robot.leg_rest_length_m, robot.gravity_m_per_s2
         )
         values[obs_layout.LAST_TOUCHDOWN_VERTICAL_SPEED] = self._last.touchdown_vertical_speed
-        return values.astype(np.float32)
+        return values
 
     def _reward_terms(self, hop: HopMeasurement, target: float) -> dict[str, float]:
         cfg = self.config.env

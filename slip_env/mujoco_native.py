@@ -73,6 +73,7 @@ class MujocoViews(NamedTuple):
     actuator_biasprm: np.ndarray
     jnt_stiffness: np.ndarray
     qpos_spring: np.ndarray
+    xfrc_applied: np.ndarray
 
 
 def views_of(model: mujoco.MjModel, data: mujoco.MjData) -> MujocoViews:
@@ -92,4 +93,5 @@ def views_of(model: mujoco.MjModel, data: mujoco.MjData) -> MujocoViews:
         actuator_biasprm=model.actuator_biasprm,
         jnt_stiffness=model.jnt_stiffness,
         qpos_spring=model.qpos_spring,
+        xfrc_applied=data.xfrc_applied,
     )

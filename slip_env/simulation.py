@@ -47,6 +47,9 @@ class HopMeasurement:
     apex_height: float = math.nan
     forward_speed: float = math.nan
     termination: str | None = None
+    #: The push this hop applied: signed impulse (N s, 0.0 = none) and its time (s, MuJoCo's clock; inf = none).
+    push_impulse_n_s: float = 0.0
+    push_time_s: float = math.inf
 
     @classmethod
     def of_hop(cls, hop: np.void) -> HopMeasurement:
@@ -64,6 +67,8 @@ class HopMeasurement:
             apex_height=float(hop["apex_height_m"]),
             forward_speed=float(hop["forward_speed_m_per_s"]),
             termination=TERMINATION_NAMES[int(hop["termination"])],
+            push_impulse_n_s=float(hop["push_impulse_n_s"]) if math.isfinite(hop["push_applied_time_s"]) else 0.0,
+            push_time_s=float(hop["push_applied_time_s"]) if math.isfinite(hop["push_applied_time_s"]) else math.inf,
         )
 
 
@@ -130,6 +135,7 @@ class HopSimulator:
         m, d, ids, v = self.model, self.data, self.ids, self._views
         p, c = self.controller_params[0], self.controller_state[0]
         mujoco.mj_resetData(m, d)
+        self.set_ground_height(0.0)
         m.jnt_stiffness[ids.leg_joint] = stiffness
         d.qpos[ids.qpos_z] = height_m
         d.qpos[ids.qpos_hip] = leg_angle_rad
@@ -150,6 +156,28 @@ class HopSimulator:
         self.__dict__.update(state)
         self._views = views_of(self.model, self.data)
 
+    @property
+    def ground_height_m(self) -> float:
+        """Height of the floor (m): the ground the hopper lands on this hop (0 = the nominal floor)."""
+        return float(self.model.geom_pos[self.ids.floor_geom, 2])
+
+    def set_ground_height(self, height_m: float) -> None:
+        """Move the floor plane to ``height_m``: MuJoCo's contact, rendering and videos all see it.
+
+        Call it in flight (the env does so at the apex). Both the model's geom position (what
+        ``mj_resetData`` copies) and the data's world position are set, and the floor is marked as not
+        in its body's frame (``geom_sameframe``): MuJoCo's compiler marks a geom at its body's origin so,
+        and kinematics then copies the body's pose and ignores ``geom_pos``.
+        """
+        floor = self.ids.floor_geom
+        self.model.geom_sameframe[floor] = mujoco.mjtSameFrame.mjSAMEFRAME_NONE
+        self.model.geom_pos[floor, 2] = height_m
+        self.data.geom_xpos[floor, 2] = height_m
+
+    def foot_bottom_height_m(self) -> float:
+        """Height (m) of the foot sphere's lowest point now."""
+        return float(self.data.geom_xpos[self.ids.foot_geom, 2] - self.model.geom_size[self.ids.foot_geom, 0])
+
     def state_is_finite(self) -> bool:
         return bool(hop_kernel.state_is_finite(self._views))
 
@@ -164,11 +192,16 @@ class HopSimulator:
         apex_height_error_m: float,
         frame_period_s: float | None = None,
         on_frame: Callable[[], None] | None = None,
+        push_delay_s: float = math.inf,
+        push_impulse_n_s: float = 0.0,
     ) -> HopMeasurement:
         """Simulate from this apex to the next one with the given leg stiffness and touchdown angle.
 
         ``apex_height_error_m`` (target minus the current apex height) feeds the thrust law.
         ``on_frame`` is called every ``frame_period_s`` of simulated time (for video frames).
+        ``push_impulse_n_s`` (signed, along x) pushes the torso ``push_delay_s`` after this apex (inf =
+        never; a push due after the hop's end is not applied). The floor stays where
+        :meth:`set_ground_height` put it.
         """
         m, hop = self.model, self.hop_state
         frames = frame_period_s if on_frame is not None else None
@@ -180,6 +213,9 @@ class HopSimulator:
             float(self.data.time),
             float(m.opt.timestep),
             frames,
+            self.ground_height_m,
+            float(self.data.time) + push_delay_s,
+            float(push_impulse_n_s),
         )
         args = (
             self.controller_params[0],

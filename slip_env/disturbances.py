@@ -1,0 +1,170 @@
+"""The world is not the model: uneven ground, pushes, sensing noise and an inexact actuator, per hop.
+
+:class:`DisturbanceConfig` is the ``disturbances`` section of ``configs/hopper.yaml`` (also ``gym.make``
+keywords); every keyword is off (0) by default. :class:`DisturbanceDraws` draws one hop's disturbances
+(:class:`HopDisturbance`) and the noise of one apex observation from its own generator, which the env
+seeds from its ``reset(seed)`` generator only when a keyword is on: with every keyword off the env
+draws exactly what it drew before the keywords existed (its golden hops depend on it).
+
+Why every hop draws every variate (whichever keywords are on), in one fixed order: a seed then meets
+the same standard-normal ground, push and spring errors at every magnitude of a sweep (common random
+numbers), so the fall-rate curves of a robustness sweep are not blurred by independent draws.
+
+How each disturbance reaches MuJoCo is :class:`slip_env.hopper.SlipHopperEnv`'s and the hop loop's
+business (:mod:`slip_env.hop_kernel`); this module only holds the settings and the draws.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+
+import numpy as np
+
+from slip_common.config import Bounds, check_range
+from slip_model import observation as obs_layout
+from slip_model.params import Real, parameters
+
+#: Normal draws are clipped to this many standard deviations (a bounded disturbance: no 6-sigma cliff).
+CLIP_SIGMAS = 3.0
+
+#: ``(low, high, low_is_open)`` per keyword (the form of :data:`slip_env.config.ENV_BOUNDS`; checked by
+#: :func:`slip_common.config.check_range`, since ``slip_env.config`` imports this module).
+#: ``stiffness_error_std`` < 1/3: the realised spring, at most ``1 + 3 std`` and at least ``1 - 3 std``
+#: times the command, stays a spring (positive stiffness).
+DISTURBANCE_BOUNDS: Bounds = {
+    "terrain_step_std_m": (0.0, 0.1, False),
+    "push_impulse_n_s": (0.0, 1000.0, False),
+    "push_probability": (0.0, 1.0, False),
+    "observation_noise_std": (0.0, 1.0, False),
+    "stiffness_error_std": (0.0, 0.33, False),
+    "touchdown_angle_error_std_deg": (0.0, 10.0, False),
+}
+
+#: The apex observation's elements that are measured by the robot's sensors (they get the relative
+#: noise of ``observation_noise_std``). Not measured: ``target_speed`` (a command) and
+#: ``next_touchdown_vertical_speed``, which is computed from the (noisy) apex height and last touchdown
+#: angle, as the robot would compute it.
+MEASURED_OBSERVATION_ELEMENTS: tuple[int, ...] = (
+    obs_layout.FORWARD_SPEED,
+    obs_layout.APEX_HEIGHT,
+    obs_layout.LAST_STANCE_TIME,
+    obs_layout.LAST_TOUCHDOWN_ANGLE,
+    obs_layout.LAST_LIFTOFF_ANGLE,
+    obs_layout.BODY_PITCH,
+    obs_layout.BODY_PITCH_RATE,
+    obs_layout.LAST_TOUCHDOWN_VERTICAL_SPEED,
+)
+
+
+@parameters
+class DisturbanceConfig:
+    """Disturbances of ``SlipHopper-v0`` (section ``disturbances``); all off (0) by default.
+
+    * ``terrain_step_std_m``: the ground under each landing is at a random height (m), normal with this
+      standard deviation about the nominal floor (z = 0), fresh each hop, clipped to +-3 sigma; the
+      policy does not see it (the observation's apex height is measured from the ground the hopper
+      stands on). ``info["ground_height_m"]``.
+    * ``push_impulse_n_s``, ``push_probability``: with this probability per hop, a horizontal impulse
+      (N s) of this size, random sign, on the body at a moment uniform over the hop's expected
+      duration; ``info["push_impulse_n_s"]`` (signed, 0.0 when none was applied).
+    * ``observation_noise_std``: relative noise on the measured elements of the apex observation
+      (:data:`MEASURED_OBSERVATION_ELEMENTS`): ``value * (1 + std * z)``, ``z`` standard normal clipped
+      to +-3 (the policy sees the noisy values; the in-hop controller its own, exact, state).
+    * ``stiffness_error_std``: the spring realised in a hop is the command times ``1 + std * z``
+      (``z`` clipped to +-3); ``info["stiffness"]`` stays the command, ``info["realised_stiffness"]``
+      is the spring.
+    * ``touchdown_angle_error_std_deg``: the leg is aimed at the commanded touchdown angle plus a
+      random offset (deg, normal with this std, clipped to +-3 sigma); ``info["touchdown_angle_error_rad"]``.
+
+    A negative, NaN or too large value, a probability outside [0, 1] or a non-number raises
+    :class:`slip_common.config.ConfigError` (a ``ValueError``) naming the keyword.
+    """
+
+    terrain_step_std_m: Real = 0.0
+    push_impulse_n_s: Real = 0.0
+    push_probability: Real = 0.0
+    observation_noise_std: Real = 0.0
+    stiffness_error_std: Real = 0.0
+    touchdown_angle_error_std_deg: Real = 0.0
+
+    def __post_init__(self) -> None:
+        check_range(self, DISTURBANCE_BOUNDS)
+
+    @property
+    def pushes(self) -> bool:
+        """Whether a hop may be pushed (both the impulse and the probability are positive)."""
+        return self.push_impulse_n_s > 0.0 and self.push_probability > 0.0
+
+    @property
+    def any_on(self) -> bool:
+        """Whether any disturbance is on (the env then draws from its own generator)."""
+        return (
+            self.terrain_step_std_m > 0.0
+            or self.pushes
+            or self.observation_noise_std > 0.0
+            or self.stiffness_error_std > 0.0
+            or self.touchdown_angle_error_std_deg > 0.0
+        )
+
+    @property
+    def touchdown_angle_error_std_rad(self) -> float:
+        return math.radians(self.touchdown_angle_error_std_deg)
+
+
+@dataclasses.dataclass(frozen=True)
+class HopDisturbance:
+    """One hop's disturbances (SI). ``push_delay_s``: time after the apex of the push, inf = no push."""
+
+    ground_height_m: float = 0.0
+    push_impulse_n_s: float = 0.0
+    push_delay_s: float = math.inf
+    stiffness_factor: float = 1.0
+    touchdown_angle_error_rad: float = 0.0
+
+
+#: The undisturbed hop.
+NO_DISTURBANCE = HopDisturbance()
+
+
+def _clipped_normal(rng: np.random.Generator, size: int | None = None) -> np.ndarray | float:
+    return np.clip(rng.standard_normal(size), -CLIP_SIGMAS, CLIP_SIGMAS)
+
+
+class DisturbanceDraws:
+    """The disturbance draws of one episode, from a generator of their own (see the module docstring)."""
+
+    def __init__(self, config: DisturbanceConfig, rng: np.random.Generator) -> None:
+        self.config = config
+        self.rng = rng
+
+    def hop(self, expected_hop_duration_s: float) -> HopDisturbance:
+        """The next hop's disturbances; the push moment is uniform over ``expected_hop_duration_s``."""
+        cfg, rng = self.config, self.rng
+        ground_z = float(_clipped_normal(rng))
+        push_u, push_sign_u, push_moment_u = (float(x) for x in rng.random(3))
+        stiffness_z = float(_clipped_normal(rng))
+        angle_z = float(_clipped_normal(rng))
+        pushed = cfg.pushes and push_u < cfg.push_probability
+        return HopDisturbance(
+            ground_height_m=cfg.terrain_step_std_m * ground_z,
+            push_impulse_n_s=(cfg.push_impulse_n_s * (1.0 if push_sign_u < 0.5 else -1.0)) if pushed else 0.0,
+            push_delay_s=push_moment_u * expected_hop_duration_s if pushed else math.inf,
+            stiffness_factor=1.0 + cfg.stiffness_error_std * stiffness_z,
+            touchdown_angle_error_rad=cfg.touchdown_angle_error_std_rad * angle_z,
+        )
+
+    def noisy_observation(self, values: np.ndarray, leg_rest_length_m: float, gravity_m_per_s2: float) -> np.ndarray:
+        """``values`` (an apex observation, float64) with relative noise on the measured elements and the
+        predicted touchdown speed recomputed from the noisy height and angle (a new array)."""
+        z = _clipped_normal(self.rng, len(MEASURED_OBSERVATION_ELEMENTS))
+        noisy = np.array(values, dtype=np.float64)
+        std = self.config.observation_noise_std
+        if std == 0.0:
+            return noisy
+        index = list(MEASURED_OBSERVATION_ELEMENTS)
+        noisy[index] = noisy[index] * (1.0 + std * z)
+        noisy[obs_layout.NEXT_TOUCHDOWN_VERTICAL_SPEED] = obs_layout.touchdown_vertical_speed(
+            noisy[obs_layout.APEX_HEIGHT], noisy[obs_layout.LAST_TOUCHDOWN_ANGLE], leg_rest_length_m, gravity_m_per_s2
+        )
+        return noisy
