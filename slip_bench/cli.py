@@ -22,6 +22,8 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "build-table": ("evaluation.build_table", "rebuild the tabulated exact stiffness (slip_model/data/*.npz)"),
     "evaluate": ("evaluation.runs.evaluate", "run policies on speed profiles and write a report"),
     "sweep": ("evaluation.sweep.sweep", "robustness maps: policies x speeds x robot parameters, local or on Ray"),
+    "robustness": ("evaluation.robustness.robustness",
+                   "disturbances (ground, pushes, sensing noise, spring error) x policies x speeds, local or Ray"),
     "run": ("evaluation.run_all", "the main job: stiffness study + evaluation into one report"),
     "train": ("agents.train", "train the PPO residual policy on top of TMM"),
     "video": ("evaluation.video", "save a video or GIF of a policy running the hopper"),

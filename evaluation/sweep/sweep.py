@@ -4,7 +4,7 @@ Each *cell* (:class:`evaluation.sweep.sweep_cells.Cell`) is one policy holding o
 speed for ``hops`` hops on one robot from ``reset(seed)``; its row of ``sweep.csv``
 (:data:`evaluation.sweep.sweep_rows.SWEEP_COLUMNS`) says whether it fell, after how many hops, how well
 it tracked the speed and the stance time, and how long the cell took. Every cell is deterministic from
-its seed, so the ``local`` and ``ray`` backends (:mod:`evaluation.sweep.sweep_backends`) give identical
+its seed, so the ``local`` and ``ray`` backends (:mod:`evaluation.shared.backends`) give identical
 rows except ``wall_time_s``.
 
 Finished cells are appended, one whole line each, to a journal in the hidden work folder
@@ -23,12 +23,10 @@ import time
 from collections.abc import Callable
 from pathlib import Path
 
-from tqdm import tqdm
-
 from evaluation.sweep.sweep_cells import execute_cell, make_cells
 from evaluation.sweep.sweep_config import SECTIONS, SweepFile, load_sweep_file, with_overrides
-from evaluation.sweep.sweep_rows import CellJournal, Row, SweepOutcome, parse_csv
-from slip_common.atomic_io import check_output_dir, is_report
+from evaluation.sweep.sweep_rows import SWEEP_COLUMNS, Row, SweepOutcome
+from slip_common.atomic_io import check_output_dir
 from slip_common.config import add_override_argument, default_config_path, parse_overrides
 
 DEFAULT_CONFIG = default_config_path("sweep.yaml")
@@ -37,17 +35,6 @@ DEFAULT_CONFIG = default_config_path("sweep.yaml")
 def work_dir_for(out_dir: Path) -> Path:
     """The hidden folder beside ``out_dir`` that holds the journal of a sweep in progress."""
     return out_dir.with_name(f".{out_dir.name}.sweep")
-
-
-def _previous_rows(out_dir: Path) -> list[Row]:
-    """The rows of a previous sweep report at ``out_dir`` (for ``--resume --force``), else none."""
-    path = out_dir / "sweep.csv"
-    if not (is_report(out_dir) and path.is_file()):
-        return []
-    try:
-        return parse_csv(path.read_text())
-    except ValueError:
-        return []
 
 
 def run_sweep(
@@ -70,9 +57,10 @@ def run_sweep(
     KeyboardInterrupt included, stops the sweep like Ctrl-C). On Ctrl-C or an error the journal keeps
     every finished cell and the exception propagates.
     """
+    from evaluation.shared.backends import make_backend
+    from evaluation.shared.cell_runs import previous_report_rows, run_cells
     from evaluation.shared.model_file import check_model_file
-    from evaluation.shared.work_dirs import prepare_cache_dir, remove_cache
-    from evaluation.sweep.sweep_backends import make_backend
+    from evaluation.shared.work_dirs import remove_cache
     from evaluation.sweep.sweep_report import write_sweep_report
 
     started = time.perf_counter()
@@ -83,42 +71,13 @@ def run_sweep(
     out_dir = check_output_dir(out_dir, force=force)
     cells = make_cells(config, None if model_path is None else str(model_path))
     work_dir = work_dir_for(out_dir)
-    if not resume:
-        remove_cache(work_dir)
-    prepare_cache_dir(work_dir)
-    journal = CellJournal(work_dir / "cells.csv")
-    wanted = {cell.fingerprint for cell in cells}
-    done: dict[str, Row] = {}
-    if resume:
-        for row in journal.read():
-            if row["fingerprint"] in wanted:
-                done[row["fingerprint"]] = row
-        for row in _previous_rows(out_dir):
-            if row["fingerprint"] in wanted and row["fingerprint"] not in done:
-                done[row["fingerprint"]] = row
-                journal.append(row)  # so that it survives an interruption of this run too
-    reused = len(done)
-    pending = [cell for cell in cells if cell.fingerprint not in done]
-    bar = tqdm(total=len(cells), initial=reused, desc="cells", unit="cell", disable=not progress)
-
-    def finish(row: Row) -> None:
-        journal.append(row)
-        done[row["fingerprint"]] = row
-        bar.set_postfix_str(f"{row['policy']} {float(row['speed_m_per_s']):g} m/s")
-        bar.update()
-        if on_cell is not None:
-            on_cell(row)
-
-    try:
-        backend.run(pending, execute_cell, finish)
-    except BaseException:
-        if not journal.path.is_file():
-            remove_cache(work_dir)  # nothing to resume: leave no empty folder behind
-        raise
-    finally:
-        bar.close()
-    rows = [done[cell.fingerprint] for cell in cells]
-    outcome = SweepOutcome(rows, len(pending), reused, time.perf_counter() - started, backend.describe(), out_dir)
+    previous = previous_report_rows(out_dir / "sweep.csv", SWEEP_COLUMNS) if resume else []
+    runs = run_cells(
+        cells, execute_cell, backend, work_dir, SWEEP_COLUMNS, resume=resume, previous_rows=previous,
+        progress=progress, describe=lambda row: f"{row['policy']} {float(row['speed_m_per_s']):g} m/s", on_row=on_cell,
+    )
+    outcome = SweepOutcome(runs.rows, runs.computed, runs.reused, time.perf_counter() - started, backend.describe(),
+                           out_dir)
     write_sweep_report(outcome, config, force=force, command=command)
     remove_cache(work_dir)
     return outcome

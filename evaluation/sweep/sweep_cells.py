@@ -13,14 +13,12 @@ from __future__ import annotations
 import dataclasses
 import hashlib
 import json
-import math
 import os
 import time
 from typing import Any
 
-import numpy as np
-
 from baselines.policies import PolicyConfig
+from evaluation.shared.cell_outcome import cell_metrics, csv_text
 from evaluation.sweep.sweep_config import SweepFile, robot_overrides, robot_points
 from evaluation.sweep.sweep_rows import SWEEP_COLUMNS, Row
 
@@ -72,34 +70,6 @@ def make_cells(config: SweepFile, model_path: str | None = None) -> list[Cell]:
     return cells
 
 
-def cell_metrics(columns: dict[str, np.ndarray], termination: str | None, settle_hops: int) -> dict[str, Any]:
-    """The measured columns of :data:`RESULT_COLUMNS` (no ``hops``, no wall time) from one episode's log."""
-    from evaluation.shared.metrics import MetricSettings, episode_metrics
-
-    fell = termination is not None
-    metrics = episode_metrics(columns, fell, MetricSettings(settle_hops=settle_hops))
-    measured = np.isfinite(columns["forward_speed"]) & np.isfinite(columns["stance_time"])
-    sweep = columns["sweep_angle"][measured]
-    return {
-        "fell": int(fell),
-        "termination": termination or "",
-        "hops_survived": int(columns["hop"].size) - int(fell),
-        "speed_rmse_m_per_s": metrics["speed_rmse"],
-        "speed_rmse_settled_m_per_s": metrics["speed_rmse_settled"],
-        "stance_time_error": metrics["stance_time_error"],
-        "sweep_angle_mean_rad": float(np.mean(sweep)) if sweep.size else math.nan,
-        "sweep_utilisation": metrics["sweep_utilisation"],
-    }
-
-
-def _text(value: Any) -> str:
-    if isinstance(value, str):
-        return value
-    if isinstance(value, (bool, int, np.integer)):
-        return str(int(value))
-    return repr(float(value))
-
-
 def execute_cell(cell: Cell) -> Row:
     """Run one cell in this process (a backend's worker) and return its row of :data:`SWEEP_COLUMNS`."""
     import gymnasium as gym
@@ -128,4 +98,4 @@ def execute_cell(cell: Cell) -> Row:
         **cell_metrics(columns, termination, cell.settle_hops),
         "wall_time_s": time.perf_counter() - started, "fingerprint": cell.fingerprint,
     }
-    return {name: _text(values[name]) for name in SWEEP_COLUMNS}
+    return {name: csv_text(values[name]) for name in SWEEP_COLUMNS}

@@ -1,4 +1,5 @@
-"""Where sweep cells run: local processes, or Ray tasks (a Ray instance started here, or a cluster).
+"""Where a grid job's cells run (the sweep's, the robustness benchmark's): local processes, or Ray tasks
+(a Ray instance started here, or a cluster).
 
 A backend runs ``execute(cell)`` for every cell and calls ``finish(result)`` in this process as each
 result arrives, in completion order; the caller saves it at once. Cells are independent and each is
@@ -20,7 +21,7 @@ ResultT = TypeVar("ResultT")
 
 
 class Backend(Protocol):
-    """What :func:`evaluation.sweep.sweep.run_sweep` needs from a backend."""
+    """What :func:`evaluation.shared.cell_runs.run_cells` needs from a backend."""
 
     def describe(self) -> str:
         """One line for reports: which backend, how many workers or CPUs."""

@@ -1,0 +1,27 @@
+# slip-bench robustness: every policy under one disturbance at a time, its magnitude swept
+# (slip_env/disturbances.py), x constant target speeds x seeds. SI units (magnitudes in each env keyword's
+# unit). Every key is checked (evaluation/robustness/robustness_config.py); an unknown one is an error naming it.
+# This default finishes in <= 15 minutes on 2 cores (measured: see README, "Robustness").
+robustness:
+  policies: [tmm, hmm, numerical, table, ppo-residual]
+  speeds_m_per_s: [3.0, 6.0, 9.0, 12.0]
+  magnitudes:                          # per disturbance; magnitude 0 (undisturbed) is run once and shared
+    terrain_step_std_m: [0.01, 0.02, 0.04, 0.08]   # ground under each landing: normal std, clipped +-3 sigma
+    push_impulse_n_s: [15.0, 30.0, 60.0]           # horizontal push on the body (30 kg: 0.5, 1, 2 m/s)
+    observation_noise_std: [0.02, 0.05, 0.1]       # relative noise on the measured apex observation
+    stiffness_error_std: [0.1, 0.2, 0.3]           # realised spring = command * (1 + std * z)
+    touchdown_angle_error_std_deg: []              # not swept by default
+  push_probability: 0.5                # per hop, in the push cells
+  seeds: 6
+  first_seed: 0
+  hops: 12                             # per run (fewer if it falls)
+  settle_hops: 4                       # left out of the settled speed RMSE
+  backend: local                       # local: a process pool; ray: Ray tasks (--ray-address for a cluster)
+  ray_address: null
+  workers: 2
+
+# The analytic policies' gains (the same keys as configs/evaluation.yaml; omitted = its values).
+policy: {}
+
+# SlipHopperEnv keyword overrides for every cell (the nominal robot); the disturbances are the grid's.
+env: {}

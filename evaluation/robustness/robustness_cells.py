@@ -1,0 +1,139 @@
+"""The cells of the robustness benchmark: what one cell is, the grid of them, running one, and the row it gives.
+
+Each *cell* (:class:`Cell`) is one policy holding one constant target speed for ``hops`` hops from
+``reset(seed)`` with one disturbance at one magnitude (``SlipHopperEnv`` keywords of
+:mod:`slip_env.disturbances`); the undisturbed cells (disturbance ``"none"``, magnitude 0) are run once
+and are every curve's first point. A cell is deterministic from its seed and carries everything it
+needs, so it runs alike on any backend.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import os
+import time
+from typing import Any
+
+import gymnasium as gym
+
+from baselines.policies import PolicyConfig
+from evaluation.robustness.robustness_config import UNDISTURBED, RobustnessFile
+from evaluation.shared.cell_outcome import RESULT_COLUMNS, cell_metrics, csv_text
+from evaluation.shared.journal import Row
+
+#: The grid coordinates of a cell, in CSV order: ``disturbance`` is the env keyword of the magnitude
+#: (or ``"none"``), ``magnitude`` in that keyword's unit.
+GRID_COLUMNS: tuple[str, ...] = ("policy", "disturbance", "magnitude", "speed_m_per_s", "seed")
+#: Besides the shared outcome: ``pushes_applied`` the pushes the episode received.
+ROBUSTNESS_COLUMNS: tuple[str, ...] = (*GRID_COLUMNS, *RESULT_COLUMNS, "pushes_applied", "fingerprint")
+#: The columns two runs of the same cells must agree on exactly (all but the wall time).
+DETERMINISTIC_COLUMNS: tuple[str, ...] = tuple(c for c in ROBUSTNESS_COLUMNS if c != "wall_time_s")
+
+
+@dataclasses.dataclass(frozen=True)
+class Cell:
+    """One cell of the grid, with everything a worker needs to run it (picklable, for any backend)."""
+
+    policy: str
+    disturbance: str
+    magnitude: float
+    speed_m_per_s: float
+    seed: int
+    hops: int
+    settle_hops: int
+    env_kwargs: tuple[tuple[str, Any], ...]
+    gains: PolicyConfig = dataclasses.field(default_factory=PolicyConfig)
+    #: A ppo-residual model zip (absolute; it must exist at that path on every worker), None = the shipped one.
+    model_path: str | None = None
+    #: SHA-256 of everything that determines the cell's row (:func:`make_cells` fills it in).
+    fingerprint: str = ""
+
+
+def disturbance_points(config: RobustnessFile) -> list[tuple[str, float]]:
+    """``(disturbance, magnitude)`` of every grid point: the undisturbed one first, then each swept one."""
+    points = [(UNDISTURBED, 0.0)]
+    for name, values in config.robustness.magnitudes.swept():
+        points += [(name, float(value)) for value in values]
+    return points
+
+
+def disturbance_kwargs(config: RobustnessFile, disturbance: str, magnitude: float) -> dict[str, Any]:
+    """The env keywords of one grid point: the ``env`` section plus the disturbance at its magnitude."""
+    kwargs = config.env_overrides
+    if disturbance != UNDISTURBED:
+        kwargs[disturbance] = magnitude
+        if disturbance == "push_impulse_n_s":
+            kwargs["push_probability"] = config.robustness.push_probability
+    return kwargs
+
+
+def make_cells(config: RobustnessFile, model_path: str | None = None) -> list[Cell]:
+    """Every cell of the grid, in report order: policy (as listed), disturbance point, speed, seed."""
+    from evaluation.shared.fingerprint import fingerprint_parts
+    from slip_env.config import load_hopper_config
+
+    grid = config.robustness
+    model_path = None if model_path is None else os.path.abspath(model_path)
+    points = []
+    for disturbance, magnitude in disturbance_points(config):
+        kwargs = tuple(sorted(disturbance_kwargs(config, disturbance, magnitude).items()))
+        points.append((disturbance, magnitude, kwargs, dataclasses.asdict(load_hopper_config(None, dict(kwargs)))))
+    cells = []
+    for policy in grid.policies:
+        parts = fingerprint_parts(policy, config.gains, model_path)
+        for disturbance, magnitude, kwargs, env_config in points:
+            for speed in grid.speeds_m_per_s:
+                for seed in grid.seed_values:
+                    identity = {
+                        **parts, "env_config": env_config, "speed": speed, "hops": grid.hops,
+                        "settle_hops": grid.settle_hops, "seed": seed, "columns": ROBUSTNESS_COLUMNS,
+                    }
+                    digest = hashlib.sha256(json.dumps(identity, sort_keys=True, default=repr).encode()).hexdigest()
+                    cells.append(Cell(policy, disturbance, magnitude, float(speed), int(seed), grid.hops,
+                                      grid.settle_hops, kwargs, config.gains, model_path, digest))
+    return cells
+
+
+def execute_cell(cell: Cell) -> Row:
+    """Run one cell in this process (a backend's worker) and return its row of :data:`ROBUSTNESS_COLUMNS`."""
+    import slip_env  # noqa: F401  (registers the env in a fresh worker)
+    from baselines.registry import LEARNED_POLICIES, make_policy
+    from evaluation.shared.episode import run_episode
+    from slip_env.profiles import ConstantProfile
+
+    if cell.policy in LEARNED_POLICIES:
+        import torch
+
+        # One cell is one core's work; torch's default (a thread per core in every worker) oversubscribes.
+        torch.set_num_threads(1)
+    started = time.perf_counter()
+    env = gym.make("SlipHopper-v0", **dict(cell.env_kwargs))
+    pushes = [0]
+    try:
+        policy = make_policy(cell.policy, env, gains=cell.gains, model_path=cell.model_path)
+        counted = _PushCounter(env, pushes)
+        columns, termination = run_episode(counted, policy, ConstantProfile(cell.speed_m_per_s, cell.hops), cell.seed)
+    finally:
+        env.close()
+    values = {
+        "policy": cell.policy, "disturbance": cell.disturbance, "magnitude": cell.magnitude,
+        "speed_m_per_s": cell.speed_m_per_s, "seed": cell.seed, "hops": cell.hops,
+        **cell_metrics(columns, termination, cell.settle_hops),
+        "pushes_applied": pushes[0], "wall_time_s": time.perf_counter() - started, "fingerprint": cell.fingerprint,
+    }
+    return {name: csv_text(values[name]) for name in ROBUSTNESS_COLUMNS}
+
+
+class _PushCounter(gym.Wrapper):
+    """The env as the episode loop sees it, counting the hops whose ``info`` reports a push."""
+
+    def __init__(self, env: gym.Env, count: list[int]) -> None:
+        super().__init__(env)
+        self._count = count
+
+    def step(self, action: Any) -> Any:
+        result = self.env.step(action)
+        self._count[0] += int(result[4].get("push_impulse_n_s", 0.0) != 0.0)
+        return result

@@ -1,0 +1,190 @@
+"""The robustness report: ``robustness.csv``, ``summary.md``, ``summary.json`` and ``fall_rate.png``, written whole.
+
+Per disturbance: the fall rate against magnitude per policy (pooled over speeds and seeds, with 95 %
+Wilson intervals), the settled speed RMSE of the runs that held, and the largest magnitude each policy
+survives at each speed (every seed held there and at every smaller magnitude).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from matplotlib.figure import Figure
+
+from evaluation.robustness.robustness_cells import ROBUSTNESS_COLUMNS
+from evaluation.robustness.robustness_config import RobustnessFile
+from evaluation.robustness.robustness_stats import summary
+from evaluation.shared.journal import Row, format_rows
+from slip_common.atomic_io import atomic_directory
+
+#: Per disturbance: its label, the unit shown and the factor from the keyword's unit to it.
+DISPLAY: dict[str, tuple[str, str, float]] = {
+    "terrain_step_std_m": ("ground height std", "cm", 100.0),
+    "push_impulse_n_s": ("push impulse", "N s", 1.0),
+    "observation_noise_std": ("observation noise std", "%", 100.0),
+    "stiffness_error_std": ("spring error std", "%", 100.0),
+    "touchdown_angle_error_std_deg": ("touchdown angle error std", "deg", 1.0),
+}
+
+
+@dataclasses.dataclass(frozen=True)
+class RobustnessOutcome:
+    """A finished benchmark: its rows in grid order, what this invocation ran, and how long it took."""
+
+    rows: list[Row]
+    computed: int
+    reused: int
+    elapsed_s: float
+    backend: str
+    out_dir: Path
+
+
+def _show(disturbance: str, magnitude: float | None) -> str:
+    if magnitude is None:
+        return "fell undisturbed"
+    return f"{magnitude * DISPLAY[disturbance][2]:g}"
+
+
+def _rate(point: dict[str, Any]) -> str:
+    low, high = point["fall_rate_ci95"]
+    return f"{point['fall_rate']:.0%} [{low:.0%}, {high:.0%}]"
+
+
+def _rmse(value: float) -> str:
+    return "n/a" if math.isnan(value) else f"{value:.2f}"
+
+
+def disturbance_tables(stats: dict[str, Any], config: RobustnessFile, disturbance: str) -> str:
+    """The markdown of one disturbance: fall rates, settled RMSE of the held runs, largest magnitude held."""
+    grid = config.robustness
+    label, unit, _ = DISPLAY[disturbance]
+    entry = stats["disturbances"][disturbance]
+    magnitudes = [p["magnitude"] for p in next(iter(entry["curves"].values()))]
+    head = " | ".join(_show(disturbance, m) for m in magnitudes)
+    lines = [
+        f"### {label} (`{disturbance}`, {unit})",
+        "",
+        f"Fall rate [95 % Wilson interval] over {len(grid.speeds_m_per_s)} speeds x {grid.seeds} seeds, by {label} "
+        f"({unit}):",
+        "",
+        f"| policy | {head} |",
+        "|---|" + "---|" * len(magnitudes),
+    ]
+    for policy, points in entry["curves"].items():
+        lines.append(f"| {policy} | " + " | ".join(_rate(p) for p in points) + " |")
+    lines += ["", "Settled speed RMSE of the runs that held (m/s):", "", f"| policy | {head} |",
+              "|---|" + "---|" * len(magnitudes)]
+    for policy, points in entry["curves"].items():
+        lines.append(f"| {policy} | " + " | ".join(_rmse(p["settled_speed_rmse_held_m_per_s"]) for p in points) + " |")
+    speeds = grid.speeds_m_per_s
+    lines += ["", f"Largest {label} survived ({unit}; every seed held there and below), by target speed (m/s):", "",
+              "| policy | " + " | ".join(f"{s:g}" for s in speeds) + " |", "|---|" + "---|" * len(speeds)]
+    for policy, by_speed in entry["largest_survived"].items():
+        lines.append(f"| {policy} | " + " | ".join(_show(disturbance, by_speed[f'{s:g}']) for s in speeds) + " |")
+    best = entry["best"]
+    others = ", ".join(best["tied_on_falls"])
+    tied = f"; tied on falls with {others}, ahead on tracking" if others else ""
+    lines += ["", f"Copes best: **{best['policy']}** (mean fall rate {best['mean_fall_rate']:.0%} over the disturbed "
+              f"magnitudes; settled RMSE of its held runs {_rmse(best['settled_speed_rmse_held_m_per_s'])} m/s"
+              f"{tied}).", ""]
+    return "\n".join(lines)
+
+
+def verdict_table(stats: dict[str, Any], config: RobustnessFile) -> str:
+    """One line per disturbance: the mean fall rate of every policy over its disturbed magnitudes, the best marked."""
+    policies = config.robustness.policies
+    lines = ["| disturbance | " + " | ".join(policies) + " | copes best |", "|---|" + "---|" * (len(policies) + 1)]
+    for disturbance, entry in stats["disturbances"].items():
+        label, unit, factor = DISPLAY[disturbance]
+        top = max(p["magnitude"] for p in entry["curves"][policies[0]]) * factor
+        rates = [float(np.mean([p["fall_rate"] for p in entry["curves"][policy][1:]])) for policy in policies]
+        lines.append(f"| {label}, up to {top:g} {unit} | " + " | ".join(f"{r:.0%}" for r in rates)
+                     + f" | {_best(entry['best'])} |")
+    return "\n".join(lines)
+
+
+def _json_ready(value: Any) -> Any:
+    """``value`` with every NaN as None (``null``): strict JSON, which has no NaN."""
+    if isinstance(value, dict):
+        return {key: _json_ready(item) for key, item in value.items()}
+    if isinstance(value, list | tuple):
+        return [_json_ready(item) for item in value]
+    if isinstance(value, float) and math.isnan(value):
+        return None
+    return value
+
+
+def _best(best: dict[str, Any]) -> str:
+    others = ", ".join(best["tied_on_falls"])
+    return best["policy"] + (f" (tie on falls with {others})" if others else "")
+
+
+def plot_fall_rates(stats: dict[str, Any], config: RobustnessFile, path: Path) -> None:
+    """Fall rate against magnitude, one panel per disturbance, one line per policy with its Wilson interval."""
+    entries = stats["disturbances"]
+    fig = Figure(figsize=(4.2 * len(entries), 3.6), layout="constrained")
+    axes = fig.subplots(1, len(entries), squeeze=False)[0]
+    policies = config.robustness.policies
+    for ax, (disturbance, entry) in zip(axes, entries.items(), strict=True):
+        label, unit, factor = DISPLAY[disturbance]
+        magnitudes = np.array([p["magnitude"] for p in entry["curves"][policies[0]]]) * factor
+        spread = 0.012 * (magnitudes.max() - magnitudes.min() or 1.0)
+        for k, policy in enumerate(policies):
+            points = entry["curves"][policy]
+            rate = np.array([p["fall_rate"] for p in points])
+            low = rate - np.array([p["fall_rate_ci95"][0] for p in points])
+            high = np.array([p["fall_rate_ci95"][1] for p in points]) - rate
+            offset = (k - (len(policies) - 1) / 2) * spread  # side by side, so the intervals stay readable
+            ax.errorbar(magnitudes + offset, rate, yerr=[low, high], marker="o", ms=4, capsize=2, label=policy)
+        ax.set_xlabel(f"{label} ({unit})")
+        ax.set_ylim(-0.03, 1.03)
+        ax.grid(alpha=0.3)
+    axes[0].set_ylabel("fall rate (95 % Wilson interval)")
+    axes[-1].legend(fontsize=8, loc="best")
+    grid = config.robustness
+    fig.suptitle(f"Fall rate over {len(grid.speeds_m_per_s)} speeds x {grid.seeds} seeds, {grid.hops} hops per run",
+                 fontsize=10)
+    fig.savefig(path, dpi=110)
+
+
+def write_robustness_report(outcome: RobustnessOutcome, config: RobustnessFile, *, force: bool, command: str) -> None:
+    """Write the report into ``outcome.out_dir``, whole or not at all."""
+    grid, rows = config.robustness, outcome.rows
+    stats = summary(rows, config)
+    with atomic_directory(outcome.out_dir, force=force) as staging:
+        (staging / "robustness.csv").write_text(format_rows(rows, ROBUSTNESS_COLUMNS))
+        plot_fall_rates(stats, config, staging / "fall_rate.png")
+        meta = {
+            "command": command, "config": str(config.path or "defaults"), "backend": outcome.backend,
+            "cells": len(rows), "computed": outcome.computed, "reused": outcome.reused,
+            "elapsed_s": outcome.elapsed_s, "policies": list(grid.policies),
+            "speeds_m_per_s": list(grid.speeds_m_per_s), "seeds": list(grid.seed_values), "hops": grid.hops,
+            "settle_hops": grid.settle_hops, "push_probability": grid.push_probability,
+            "interval": "Wilson score, 95 %, over the runs (speeds x seeds) of each point",
+        }
+        (staging / "summary.json").write_text(json.dumps(_json_ready({**meta, **stats}), indent=1, allow_nan=False)
+                                              + "\n")
+        cost = float(np.mean([float(r["wall_time_s"]) for r in rows])) if rows else math.nan
+        body = (
+            f"# Robustness benchmark\n\n"
+            f"Made by `{command}` (config `{config.path or 'defaults'}`) on {outcome.backend}: {len(rows)} cells "
+            f"({outcome.computed} run here, {outcome.reused} reused) in {outcome.elapsed_s:.0f} s; one cell costs "
+            f"{cost:.2f} s on one core (mean).\n\n"
+            f"Each run: one policy at a constant target speed ({', '.join(f'{s:g}' for s in grid.speeds_m_per_s)} m/s) "
+            f"for {grid.hops} hops from `reset(seed)` (seeds {list(grid.seed_values)}) under one disturbance "
+            f"(`SlipHopperEnv` keywords, slip_env/disturbances.py); pushes with probability {grid.push_probability:g} "
+            f"per hop. Magnitude 0 is the undisturbed robot. Fall rates pool the speeds and seeds of a point, with "
+            f"95 % Wilson score intervals; the settled speed RMSE skips the first {grid.settle_hops} hops and counts "
+            f"only the runs that held. Every row is in [robustness.csv](robustness.csv), every number in "
+            f"[summary.json](summary.json).\n\n"
+            f"![fall rates](fall_rate.png)\n\n"
+            f"## Verdict (mean fall rate over the disturbed magnitudes)\n\n{verdict_table(stats, config)}\n\n"
+            f"## Per disturbance\n\n"
+            + "\n".join(disturbance_tables(stats, config, d) for d in stats["disturbances"])
+        )
+        (staging / "summary.md").write_text(body)

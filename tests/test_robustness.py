@@ -1,0 +1,200 @@
+"""``slip-bench robustness``: config checks, the statistics against hand calculations, identical rows on the
+local and Ray backends, an interrupted run that resumes to the same CSV, and the report folder's rules."""
+
+from __future__ import annotations
+
+import csv
+import io
+import json
+from pathlib import Path
+
+import matplotlib.image
+import pytest
+
+from evaluation.robustness.robustness import run_robustness, work_dir_for
+from evaluation.robustness.robustness_cells import DETERMINISTIC_COLUMNS, ROBUSTNESS_COLUMNS, make_cells
+from evaluation.robustness.robustness_config import load_robustness_file
+from evaluation.robustness.robustness_stats import curve, largest_survived, wilson_interval
+from evaluation.shared.journal import RowJournal
+from slip_bench.cli import main
+from slip_common.config import ConfigError
+
+#: 2 policies x 1 speed x 2 seeds x (undisturbed + 3 disturbed points) = 16 cells of 4 hops.
+SMALL = """\
+robustness:
+  policies: [tmm, hmm]
+  speeds_m_per_s: [6.0]
+  magnitudes:
+    terrain_step_std_m: [0.02]
+    push_impulse_n_s: [30.0]
+    observation_noise_std: []
+    stiffness_error_std: [0.2]
+  push_probability: 1.0
+  seeds: 2
+  hops: 4
+  settle_hops: 1
+  workers: 2
+"""
+CELLS = 16
+
+
+def _table(path: Path) -> list[dict[str, str]]:
+    return list(csv.DictReader(io.StringIO(path.read_text())))
+
+
+def _deterministic(rows: list[dict[str, str]]) -> list[tuple[str, ...]]:
+    return [tuple(row[c] for c in DETERMINISTIC_COLUMNS) for row in rows]
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    path = tmp_path_factory.mktemp("config") / "small.yaml"
+    path.write_text(SMALL)
+    return path
+
+
+@pytest.fixture(scope="module")
+def reference(small: Path, tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The small benchmark, uninterrupted, on the local backend (2 processes): its report folder."""
+    out = tmp_path_factory.mktemp("reference") / "robustness"
+    assert main(["robustness", "--config", str(small), "--out", str(out), "--no-progress"]) == 0
+    return out
+
+
+# --- statistics -------------------------------------------------------------------------------
+def test_wilson_interval_matches_the_hand_calculation() -> None:
+    z2 = 1.959963984540054**2
+    # 0 of n: (0, z^2 / (n + z^2)); n of n: its mirror; 5 of 10: the textbook (0.2366, 0.7634).
+    assert wilson_interval(0, 4) == pytest.approx((0.0, z2 / (4 + z2)), abs=1e-12)
+    assert wilson_interval(4, 4) == pytest.approx((4 / (4 + z2), 1.0), abs=1e-12)
+    assert wilson_interval(5, 10) == pytest.approx((0.2366, 0.7634), abs=1e-4)
+    assert wilson_interval(0, 0) == (0.0, 1.0)
+
+
+def _row(policy: str, disturbance: str, magnitude: float, seed: int, fell: bool, rmse: float = 0.1) -> dict:
+    return {"policy": policy, "disturbance": disturbance, "magnitude": repr(magnitude), "speed_m_per_s": "6.0",
+            "seed": str(seed), "fell": "1" if fell else "0", "speed_rmse_settled_m_per_s": repr(rmse)}
+
+
+def test_curves_and_the_largest_magnitude_held_from_hand_made_rows(small: Path) -> None:
+    config = load_robustness_file(small)
+    rows = [_row("tmm", "none", 0.0, s, False, 0.1) for s in (0, 1)]
+    rows += [_row("tmm", "terrain_step_std_m", 0.02, 0, False, 0.3), _row("tmm", "terrain_step_std_m", 0.02, 1, True)]
+    rows += [_row("tmm", "push_impulse_n_s", 30.0, s, False) for s in (0, 1)]
+    rows += [_row("hmm", "none", 0.0, 0, True), _row("hmm", "none", 0.0, 1, False)]
+    points = curve(rows, config, "tmm", "terrain_step_std_m")
+    assert [(p["magnitude"], p["runs"], p["falls"]) for p in points] == [(0.0, 2, 0), (0.02, 2, 1)]
+    assert points[1]["settled_speed_rmse_held_m_per_s"] == pytest.approx(0.3)  # the held run only
+    assert points[1]["fall_rate_ci95"] == pytest.approx(list(wilson_interval(1, 2)))
+    assert largest_survived(rows, config, "tmm", "terrain_step_std_m", 6.0) == 0.0
+    assert largest_survived(rows, config, "tmm", "push_impulse_n_s", 6.0) == 30.0
+    assert largest_survived(rows, config, "hmm", "push_impulse_n_s", 6.0) is None  # fell undisturbed
+
+
+# --- config -----------------------------------------------------------------------------------
+def test_the_shipped_config_gives_a_grid_of_distinct_cells() -> None:
+    config = load_robustness_file(Path(__file__).resolve().parent.parent / "configs" / "robustness.yaml")
+    cells = make_cells(config)
+    grid = config.robustness
+    points = 1 + sum(len(values) for _, values in grid.magnitudes.swept())
+    assert len(cells) == len(grid.policies) * points * len(grid.speeds_m_per_s) * grid.seeds
+    assert len({cell.fingerprint for cell in cells}) == len(cells)
+
+
+@pytest.mark.parametrize(
+    ("text", "fragment"),
+    [
+        ("robustness:\n  magnitudes:\n    push_impulse_n_s: [30.0, 15.0]\n", "strictly increasing"),
+        ("robustness:\n  magnitudes:\n    terrain_step_std_m: [-0.01]\n", "terrain_step_std_m values must be in"),
+        ("robustness:\n  magnitudes:\n    stiffness_error_std: [0.5]\n", "stiffness_error_std values must be in"),
+        ("robustness:\n  push_probability: 1.5\n", "push_probability must be in (0, 1]"),
+        ("robustness:\n  policies: [tmmm]\n", "unknown policy name"),
+        ("robustness:\n  seedz: 3\n", "seedz"),
+        ("env:\n  push_impulse_n_s: 10.0\n  push_probability: 1.0\n", "must leave them off"),
+        ("env:\n  terrain_step_std_m: -1.0\n", "terrain_step_std_m must be in"),
+        ("robustnes: {}\n", "robustnes"),
+    ],
+)
+def test_config_errors_name_the_key(text: str, fragment: str, tmp_path: Path) -> None:
+    path = tmp_path / "bad.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match=None) as error:
+        load_robustness_file(path)
+    assert fragment in str(error.value) and str(path) in str(error.value)
+
+
+# --- the job ----------------------------------------------------------------------------------
+@pytest.mark.slow
+def test_report_has_a_row_per_cell_tables_json_and_a_figure(small: Path, reference: Path) -> None:
+    rows = _table(reference / "robustness.csv")
+    config = load_robustness_file(small)
+    assert [row["fingerprint"] for row in rows] == [cell.fingerprint for cell in make_cells(config)]
+    assert tuple(rows[0]) == ROBUSTNESS_COLUMNS and len(rows) == CELLS
+    # Pushes happen only in the push cells (probability 1 there: at most one per hop).
+    for row in rows:
+        pushes = int(row["pushes_applied"])
+        if row["disturbance"] == "push_impulse_n_s":
+            assert 1 <= pushes <= int(row["hops_survived"]) + int(row["fell"])
+        else:
+            assert pushes == 0
+    summary = json.loads((reference / "summary.json").read_text())
+    assert set(summary["disturbances"]) == {"terrain_step_std_m", "push_impulse_n_s", "stiffness_error_std"}
+    terrain = summary["disturbances"]["terrain_step_std_m"]["curves"]["tmm"]
+    measured = [r for r in rows if r["policy"] == "tmm" and r["disturbance"] == "terrain_step_std_m"]
+    assert terrain[1]["falls"] == sum(r["fell"] == "1" for r in measured) and terrain[1]["runs"] == 2
+    text = (reference / "summary.md").read_text()
+    assert "## Verdict" in text and "Wilson" in text and "Largest ground height std survived" in text
+    assert matplotlib.image.imread(reference / "fall_rate.png").shape[2] in (3, 4)
+    assert (reference / ".slip-bench-report").is_file() and not work_dir_for(reference).exists()
+
+
+@pytest.mark.slow
+def test_local_and_ray_backends_give_identical_rows(small: Path, reference: Path, tmp_path: Path) -> None:
+    import ray
+
+    out = tmp_path / "ray"
+    assert main(["robustness", "--config", str(small), "--backend", "ray", "--out", str(out), "--no-progress"]) == 0
+    assert not ray.is_initialized(), "the Ray instance started for the job must be shut down"
+    assert _deterministic(_table(out / "robustness.csv")) == _deterministic(_table(reference / "robustness.csv"))
+    assert "on ray (local instance, 2 CPUs)" in (out / "summary.md").read_text()
+
+
+@pytest.mark.slow
+def test_an_interrupted_run_resumes_to_the_same_csv(small: Path, reference: Path, tmp_path: Path) -> None:
+    config, out = load_robustness_file(small), tmp_path / "robustness"
+    seen: list[str] = []
+
+    def interrupt_after_three(row: dict[str, str]) -> None:
+        seen.append(row["fingerprint"])
+        if len(seen) == 3:
+            raise KeyboardInterrupt  # what Ctrl-C does in the middle of the run
+
+    with pytest.raises(KeyboardInterrupt):
+        run_robustness(config, out, progress=False, on_cell=interrupt_after_three)
+    assert not out.exists(), "no report before the run is complete"
+    kept = {row["fingerprint"]: row for row in RowJournal(work_dir_for(out) / "cells.csv", ROBUSTNESS_COLUMNS).read()}
+    assert set(seen) <= set(kept) and 3 <= len(kept) < CELLS
+    outcome = run_robustness(config, out, resume=True, progress=False)
+    assert (outcome.reused, outcome.computed) == (len(kept), CELLS - len(kept))
+    rows = _table(out / "robustness.csv")
+    assert _deterministic(rows) == _deterministic(_table(reference / "robustness.csv"))
+    for row in rows:  # the kept cells were reused, not run again: their wall times are the first run's
+        if row["fingerprint"] in kept:
+            assert row["wall_time_s"] == kept[row["fingerprint"]]["wall_time_s"]
+    assert not work_dir_for(out).exists()
+
+
+@pytest.mark.slow
+def test_out_rules(small: Path, reference: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    user = tmp_path / "mine"
+    user.mkdir()
+    (user / "notes.txt").write_text("mine")
+    assert main(["robustness", "--config", str(small), "--out", str(user), "--no-progress"]) == 2
+    assert (user / "notes.txt").read_text() == "mine" and "--force" not in capsys.readouterr().out
+    assert main(["robustness", "--config", str(small), "--out", str(user), "--force", "--no-progress"]) == 2
+    assert (user / "notes.txt").is_file()  # a user's folder is never replaced
+    # A previous report is replaced only with --force; --resume --force reuses all of its cells.
+    assert main(["robustness", "--config", str(small), "--out", str(reference), "--no-progress"]) == 2
+    config = load_robustness_file(small)
+    outcome = run_robustness(config, reference, resume=True, force=True, progress=False)
+    assert (outcome.reused, outcome.computed) == (CELLS, 0)
