@@ -137,8 +137,9 @@ def plot_fall_rates(stats: dict[str, Any], config: RobustnessFile, path: Path) -
         for k, policy in enumerate(policies):
             points = entry["curves"][policy]
             rate = np.array([p["fall_rate"] for p in points])
-            low = rate - np.array([p["fall_rate_ci95"][0] for p in points])
-            high = np.array([p["fall_rate_ci95"][1] for p in points]) - rate
+            # Clipped at 0: at a rate of 0 or 1 the interval's end meets the rate to within rounding.
+            low = np.maximum(rate - np.array([p["fall_rate_ci95"][0] for p in points]), 0.0)
+            high = np.maximum(np.array([p["fall_rate_ci95"][1] for p in points]) - rate, 0.0)
             offset = (k - (len(policies) - 1) / 2) * spread  # side by side, so the intervals stay readable
             ax.errorbar(magnitudes + offset, rate, yerr=[low, high], marker="o", ms=4, capsize=2, label=policy)
         ax.set_xlabel(f"{label} ({unit})")

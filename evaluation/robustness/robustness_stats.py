@@ -30,7 +30,8 @@ def wilson_interval(falls: int, runs: int, z: float = Z_95) -> tuple[float, floa
     p = falls / runs
     centre = (p + z * z / (2 * runs)) / (1 + z * z / runs)
     half = z * math.sqrt(p * (1 - p) / runs + z * z / (4 * runs * runs)) / (1 + z * z / runs)
-    return max(0.0, centre - half), min(1.0, centre + half)
+    # The interval holds the rate: at 0 or n falls its end is the rate itself, not the rounding of centre -+ half.
+    return min(max(0.0, centre - half), p), max(min(1.0, centre + half), p)
 
 
 def _rows_at(rows: Sequence[Row], policy: str, disturbance: str, magnitude: float, speed: float | None = None):
