@@ -63,7 +63,9 @@ class ResumableEvalCallback(EvalCallback):
     ``best/best_score.json``; after every evaluation the whole history goes to ``eval/history.json``.
     The model at the end of training is evaluated as well (unless the last evaluation was at that step).
     ``history`` (from a checkpoint) pre-fills the evaluations and the best score, so a resumed run only
-    replaces the best model with a better one.
+    replaces the best model with a better one. Each evaluation also records the speed RMSE (m/s) over
+    every hop of its episodes (``speed_rmse`` in the history), from the env's ``info`` (the learning
+    curves of ``slip-bench rl-benchmark`` plot it).
     """
 
     def __init__(self, eval_env: Any, run_dir: Path, history: dict[str, Any] | None = None,
@@ -76,6 +78,25 @@ class ResumableEvalCallback(EvalCallback):
             self.evaluations_results = [list(r) for r in history["results"]]
             self.evaluations_length = [list(r) for r in history["ep_lengths"]]
             self.best_mean_reward = float(history["best_mean_reward"])
+        self.speed_rmse: list[float] = [float(r) for r in (history or {}).get("speed_rmse", [])]
+        self._speed_errors: list[float] = []
+
+    def _on_step(self) -> bool:
+        if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
+            self._speed_errors = []
+        return super()._on_step()
+
+    def _log_success_callback(self, locals_: dict[str, Any], globals_: dict[str, Any]) -> None:
+        super()._log_success_callback(locals_, globals_)
+        info = locals_["info"]
+        if "forward_speed" in info and "target_speed" in info:
+            self._speed_errors.append(float(info["forward_speed"]) - float(info["target_speed"]))
+
+    def record_speed_rmse(self) -> None:
+        """Close the evaluation just run: its speed RMSE joins the history (once per evaluation)."""
+        if len(self.speed_rmse) < len(self.evaluations_timesteps):
+            errors = np.asarray(self._speed_errors, dtype=float)
+            self.speed_rmse.append(float(np.sqrt(np.mean(errors**2))) if errors.size else float("nan"))
 
     def _on_training_end(self) -> None:
         # The model that training ends with (at the wall-time cap, usually between two scheduled
@@ -95,6 +116,7 @@ class ResumableEvalCallback(EvalCallback):
             "results": [[float(r) for r in rs] for rs in self.evaluations_results],
             "ep_lengths": [[int(n) for n in ns] for ns in self.evaluations_length],
             "best_mean_reward": float(self.best_mean_reward),
+            "speed_rmse": [float(r) for r in self.speed_rmse],
         }
 
 
@@ -116,6 +138,7 @@ class _SaveHistory(BaseCallback):
         self.path = path
 
     def _on_step(self) -> bool:
+        self.parent.record_speed_rmse()
         atomic_write_text(self.path, json.dumps(self.parent.history()) + "\n")
         return True
 
@@ -123,7 +146,7 @@ class _SaveHistory(BaseCallback):
 class ResumableCheckpointCallback(CheckpointCallback):
     """SB3's CheckpointCallback, written atomically, with the run state beside each zip.
 
-    ``ppo_residual_<steps>_steps.json`` holds the config, the evaluation history and best score, and
+    ``<learner>_<steps>_steps.json`` holds the config, the evaluation history and best score, and
     the random state of the training envs, torch and NumPy; it is written before the zip, so a zip
     always has its state. One more is written when training ends, after the final evaluation.
     """
@@ -146,6 +169,10 @@ class ResumableCheckpointCallback(CheckpointCallback):
     def _save(self) -> None:
         path = Path(self._checkpoint_path(extension="zip"))
         atomic_write_text(path.with_suffix(".json"), json.dumps(self.run_state()) + "\n")
+        if self.save_replay_buffer and getattr(self.model, "replay_buffer", None) is not None:
+            # Before the zip, as the run state is: a checkpoint zip always has its buffer beside it.
+            with atomic_file(self._checkpoint_path("replay_buffer_", extension="pkl")) as partial:
+                self.model.save_replay_buffer(partial)
         _save_model_atomically(self.model, path, self.config)
 
     def run_state(self) -> dict[str, Any]:

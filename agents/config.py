@@ -1,4 +1,12 @@
-"""``configs/ppo_residual.yaml``: every hyperparameter of the residual PPO training in one place."""
+"""The training configs (``configs/ppo_residual.yaml``, ``ppo_scratch.yaml``, ``sac_residual.yaml``): every
+hyperparameter of a learner in one place.
+
+A learner is an algorithm (``learner.algorithm``: PPO or SAC) on an action (``learner.action``: the
+residual on top of TMM, or the hopper's normalised action from scratch). The ``ppo`` section holds the
+run's length (``total_timesteps``, in hops: one env step is one hop), its seed and its env count for
+every algorithm (their names are what the checkpoints and ``--resume`` record), and PPO's own
+hyperparameters; the ``sac`` section SAC's.
+"""
 
 from __future__ import annotations
 
@@ -108,13 +116,84 @@ class TrainingConfig:
         require(self.max_wall_time_s > 0, "max_wall_time_s must be > 0")
 
 
+#: The algorithms a learner may use, and the actions it may learn.
+ALGORITHMS = ("ppo", "sac")
+ACTIONS = ("residual", "scratch")
+
+
+@parameters
+class LearnerConfig:
+    """Which algorithm learns which action.
+
+    ``algorithm``: ``ppo`` (stable-baselines3 PPO, the ``ppo`` section) or ``sac`` (SAC, the ``sac``
+    section). ``action``: ``residual`` (``SlipHopperResidual-v0``'s observation and residual action on
+    top of TMM) or ``scratch`` (``SlipHopper-v0`` with ``normalize_actions=True``, no TMM; its
+    observation: :mod:`agents.scratch`). ``env_id``: the base env the training envs are made with
+    (a ``gym.make`` id; ``"module:Id"`` imports ``module`` first, also in the vectorised env's workers).
+    """
+
+    algorithm: Text = "ppo"
+    action: Text = "residual"
+    env_id: Text = "SlipHopper-v0"
+
+    def __post_init__(self) -> None:
+        require(self.algorithm in ALGORITHMS, f"algorithm must be one of {', '.join(ALGORITHMS)}")
+        require(self.action in ACTIONS, f"action must be one of {', '.join(ACTIONS)}")
+        require(bool(self.env_id.strip()), "env_id must name a registered env")
+
+    @property
+    def name(self) -> str:
+        """``ppo-residual``, ``ppo-scratch``, ``sac-residual``, ...: the policy name its models evaluate under."""
+        return f"{self.algorithm}-{self.action}"
+
+
+#: SACConfig fields that are not ``SAC(...)`` keywords (inside ``policy_kwargs``).
+NOT_SAC_KEYWORDS = ("net_arch", "log_std_init")
+
+
+@parameters
+class SACConfig:
+    """stable-baselines3 SAC hyperparameters (names as in ``stable_baselines3.SAC``); the run's length,
+    seed and env count are the ``ppo`` section's."""
+
+    learning_rate: Real = 3.0e-4
+    buffer_size: Integer = 100_000
+    learning_starts: Integer = 500
+    batch_size: Integer = 256
+    tau: Real = 0.005
+    gamma: Real = 0.9
+    train_freq: Integer = 1
+    gradient_steps: Integer = 1
+    log_std_init: Real = -1.0
+    net_arch: tuple[Integer, ...] = (64, 64)
+
+    def sac_keywords(self) -> dict[str, Any]:
+        """Every field as a keyword of ``stable_baselines3.SAC``, except :data:`NOT_SAC_KEYWORDS`."""
+        keywords = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name not in NOT_SAC_KEYWORDS}
+        keywords["policy_kwargs"] = {"net_arch": list(self.net_arch), "log_std_init": self.log_std_init}
+        return keywords
+
+    def __post_init__(self) -> None:
+        require(self.learning_rate > 0, "learning_rate must be > 0")
+        require(self.buffer_size >= 1, "buffer_size must be >= 1")
+        require(self.learning_starts >= 0, "learning_starts must be >= 0")
+        require(self.batch_size >= 1, "batch_size must be >= 1")
+        require(0 < self.tau <= 1, "tau must be in (0, 1]")
+        require(0 < self.gamma <= 1, "gamma must be in (0, 1]")
+        require(self.train_freq >= 1, "train_freq must be >= 1")
+        require(self.gradient_steps >= 1, "gradient_steps must be >= 1")
+        require(all(w >= 1 for w in self.net_arch), "net_arch widths must be >= 1")
+
+
 @parameters
 class ResidualTrainingConfig:
-    """The whole of ``configs/ppo_residual.yaml``."""
+    """The whole of a training config (``configs/ppo_residual.yaml`` and the other learners')."""
 
     residual: ResidualConfig = dataclasses.field(default_factory=ResidualConfig)
     ppo: PPOConfig = dataclasses.field(default_factory=PPOConfig)
     training: TrainingConfig = dataclasses.field(default_factory=TrainingConfig)
+    learner: LearnerConfig = dataclasses.field(default_factory=LearnerConfig)
+    sac: SACConfig = dataclasses.field(default_factory=SACConfig)
 
 
 def load_training_config(

@@ -1,4 +1,8 @@
-"""``slip-bench train``: PPO (stable-baselines3) learns a residual on top of TMM.
+"""``slip-bench train``: a learner (stable-baselines3 PPO or SAC) learns a residual on top of TMM, or the
+hopper's action from scratch (``learner`` section, :class:`agents.config.LearnerConfig`).
+
+With ``--seeds N`` it trains N seeds of the config, one folder each, on a local or Ray backend
+(:mod:`agents.multi_seed`); what follows is one run.
 
 Reads top to bottom: config -> vectorised training envs (SB3's ``make_vec_env``, one process per core,
 :mod:`agents.training_envs`) -> callbacks (checkpoints with resume, evaluation keeping the best model,
@@ -7,13 +11,16 @@ wall-time cap: :mod:`agents.callbacks`) -> ``learn`` -> save. PPO gets the ``ppo
 (:data:`agents.config.CONFIG_IN_ZIP`).
 
 Output folder (default ``runs/ppo_residual``):
-``checkpoints/ppo_residual_<steps>_steps.zip`` each with its ``.json`` run state (every
+``checkpoints/<learner>_<steps>_steps.zip`` (``<learner>``: ``ppo_residual``, ``ppo_scratch``, ``sac_residual``) each with its ``.json`` run state (every
 ``checkpoint_every_steps`` and where training stopped), ``best/best_model.zip`` and
 ``best/best_score.json`` (by the evaluation callback, which also evaluates the model training ends
 with), ``final_model.zip`` and ``final_model.yaml`` (the config it was trained with; the residual section is what
 :func:`agents.residual_policy.load_residual_policy` reads), ``tensorboard/``, ``eval/history.json``,
 ``training_curve.png`` (the rollout and evaluation returns read from the TensorBoard logs).
-Every model, checkpoint and state file is written to a temporary file and renamed into place.
+Every model, checkpoint and state file is written to a temporary file and renamed into place. An
+off-policy learner (SAC) also keeps its replay buffer beside each checkpoint (``..._replay_buffer.pkl``),
+so a resume continues with it. A training env that raises (in a vectorised-env worker too) ends the
+training with :class:`agents.env_errors.TrainingEnvError` naming the env's error.
 
 ``--resume CKPT`` continues the same run: the config recorded with the checkpoint (only
 ``ppo.total_timesteps`` and ``training.max_wall_time_s`` may change), the optimizer state (in the zip),
@@ -52,6 +59,8 @@ from agents.config import (
     dump_training_config,
     load_training_config,
 )
+from agents.env_errors import StopOnEnvError
+from agents.learners import algorithm_class, new_model
 from agents.training_curve import plot_training_curve
 from agents.training_envs import (
     FixedProfile,
@@ -120,7 +129,6 @@ def train(
         force: allow writing into another previous training run's folder.
     """
     import torch
-    from stable_baselines3 import PPO
     from stable_baselines3.common.callbacks import CallbackList
     from stable_baselines3.common.env_util import make_vec_env
     from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
@@ -146,6 +154,7 @@ def train(
     if resume is not None:
         _copy_best(resume.resolve().parent.parent, out_dir)
     ppo = config.ppo
+    prefix = config.learner.name.replace("-", "_")
     vec_env = make_vec_env(
         _EnvFactory(config), n_envs=ppo.n_envs, seed=ppo.seed,
         vec_env_cls=SubprocVecEnv if ppo.n_envs > 1 else DummyVecEnv,
@@ -170,13 +179,20 @@ def train(
             evaluation,
             save_freq=max(config.training.checkpoint_every_steps // ppo.n_envs, 1),
             save_path=str(out_dir / "checkpoints"),
-            name_prefix="ppo_residual",
+            name_prefix=prefix,
+            save_replay_buffer=config.learner.algorithm == "sac",
         ),
         StopOnWallTime(config.training.max_wall_time_s),
+        StopOnEnvError(),
     ])
     try:
         if resume is not None:
-            model = PPO.load(resume, env=vec_env, device="cpu", tensorboard_log=str(out_dir / "tensorboard"))
+            model = algorithm_class(config.learner.algorithm).load(
+                resume, env=vec_env, device="cpu", tensorboard_log=str(out_dir / "tensorboard"))
+            buffer = replay_buffer_path(resume)
+            if hasattr(model, "replay_buffer") and buffer.is_file():
+                # Beside a checkpoint this run (or the run resumed here) wrote: see the module doc.
+                model.load_replay_buffer(buffer)
             remaining = max(ppo.total_timesteps - model.num_timesteps, 0)
             if state is not None:
                 # After PPO.load, which re-seeds torch, NumPy and the envs from ppo.seed.
@@ -187,10 +203,7 @@ def train(
                 name, keys, position, has_gauss, gauss = state["numpy_rng"]
                 np.random.set_state((name, np.array(keys, dtype=np.uint32), position, has_gauss, gauss))
         else:
-            model = PPO(
-                "MlpPolicy", vec_env, **ppo.ppo_keywords(),
-                tensorboard_log=str(out_dir / "tensorboard"), device="cpu", verbose=verbose,
-            )
+            model = new_model(config, vec_env, str(out_dir / "tensorboard"), verbose)
             remaining = ppo.total_timesteps
         started = time.perf_counter()
         with warnings.catch_warnings():
@@ -202,11 +215,11 @@ def train(
                 callback=callbacks,
                 progress_bar=progress,
                 reset_num_timesteps=resume is None,
-                tb_log_name="ppo_residual",
+                tb_log_name=prefix,
             )
         elapsed = time.perf_counter() - started
     finally:
-        vec_env.close()
+        _close(vec_env)
         eval_env.close()
     final = out_dir / "final_model.zip"
     atomic_write_text(final.with_suffix(".yaml"), dump_training_config(config))
@@ -216,6 +229,24 @@ def train(
     with atomic_file(out_dir / "training_curve.png") as partial:
         plot_training_curve(out_dir / "tensorboard", partial)
     return final
+
+
+def replay_buffer_path(checkpoint: Path) -> Path:
+    """Where an off-policy checkpoint's replay buffer sits (SB3's CheckpointCallback naming)."""
+    checkpoint = Path(checkpoint)
+    stem = checkpoint.stem
+    prefix, steps = stem.rsplit("_", 2)[0], stem.rsplit("_", 2)[1]
+    return checkpoint.with_name(f"{prefix}_replay_buffer_{steps}_steps.pkl")
+
+
+def _close(vec_env) -> None:
+    """Close the training envs; a worker that died is terminated instead (a close must never hang or mask
+    the error that ended the training)."""
+    try:
+        vec_env.close()
+    except (EOFError, BrokenPipeError, ConnectionError, OSError):
+        for process in getattr(vec_env, "processes", ()):
+            process.terminate()
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:

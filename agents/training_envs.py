@@ -1,5 +1,9 @@
-"""The envs PPO trains and evaluates on: random multistep episodes (optionally random physics), the held-out
-evaluation profile, and the picklable factory ``make_vec_env`` builds its worker envs with."""
+"""The envs a learner trains and evaluates on: random multistep episodes (optionally random physics), the held-out
+evaluation profile, and the picklable factory ``make_vec_env`` builds its worker envs with.
+
+The learner's action (``learner.action``) chooses the wrapper: the residual on top of TMM
+(:class:`agents.residual.TMMResidualWrapper`) or the normalised action from scratch
+(:class:`agents.scratch.ScratchObservation`); ``learner.env_id`` the base env."""
 
 from __future__ import annotations
 
@@ -13,7 +17,9 @@ from agents.config import (
     ResidualTrainingConfig,
     TrainingConfig,
 )
+from agents.env_errors import ReportEnvErrors
 from agents.residual import TMMResidualWrapper
+from agents.scratch import ScratchObservation
 from slip_env.profiles import MultistepProfile, make_profile
 
 
@@ -108,32 +114,64 @@ def _make_hopper(**overrides: Any) -> gym.Env:
     return gym.make("SlipHopper-v0", **overrides)
 
 
-class FixedProfile(gym.Wrapper):
-    """Resets always follow one named profile (the evaluation callback's held-out profile)."""
+class _BaseEnvMaker:
+    """A picklable ``make_env(**overrides)`` for :class:`RandomTrainingEpisodes`: ``env_id`` with the
+    learner's action mode (``normalize_actions`` for the from-scratch learner)."""
 
-    def __init__(self, env: gym.Env, profile_name: str) -> None:
+    def __init__(self, env_id: str, normalize_actions: bool) -> None:
+        self.env_id, self.normalize_actions = env_id, normalize_actions
+
+    def __call__(self, **overrides: Any) -> gym.Env:
+        import slip_env  # noqa: F401  (registers SlipHopper-v0 in worker processes)
+
+        if self.normalize_actions:
+            overrides["normalize_actions"] = True
+        return gym.make(self.env_id, **overrides)
+
+
+class FixedProfile(gym.Wrapper):
+    """Resets always follow one named profile (the evaluation callback's held-out profile).
+
+    With ``seed``, every reset uses that seed, so every evaluation of a run scores the same episode
+    (why: evaluations along a run, and TMM's reference on the same profile, compare like with like).
+    """
+
+    def __init__(self, env: gym.Env, profile_name: str, seed: int | None = None) -> None:
         super().__init__(env)
         self.profile = make_profile(profile_name)
+        self.seed = seed
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        seed = self.seed if self.seed is not None else seed
         return self.env.reset(seed=seed, options={"speed_profile": self.profile, **(options or {})})
 
 
-def make_training_env(config: ResidualTrainingConfig) -> gym.Env:
-    """One training env: random episodes, the residual action; ``make_vec_env`` adds the Monitor and the seeds."""
-    import slip_env  # noqa: F401  (registers SlipHopper-v0 in worker processes)
-
-    env = RandomTrainingEpisodes(_make_hopper, config.training)
+def _learner_view(env: gym.Env, config: ResidualTrainingConfig) -> gym.Env:
+    """``env`` (a base env) with the learner's observation and action."""
+    if config.learner.action == "scratch":
+        return ScratchObservation(env)
     return TMMResidualWrapper(env, config.residual)
 
 
+def make_training_env(config: ResidualTrainingConfig) -> gym.Env:
+    """One training env: random episodes, the learner's action, errors reported by name
+    (:mod:`agents.env_errors`); ``make_vec_env`` adds the Monitor and the seeds."""
+    import slip_env  # noqa: F401  (registers SlipHopper-v0 in worker processes)
+
+    maker = _BaseEnvMaker(config.learner.env_id, config.learner.action == "scratch")
+    env = RandomTrainingEpisodes(maker, config.training)
+    return ReportEnvErrors(_learner_view(env, config))
+
+
 def make_eval_env(config: ResidualTrainingConfig) -> gym.Env:
+    """The evaluation callback's env: the held-out ``training.eval_profile``, every episode from ``eval_seed``."""
     from stable_baselines3.common.monitor import Monitor
 
     import slip_env  # noqa: F401
 
-    env = FixedProfile(gym.make("SlipHopper-v0"), config.training.eval_profile)
-    return Monitor(TMMResidualWrapper(env, config.residual))
+    maker = _BaseEnvMaker("SlipHopper-v0", config.learner.action == "scratch")
+    env = FixedProfile(maker(), config.training.eval_profile, seed=config.training.eval_seed)
+    return Monitor(_learner_view(env, config))
 
 
 class _EnvFactory:

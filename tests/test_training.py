@@ -262,7 +262,7 @@ def test_the_residual_base_plans_for_the_randomised_leg(configs_dir: Path) -> No
     for seed in range(4):
         env.reset(seed=seed)
         driven = env.unwrapped.robot.leg_rest_length_m
-        assert env.tmm.robot.leg_rest_length_m == driven
+        assert env.get_wrapper_attr("tmm").robot.leg_rest_length_m == driven
         lengths.add(round(driven, 6))
     assert len(lengths) == 4 and 0.6 not in lengths
     env.close()
