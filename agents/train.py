@@ -11,7 +11,8 @@ wall-time cap: :mod:`agents.callbacks`) -> ``learn`` -> save. PPO gets the ``ppo
 (:data:`agents.config.CONFIG_IN_ZIP`).
 
 Output folder (default ``runs/ppo_residual``):
-``checkpoints/<learner>_<steps>_steps.zip`` (``<learner>``: ``ppo_residual``, ``ppo_scratch``, ``sac_residual``) each with its ``.json`` run state (every
+``checkpoints/<learner>_<steps>_steps.zip`` (``<learner>``: ``ppo_residual``, ``ppo_scratch``,
+``sac_residual``) each with its ``.json`` run state (every
 ``checkpoint_every_steps`` and where training stopped), ``best/best_model.zip`` and
 ``best/best_score.json`` (by the evaluation callback, which also evaluates the model training ends
 with), ``final_model.zip`` and ``final_model.yaml`` (the config it was trained with; the residual section is what
@@ -254,18 +255,49 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
         "--config", type=Path, default=None,
         help="training YAML (default: configs/ppo_residual.yaml; with --resume, the checkpoint's recorded config)",
     )
-    parser.add_argument("--out", type=Path, default=Path("runs/ppo_residual"), help="output folder")
+    parser.add_argument("--out", type=Path, default=Path("runs/ppo_residual"),
+                        help="output folder (with --seeds: the folder of the seed-<seed>/ run folders)")
     parser.add_argument("--resume", type=Path, default=None, metavar="CKPT", help="checkpoint zip to resume from")
-    parser.add_argument("--total-timesteps", type=int, default=None, help="override ppo.total_timesteps")
+    parser.add_argument("--total-timesteps", type=int, default=None, help="override ppo.total_timesteps (hops)")
+    parser.add_argument("--seeds", type=int, default=None, metavar="N",
+                        help="train N seeds from ppo.seed on, one folder each; rerun to continue (see README)")
+    parser.add_argument("--backend", choices=("local", "ray"), default="local", help="where --seeds runs go")
+    parser.add_argument("--ray-address", default=None,
+                        help="Ray cluster to join (auto, HOST:6379, ray://HOST:10001); private network only")
+    parser.add_argument("--workers", type=int, default=1,
+                        help="runs at a time (local) or CPUs of the local Ray instance (each run uses ppo.n_envs)")
     parser.add_argument("--no-progress", action="store_true")
     parser.add_argument("--verbose", type=int, default=0)
     parser.add_argument("--force", action="store_true", help="write into a previous training run's --out folder")
-    add_override_argument(parser, ("residual", "ppo", "training"))
+    add_override_argument(parser, ("residual", "ppo", "training", "learner", "sac"))
+
+
+def _run_seeds(args: argparse.Namespace, config: ResidualTrainingConfig) -> int:
+    from agents.multi_seed import seed_runs, train_seeds
+    from slip_common.task_backends import make_backend
+
+    if args.resume is not None:
+        raise ConfigError("--seeds continues every run of --out by itself; --resume is for one run")
+    if args.workers < 1:
+        raise ConfigError(f"--workers must be >= 1, got {args.workers}")
+    backend = make_backend(args.backend, workers=args.workers, ray_address=args.ray_address, isolated=True,
+                           cpus_per_task=config.ppo.n_envs)
+    runs = seed_runs(config, args.out, args.seeds)
+    outcomes = train_seeds(runs, args.out, backend)
+    for outcome in outcomes:
+        how = "reused" if outcome.reused else (f"resumed from {outcome.resumed_from}" if outcome.resumed_from else "")
+        line = f"seed {outcome.seed}: {outcome.status}" + (f" ({how})" if how else "")
+        print(line + (f": {outcome.error}" if outcome.error else "") + f"  {outcome.run_dir}")
+    failed = [o for o in outcomes if o.status != "finished"]
+    print(f"{len(outcomes) - len(failed)} of {len(outcomes)} runs finished on {backend.describe()}")
+    return 1 if failed else 0
 
 
 def run(args: argparse.Namespace) -> int:
     if args.verbose < 0:
         raise ConfigError(f"--verbose must be >= 0, got {args.verbose}")
+    if args.seeds is None and (args.backend != "local" or args.ray_address is not None or args.workers != 1):
+        raise ConfigError("--backend, --ray-address and --workers go with --seeds N")
     recorded = None
     if args.resume is not None and args.config is None and args.resume.is_file() and zipfile.is_zipfile(args.resume):
         recorded = checkpoint_config(args.resume)
@@ -276,6 +308,10 @@ def run(args: argparse.Namespace) -> int:
     if args.total_timesteps is not None:
         config = dataclasses.replace(config, ppo=dataclasses.replace(config.ppo, total_timesteps=args.total_timesteps))
     started = time.perf_counter()
+    if args.seeds is not None:
+        code = _run_seeds(args, config)
+        print(f"{time.perf_counter() - started:.0f} s wall time")
+        return code
     final = train(config, args.out, resume=args.resume,
                   progress=not args.no_progress, verbose=args.verbose, force=args.force)
     print(f"saved {final} after {time.perf_counter() - started:.0f} s wall time")

@@ -1,4 +1,5 @@
-"""What one run is, what determines its outcome and what it produced: :class:`RunSpec`, its fingerprint, :class:`RunLog`.
+"""What one run is, what determines its outcome and what it produced: :class:`RunSpec`, its fingerprint,
+:class:`RunLog`.
 
 One *run* is one policy on one profile with one seed, from reset to the end of the profile (or a
 fall). A cached run is reused only when its fingerprint (:func:`run_fingerprint`: everything that
