@@ -196,27 +196,29 @@ def seed_runs(config: ResidualTrainingConfig, out_dir: Path, seeds: int) -> list
     return runs
 
 
-def train_seeds(runs: list[SeedRun], out_dir: Path, backend: Backend) -> list[SeedOutcome]:
-    """Run every :class:`SeedRun` on ``backend`` (reused ones without a task); outcomes in seed order.
+def train_seeds(runs: list[SeedRun], backend: Backend) -> list[SeedOutcome]:
+    """Run every :class:`SeedRun` on ``backend`` (reused ones without a task); outcomes in the runs' order.
 
-    A ConfigError or OutputError of any run's folder is raised before anything runs.
+    The runs' parent folders are claimed as multi-seed roots (:func:`claim_root`); a ConfigError or
+    OutputError of any run's folder is raised before anything runs.
     """
-    claim_root(out_dir)
     import yaml
 
     from slip_common.config import from_mapping
 
-    outcomes: dict[int, SeedOutcome] = {}
+    for parent in dict.fromkeys(Path(run.run_dir).parent for run in runs):
+        claim_root(parent)
+    outcomes: dict[str, SeedOutcome] = {}
     pending = []
     for run in runs:
         config = from_mapping(ResidualTrainingConfig, yaml.safe_load(run.config_yaml), f"seed {run.seed} config")
         if plan_run(config, Path(run.run_dir)) == "reuse":
-            outcomes[run.seed] = train_seed(run)
+            outcomes[run.run_dir] = train_seed(run)
         else:
             pending.append(run)
 
     def finish(outcome: SeedOutcome) -> None:
-        outcomes[outcome.seed] = outcome
+        outcomes[outcome.run_dir] = outcome
 
     backend.run(pending, train_seed, finish)
-    return [outcomes[run.seed] for run in runs]
+    return [outcomes[run.run_dir] for run in runs]

@@ -53,15 +53,17 @@ class ResidualPolicy(Policy):
         return residual_to_action(np.asarray(residual).reshape(2), tmm_action, self.config).astype(np.float32)
 
 
-def _residual_config(path: Path) -> ResidualConfig:
-    """The residual config a model was trained with: inside its zip, else ``<stem>.yaml`` beside it, else default."""
+def _recorded_learner(path: Path) -> tuple[ResidualConfig, str]:
+    """The residual config and algorithm a model was trained with: inside its zip, else the residual section
+    of ``<stem>.yaml`` beside it (PPO), else the defaults (PPO)."""
     from agents.config import zip_config
 
     inside = zip_config(path) if zipfile.is_zipfile(path) else None
     if inside is not None:
-        return inside.residual
+        return inside.residual, inside.learner.algorithm
     config_path = path.with_suffix(".yaml")
-    return load_section(ResidualConfig, config_path, "residual") if config_path.is_file() else ResidualConfig()
+    residual = load_section(ResidualConfig, config_path, "residual") if config_path.is_file() else ResidualConfig()
+    return residual, "ppo"
 
 
 def load_residual_policy(
@@ -71,19 +73,32 @@ def load_residual_policy(
 
     The config is the one saved inside the zip by ``slip-bench train``, else the ``residual`` section of
     ``<model stem>.yaml`` next to the zip (models saved before the config went into the zip). The
+    algorithm (PPO or SAC) is the recorded ``learner.algorithm`` (PPO for a zip without one). The
     policy commands SI actions: an ``env`` with another action space raises ``ValueError``.
     """
-    from stable_baselines3 import PPO
+    from agents.learners import algorithm_class
 
     if env is not None:
-        require_si_actions(env, "the PPO residual policy")
+        require_si_actions(env, "the residual policy")
     path = Path(model_path) if model_path is not None else shipped_model_path()
     if not path.is_file():
         raise ConfigError(
             f"residual model not found: {path}; train one with `slip-bench train` or pass its path"
         )
-    config = _residual_config(path)
+    config, algorithm = _recorded_learner(path)
     robot, strategy = env_robot_and_strategy(env)
     tmm = ClosedFormPolicy("tmm", robot=robot, strategy=strategy, gains=gains)
-    model = PPO.load(path, device="cpu")
-    return ResidualPolicy(model, config, tmm)
+    model = algorithm_class(algorithm).load(path, device="cpu")
+    policy = ResidualPolicy(model, config, tmm)
+    policy.name = f"{algorithm}-residual"
+    return policy
+
+
+def load_sac_residual_policy(
+    model_path: str | Path | None = None, env: Any = None, gains: PolicyConfig | None = None
+) -> ResidualPolicy:
+    """A SAC residual model zip the caller named (there is no shipped one: an SB3 zip may carry pickled
+    code, so only a named file is loaded)."""
+    if model_path is None:
+        raise ConfigError("sac-residual has no shipped model: pass the model zip (--model)")
+    return load_residual_policy(model_path, env=env, gains=gains)

@@ -283,7 +283,7 @@ def _run_seeds(args: argparse.Namespace, config: ResidualTrainingConfig) -> int:
     backend = make_backend(args.backend, workers=args.workers, ray_address=args.ray_address, isolated=True,
                            cpus_per_task=config.ppo.n_envs)
     runs = seed_runs(config, args.out, args.seeds)
-    outcomes = train_seeds(runs, args.out, backend)
+    outcomes = train_seeds(runs, backend)
     for outcome in outcomes:
         how = "reused" if outcome.reused else (f"resumed from {outcome.resumed_from}" if outcome.resumed_from else "")
         line = f"seed {outcome.seed}: {outcome.status}" + (f" ({how})" if how else "")

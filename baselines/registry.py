@@ -14,7 +14,11 @@ from baselines.protocol import Policy, env_robot_and_strategy, require_si_action
 from slip_common.config import ConfigError
 
 #: Learned policies by name -> loader ``"module:function"``, called as ``loader(model_path, env=, gains=)``.
-LEARNED_POLICIES: dict[str, str] = {"ppo-residual": "agents.residual_policy:load_residual_policy"}
+LEARNED_POLICIES: dict[str, str] = {
+    "ppo-residual": "agents.residual_policy:load_residual_policy",
+    "ppo-scratch": "agents.scratch:load_scratch_policy",
+    "sac-residual": "agents.residual_policy:load_sac_residual_policy",
+}
 
 
 def known_policies() -> tuple[str, ...]:

@@ -20,6 +20,10 @@ ppo:
   net_arch: [64, 64]
   seed: 1000                  # evaluation seeds are 0, 1, 2: training never sees them
 
+learner:
+  algorithm: ppo
+  action: residual
+
 training:
   target_speed_range_m_per_s: [1.0, 15.0]
   speed_step_m_per_s: 1.0
