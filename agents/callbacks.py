@@ -6,6 +6,7 @@ from __future__ import annotations
 import base64
 import dataclasses
 import json
+import math
 import time
 import zipfile
 from pathlib import Path
@@ -64,8 +65,8 @@ class ResumableEvalCallback(EvalCallback):
     The model at the end of training is evaluated as well (unless the last evaluation was at that step).
     ``history`` (from a checkpoint) pre-fills the evaluations and the best score, so a resumed run only
     replaces the best model with a better one. Each evaluation also records the speed RMSE (m/s) over
-    every hop of its episodes (``speed_rmse`` in the history), from the env's ``info`` (the learning
-    curves of ``slip-bench rl-benchmark`` plot it).
+    every hop of its episodes (``speed_rmse`` in the history), from the env's ``info``, a fall counted
+    as :func:`missed_hops_errors` says (the learning curves of ``slip-bench rl-benchmark`` plot it).
     """
 
     def __init__(self, eval_env: Any, run_dir: Path, history: dict[str, Any] | None = None,
@@ -80,17 +81,30 @@ class ResumableEvalCallback(EvalCallback):
             self.best_mean_reward = float(history["best_mean_reward"])
         self.speed_rmse: list[float] = [float(r) for r in (history or {}).get("speed_rmse", [])]
         self._speed_errors: list[float] = []
+        self._episode_hops: dict[int, int] = {}
+        self._eval_profile = None
+        if config is not None:
+            from slip_env.profiles import make_profile
+
+            self._eval_profile = make_profile(config.training.eval_profile)
 
     def _on_step(self) -> bool:
         if self.eval_freq > 0 and self.n_calls % self.eval_freq == 0:
-            self._speed_errors = []
+            self._speed_errors, self._episode_hops = [], {}
         return super()._on_step()
 
     def _log_success_callback(self, locals_: dict[str, Any], globals_: dict[str, Any]) -> None:
         super()._log_success_callback(locals_, globals_)
-        info = locals_["info"]
-        if "forward_speed" in info and "target_speed" in info:
-            self._speed_errors.append(float(info["forward_speed"]) - float(info["target_speed"]))
+        info, env_index = locals_["info"], int(locals_["i"])
+        if "forward_speed" not in info or "target_speed" not in info:
+            return
+        hop = self._episode_hops.get(env_index, 0)
+        self._speed_errors.append(fallen_speed_error(float(info["forward_speed"]), float(info["target_speed"])))
+        self._episode_hops[env_index] = hop + 1
+        if locals_["done"]:
+            if self._eval_profile is not None:
+                self._speed_errors += missed_hops_errors(self._eval_profile, hop + 1)
+            self._episode_hops[env_index] = 0
 
     def record_speed_rmse(self) -> None:
         """Close the evaluation just run: its speed RMSE joins the history (once per evaluation)."""
@@ -118,6 +132,21 @@ class ResumableEvalCallback(EvalCallback):
             "best_mean_reward": float(self.best_mean_reward),
             "speed_rmse": [float(r) for r in self.speed_rmse],
         }
+
+
+def fallen_speed_error(forward_speed: float, target_speed: float) -> float:
+    """A hop's speed error (m/s); a hop without a speed (NaN: the hop that fell) counts as standing still."""
+    return (0.0 if math.isnan(forward_speed) else forward_speed) - target_speed
+
+
+def missed_hops_errors(profile: Any, hops_run: int) -> list[float]:
+    """The speed errors (m/s) of the profile's hops after a fall at hop ``hops_run``: the robot stands still.
+
+    Why: a speed RMSE over the hops run alone would reward a policy that falls early; this scores every
+    episode over the whole profile (``slip-bench rl-benchmark`` reads it so too).
+    """
+    total = profile.num_hops or hops_run
+    return [-float(profile.target_speed(hop)) for hop in range(hops_run, total)]
 
 
 class _SaveBest(BaseCallback):

@@ -1,0 +1,1 @@
+"""``slip-bench rl-benchmark``: learners x seeds trained, evaluated against TMM, summarised with rliable."""

@@ -1,0 +1,46 @@
+"""The benchmark's figures: validation learning curves with CI bands and TMM's line; ratio IQMs with CIs."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from matplotlib.figure import Figure
+
+
+def plot_learning_curves(summary: dict[str, Any], path: Path) -> None:
+    """Validation speed RMSE (m/s) against hops: each learner's IQM over runs with its 95 % CI band."""
+    fig = Figure(figsize=(7, 4))
+    ax = fig.subplots()
+    for learner, entry in summary["learners"].items():
+        curve = entry.get("learning_curve")
+        if not curve:
+            continue
+        line = ax.plot(curve["timesteps"], curve["iqm"], marker=".", label=f"{learner} (IQM, {entry['runs']} runs)")
+        ax.fill_between(curve["timesteps"], curve["ci_low"], curve["ci_high"], color=line[0].get_color(), alpha=0.2)
+    ax.axhline(summary["tmm"]["validation_speed_rmse_m_per_s"], color="k", ls="--", label="TMM")
+    ax.set_xlabel("training hops")
+    ax.set_ylabel("validation speed RMSE (m/s)")
+    ax.set_title("Learning curves on the validation profile (95 % CI bands)", fontsize=10)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
+def plot_ratios(summary: dict[str, Any], profiles: list[str], path: Path) -> None:
+    """Speed-RMSE ratio to TMM per learner and profile: IQM with its 95 % CI (below 1: better than TMM)."""
+    fig = Figure(figsize=(7, 1.2 + 0.9 * len(profiles)))
+    axes = fig.subplots(len(profiles), 1, sharex=True, squeeze=False)[:, 0]
+    learners = [name for name, entry in summary["learners"].items() if entry.get("runs")]
+    for ax, profile in zip(axes, profiles, strict=True):
+        for row, learner in enumerate(learners):
+            ratio = summary["learners"][learner]["profiles"][profile]["ratio_to_tmm"]
+            ax.errorbar(ratio["iqm"], row, xerr=[[ratio["iqm"] - ratio["ci_low"]], [ratio["ci_high"] - ratio["iqm"]]],
+                        fmt="o", capsize=3)
+        ax.axvline(1.0, color="k", ls="--", lw=1)
+        ax.set_yticks(range(len(learners)), learners, fontsize=8)
+        ax.set_ylim(-0.7, len(learners) - 0.3)
+        ax.set_title(profile, fontsize=9)
+    axes[-1].set_xlabel("speed RMSE / TMM's (IQM, 95 % CI; 1 = TMM)")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)

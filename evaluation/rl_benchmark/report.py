@@ -1,0 +1,82 @@
+"""The benchmark's ``report.md``: the ratio table, residual vs from scratch, hops to beat TMM, the runs, the method."""
+
+from __future__ import annotations
+
+from typing import Any
+
+
+def _interval(entry: dict[str, float], key: str, digits: int = 2) -> str:
+    return f"{entry[key]:.{digits}f} [{entry['ci_low']:.{digits}f}, {entry['ci_high']:.{digits}f}]"
+
+
+def ratio_table(summary: dict[str, Any], profiles: list[str]) -> str:
+    """Markdown: per learner and profile, IQM [95 % CI] of the ratio to TMM, P(improvement over TMM), falls."""
+    lines = ["| learner | profile | speed RMSE / TMM's, IQM [95 % CI] | P(better than TMM) [95 % CI] | falls | runs |",
+             "| --- | --- | --- | --- | --- | --- |"]
+    for learner, entry in summary["learners"].items():
+        if not entry.get("runs"):
+            lines.append(f"| {learner} | all | no finished run | | | 0 |")
+            continue
+        for profile in profiles:
+            cell = entry["profiles"][profile]
+            poi = cell["probability_of_improvement_over_tmm"]
+            lines.append(f"| {learner} | {profile} | {_interval(cell['ratio_to_tmm'], 'iqm')} | "
+                         f"{_interval(poi, 'probability')} | {cell['falls']} of {cell['episodes']} | {entry['runs']} |")
+    return "\n".join(lines)
+
+
+def markdown_report(summary: dict[str, Any], profiles: list[str]) -> str:
+    """The whole ``report.md`` from the report's JSON content."""
+    config, method = summary["config"], summary["method"]
+    tmm = summary["tmm"]["test_speed_rmse_m_per_s"]
+    parts = [
+        "# RL benchmark: learners against TMM" + (" (quick)" if config["quick"] else ""),
+        "",
+        f"{config['seeds']} seeds per learner, {summary['budget_hops']} training hops each (one env step is one "
+        f"hop); each run's best model on the validation profile, tested on {', '.join(profiles)} with test seeds "
+        f"{list(config['test_seeds'])}. A ratio below 1 tracks the target speed better than TMM (the same "
+        "profile and seed).",
+        "",
+        "## Speed-RMSE ratio to TMM",
+        "",
+        ratio_table(summary, profiles),
+        "",
+        "TMM's speed RMSE (m/s) per test seed: " + "; ".join(
+            f"{p} {', '.join(f'{v:.3f}' for v in tmm[p])}" for p in profiles) + ".",
+        "",
+    ]
+    if summary["residual_vs_scratch"]:
+        parts += ["## Residual vs from scratch", "",
+                  "Probability that a run of the first learner has a lower ratio than a run of the second "
+                  "(per test seed, averaged), with its 95 % CI:", "",
+                  "| comparison | " + " | ".join(profiles) + " |", "| --- |" + " --- |" * len(profiles)]
+        for pair, by_profile in summary["residual_vs_scratch"].items():
+            parts.append(f"| {pair} | " + " | ".join(_interval(by_profile[p], "probability") for p in profiles) + " |")
+        parts.append("")
+    parts += ["## Hops to first beat TMM on validation", "",
+              f"TMM's validation speed RMSE: {summary['tmm']['validation_speed_rmse_m_per_s']:.3f} m/s. An evaluation "
+              "beats it with a lower speed RMSE on the same episode and no fall; a run that never does counts as "
+              "its whole budget.", "",
+              "| learner | hops, IQM [95 % CI] | runs that never beat TMM |", "| --- | --- | --- |"]
+    for learner, entry in summary["learners"].items():
+        if entry.get("runs"):
+            hops = entry["hops_to_beat_tmm_on_validation"]
+            parts.append(f"| {learner} | {_interval(hops, 'iqm', 0)} | {hops['never']} of {entry['runs']} |")
+    parts += ["", "Learning curves: `learning_curves.png` (validation speed RMSE against hops, IQM over runs with "
+              "95 % CI bands, TMM dashed); ratios: `ratios.png`.", "", "## Runs", ""]
+    for learner, outcomes in summary["runs"].items():
+        for outcome in outcomes:
+            how = ("reused" if outcome["reused"] else
+                   f"resumed from {outcome['resumed_from']}" if outcome["resumed_from"] else "trained")
+            error = f": {outcome['error']}" if outcome["error"] else ""
+            parts.append(f"- {learner} seed {outcome['seed']}: {outcome['status']} ({how}){error}")
+    wall = summary["wall_time_s"]
+    parts += ["", "## Method", "",
+              f"Statistics: {method['statistics']}, {method['bootstrap_samples']} bootstrap samples "
+              f"(seed {method['bootstrap_seed']}), 95 % intervals; IQM = interquartile mean over runs x test seeds "
+              "(rliable's aggregate_iqm); probability of improvement = rliable's probability_of_improvement "
+              "(Mann-Whitney per test seed, averaged). Runs: one task each, seeds from each learner's ppo.seed; "
+              f"training on {summary['backend']['training']} ({wall['training']:.0f} s), evaluation on "
+              f"{summary['backend']['evaluation']} ({wall['evaluation']:.0f} s). Training runs and models: "
+              f"`{summary['training_folder']}`.", ""]
+    return "\n".join(parts)

@@ -1,0 +1,218 @@
+"""``slip-bench rl-benchmark``: learners x seeds trained, evaluated against TMM, summarised with rliable.
+
+Steps: train every learner's seeds (:func:`agents.multi_seed.train_seeds`, on the local or Ray backend);
+evaluate each finished run's best-on-validation model (``best/best_model.zip``) and TMM on the test
+profiles x test seeds; summarise (:mod:`evaluation.rl_benchmark.summary`) and write the report.
+
+Folders: the report at ``--out`` (``report.md``, ``rl_benchmark.json``, ``learning_curves.png``,
+``ratios.png``) is written whole or not at all (:func:`slip_common.atomic_io.atomic_directory`); the
+training runs and the cached test episodes go to ``<out>.training/`` beside it (the tool's, marked) and
+stay there: they hold the models the report's numbers come from. Without ``--resume`` that folder
+must not exist yet; with ``--resume`` finished runs and episodes are reused (a run or episode is reused
+only if everything that determines it is unchanged), killed runs resume from their last checkpoint,
+and a previous report of this benchmark at ``--out`` is replaced. Models are loaded only from that
+folder, which this tool created and trained them into (an SB3 zip may carry pickled code).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import threading
+import time
+from pathlib import Path
+from typing import Any
+
+from agents.config import ResidualTrainingConfig, load_training_config
+from agents.multi_seed import SeedOutcome, seed_runs, train_seeds
+from evaluation.rl_benchmark.benchmark_config import BenchmarkConfig, learner_config_path, load_benchmark_config
+from evaluation.rl_benchmark.episodes import EpisodeCache, EpisodeResult, EpisodeTask, run_episode_task
+from evaluation.rl_benchmark.plots import plot_learning_curves, plot_ratios
+from evaluation.rl_benchmark.report import markdown_report
+from evaluation.rl_benchmark.statistics import METHOD
+from evaluation.rl_benchmark.summary import TrainedRun, summarise
+from slip_common.atomic_io import (
+    REPORT_MARKER,
+    OutputError,
+    atomic_directory,
+    atomic_write_text,
+    check_output_dir,
+    claim_output_dir,
+    is_report,
+)
+from slip_common.config import ConfigError, default_config_path
+from slip_common.task_backends import make_backend
+
+DEFAULT_CONFIG = default_config_path("rl_benchmark.yaml")
+#: The marker kind of the training folder beside ``--out``.
+TRAINING_KIND = "rl-benchmark-training"
+
+
+def training_dir_for(out_dir: Path) -> Path:
+    """The folder beside ``out_dir`` that holds the benchmark's training runs and cached episodes."""
+    return out_dir.with_name(f"{out_dir.name}.training")
+
+
+def _claim_training_dir(path: Path, resume: bool) -> Path:
+    if path.exists() or path.is_symlink():
+        if not is_report(path) or json.loads((path / REPORT_MARKER).read_text()).get("kind") != TRAINING_KIND:
+            raise OutputError(f"{path} exists and is not an rl-benchmark training folder; refusing to use it")
+        if not resume:
+            raise OutputError(f"{path} holds the training runs of a previous rl-benchmark; pass --resume to reuse "
+                              "them (finished runs are reused, killed ones resumed) or choose another --out")
+        return path.resolve()
+    return claim_output_dir(path, kind=TRAINING_KIND)
+
+
+def learner_training_config(benchmark: BenchmarkConfig, benchmark_path: Path, learner: str) -> ResidualTrainingConfig:
+    """``learner``'s training config with the benchmark's budget, evaluation points and safety-net wall time."""
+    path = learner_config_path(benchmark_path, learner)
+    if not path.is_file():
+        raise ConfigError(f"{benchmark_path}: learner {learner!r} needs its training config {path}")
+    config = load_training_config(path)
+    if config.learner.name != learner:
+        raise ConfigError(f"{path}: its learner section trains {config.learner.name!r}, not {learner!r}")
+    every = benchmark.eval_every_steps
+    return dataclasses.replace(
+        config,
+        ppo=dataclasses.replace(config.ppo, total_timesteps=benchmark.total_timesteps),
+        training=dataclasses.replace(config.training, eval_every_steps=every, checkpoint_every_steps=every,
+                                     max_wall_time_s=benchmark.max_wall_time_s),
+    )
+
+
+def _evaluate(tasks: list[EpisodeTask], cache: EpisodeCache, backend: Any) -> dict[str, EpisodeResult]:
+    """Every task's result by fingerprint: cached ones reused, the others run on ``backend`` and cached."""
+    results: dict[str, EpisodeResult] = {}
+    pending: dict[str, EpisodeTask] = {}
+    for task in tasks:
+        fingerprint = task.fingerprint()
+        cached = cache.get(task, fingerprint)
+        if cached is not None:
+            results[fingerprint] = cached
+        else:
+            pending.setdefault(fingerprint, task)
+    lock = threading.Lock()
+
+    def finish(result: EpisodeResult) -> None:
+        with lock:
+            cache.add(result)
+            results[result.fingerprint] = result
+
+    backend.run(list(pending.values()), run_episode_task, finish)
+    return results
+
+
+def _trained_runs(learner: str, outcomes: list[SeedOutcome], training_dir: Path) -> list[TrainedRun]:
+    runs = []
+    for outcome in outcomes:
+        if outcome.status != "finished":
+            continue
+        run_dir = Path(outcome.run_dir).resolve()
+        if training_dir not in run_dir.parents or not is_report(run_dir):
+            raise OutputError(f"{run_dir} is not a run this benchmark trained; refusing to load its model")
+        best = run_dir / "best" / "best_model.zip"
+        model = best if best.is_file() else run_dir / "final_model.zip"
+        history = json.loads((run_dir / "eval" / "history.json").read_text())
+        runs.append(TrainedRun(learner, outcome.seed, str(run_dir), str(model), history))
+    return runs
+
+
+def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Path, *, resume: bool = False,
+                  quick: bool = False) -> dict[str, Any]:
+    """Train, evaluate and write the report (see the module doc); returns the report's JSON content."""
+    out_dir = check_output_dir(out_dir, force=resume)
+    configs = {name: learner_training_config(benchmark, benchmark_path, name) for name in benchmark.learners}
+    eval_seeds = {config.training.eval_seed for config in configs.values()}
+    eval_profiles = {config.training.eval_profile for config in configs.values()}
+    if len(eval_seeds) != 1 or eval_profiles != {"validation"}:
+        raise ConfigError("every learner must select its model on the validation profile with one eval_seed")
+    eval_seed = eval_seeds.pop()
+    training_dir = _claim_training_dir(training_dir_for(out_dir), resume)
+    n_envs = max(config.ppo.n_envs for config in configs.values())
+    train_backend = make_backend(benchmark.backend, workers=benchmark.workers, ray_address=benchmark.ray_address,
+                                 isolated=True, cpus_per_task=n_envs)
+    runs = {name: seed_runs(config, training_dir / name, benchmark.seeds) for name, config in configs.items()}
+    started = time.perf_counter()
+    all_outcomes = train_seeds([run for name in benchmark.learners for run in runs[name]], train_backend)
+    training_s = time.perf_counter() - started
+    outcomes = {name: all_outcomes[i * benchmark.seeds:(i + 1) * benchmark.seeds]
+                for i, name in enumerate(benchmark.learners)}
+    trained = {name: _trained_runs(name, outcomes[name], training_dir) for name in benchmark.learners}
+
+    tasks = [EpisodeTask("tmm", None, p, s) for p in benchmark.profiles for s in benchmark.test_seeds]
+    tasks.append(EpisodeTask("tmm", None, "validation", eval_seed))
+    for name in benchmark.learners:
+        tasks += [EpisodeTask(name, run.model_path, p, s) for run in trained[name]
+                  for p in benchmark.profiles for s in benchmark.test_seeds]
+    eval_backend = make_backend(benchmark.backend, workers=benchmark.workers * n_envs,
+                                ray_address=benchmark.ray_address)
+    started = time.perf_counter()
+    results = _evaluate(tasks, EpisodeCache(training_dir / "test_episodes.json"), eval_backend)
+    evaluation_s = time.perf_counter() - started
+    by_task = {dataclasses.astuple(t): results[t.fingerprint()] for t in tasks}  # fingerprints: cached digests
+
+    def result(policy: str, model: str | None, profile: str, seed: int) -> EpisodeResult:
+        return by_task[(policy, model, profile, seed)]
+
+    validation = result("tmm", None, "validation", eval_seed)
+    test_rmse, test_fell = {}, {}
+    for name in benchmark.learners:
+        for run in trained[name]:
+            for p in benchmark.profiles:
+                for s in benchmark.test_seeds:
+                    episode = result(name, run.model_path, p, s)
+                    test_rmse[(run.run_dir, p, s)] = episode.speed_rmse_m_per_s
+                    test_fell[(run.run_dir, p, s)] = episode.fell
+    summary = summarise(
+        benchmark.learners, trained, test_rmse, test_fell,
+        {(p, s): result("tmm", None, p, s).speed_rmse_m_per_s
+         for p in benchmark.profiles for s in benchmark.test_seeds},
+        (validation.speed_rmse_m_per_s, validation.hops), benchmark.profiles, benchmark.test_seeds,
+        benchmark.total_timesteps, benchmark.bootstrap_samples, benchmark.bootstrap_seed,
+    )
+    summary.update({
+        "config": {**dataclasses.asdict(benchmark), "file": str(benchmark_path), "quick": quick},
+        "method": {"statistics": METHOD, "bootstrap_samples": benchmark.bootstrap_samples,
+                   "bootstrap_seed": benchmark.bootstrap_seed, "confidence": 0.95},
+        "budget_hops": benchmark.total_timesteps,
+        "training_folder": str(training_dir),
+        "runs": {name: [dataclasses.asdict(o) for o in outcomes[name]] for name in benchmark.learners},
+        "backend": {"training": train_backend.describe(), "evaluation": eval_backend.describe()},
+        "wall_time_s": {"training": round(training_s, 1), "evaluation": round(evaluation_s, 1)},
+    })
+    with atomic_directory(out_dir, force=resume) as staging:
+        atomic_write_text(staging / "rl_benchmark.json", json.dumps(summary, indent=1, default=float) + "\n")
+        plot_learning_curves(summary, staging / "learning_curves.png")
+        plot_ratios(summary, list(benchmark.profiles), staging / "ratios.png")
+        atomic_write_text(staging / "report.md", markdown_report(summary, list(benchmark.profiles)))
+    return summary
+
+
+def configure_parser(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--config", type=Path, default=None, help=f"benchmark YAML (default: {DEFAULT_CONFIG})")
+    parser.add_argument("--quick", action="store_true", help="the config's quick section: 2 seeds, a small budget")
+    parser.add_argument("--backend", choices=("local", "ray"), default=None, help="override the config's backend")
+    parser.add_argument("--ray-address", default=None, help="Ray cluster to join (private network only)")
+    parser.add_argument("--workers", type=int, default=None, help="training runs at a time, or local Ray CPUs")
+    parser.add_argument("--out", type=Path, default=None,
+                        help="report folder (default: reports/rl-benchmark, or reports/rl-benchmark-quick)")
+    parser.add_argument("--resume", action="store_true",
+                        help="reuse the finished runs and episodes in <out>.training and replace the report")
+
+
+def run(args: argparse.Namespace) -> int:
+    path = args.config if args.config is not None else DEFAULT_CONFIG
+    benchmark = load_benchmark_config(path, quick=args.quick)
+    overrides = {key: value for key, value in (("backend", args.backend), ("ray_address", args.ray_address),
+                                               ("workers", args.workers)) if value is not None}
+    if overrides:
+        benchmark = dataclasses.replace(benchmark, **overrides)
+    default_out = Path("reports") / ("rl-benchmark-quick" if args.quick else "rl-benchmark")
+    out = args.out if args.out is not None else default_out
+    started = time.perf_counter()
+    summary = run_benchmark(benchmark, Path(path), out, resume=args.resume, quick=args.quick)
+    print(f"wrote {out / 'report.md'} in {time.perf_counter() - started:.0f} s\n")
+    print(markdown_report(summary, list(benchmark.profiles)).split("\n## ", 2)[1].split("\n", 1)[1])
+    return 0

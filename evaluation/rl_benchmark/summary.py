@@ -1,0 +1,107 @@
+"""From trained runs and their test episodes to the report's numbers (a plain dict, the report's JSON).
+
+Per learner and test profile: the speed-RMSE ratio to TMM, one per (run, test seed) (the same seed's TMM
+episode is the reference), as IQM with its 95 % CI, the probability of improvement over TMM (a ratio
+below TMM's 1), and the falls. Per learner: the validation learning curve (speed RMSE against hops,
+IQM with CI bands) and the hops until a run first beats TMM on validation (an evaluation with a lower
+speed RMSE than TMM's on the same episode, without a fall; a run that never does counts as its whole
+budget, and the report says how many did not).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Mapping, Sequence
+from typing import Any
+
+import numpy as np
+
+from evaluation.rl_benchmark.statistics import (
+    iqm_curve_with_ci,
+    iqm_with_ci,
+    probability_of_improvement,
+)
+
+
+@dataclasses.dataclass(frozen=True)
+class TrainedRun:
+    """A finished run of a learner: its seed, folder, best model and validation history."""
+
+    learner: str
+    seed: int
+    run_dir: str
+    model_path: str
+    history: Mapping[str, Any]
+
+
+def ratio_matrix(run_rmse: np.ndarray, tmm_rmse: np.ndarray) -> np.ndarray:
+    """``(runs, seeds)`` speed RMSEs divided by TMM's of the same seed (``(seeds,)``)."""
+    return np.asarray(run_rmse, float) / np.asarray(tmm_rmse, float)[None, :]
+
+
+def first_beat(history: Mapping[str, Any], tmm_rmse: float, tmm_hops: int) -> int | None:
+    """The first evaluation's timestep (hops) whose speed RMSE is below ``tmm_rmse`` without a fall, else None."""
+    for step, rmse, lengths in zip(history["timesteps"], history["speed_rmse"], history["ep_lengths"], strict=True):
+        if rmse < tmm_rmse and min(lengths) >= tmm_hops:
+            return int(step)
+    return None
+
+
+def summarise(
+    learners: Sequence[str],
+    runs: Mapping[str, list[TrainedRun]],
+    test_rmse: Mapping[tuple[str, str, int], float],
+    test_fell: Mapping[tuple[str, str, int], bool],
+    tmm_test: Mapping[tuple[str, int], float],
+    tmm_validation: tuple[float, int],
+    profiles: Sequence[str],
+    test_seeds: Sequence[int],
+    budget_hops: int,
+    reps: int,
+    seed: int,
+) -> dict[str, Any]:
+    """The report's numbers. ``test_rmse[(run_dir, profile, seed)]``, ``tmm_test[(profile, seed)]``;
+    ``tmm_validation`` is TMM's (speed RMSE, hops) on the validation episode."""
+    tmm_val_rmse, tmm_val_hops = tmm_validation
+    out: dict[str, Any] = {"learners": {}, "tmm": {
+        "test_speed_rmse_m_per_s": {p: [tmm_test[(p, s)] for s in test_seeds] for p in profiles},
+        "validation_speed_rmse_m_per_s": tmm_val_rmse,
+    }}
+    ratios: dict[str, dict[str, np.ndarray]] = {}
+    for learner in learners:
+        trained = runs.get(learner, [])
+        if not trained:
+            out["learners"][learner] = {"runs": 0}
+            continue
+        entry: dict[str, Any] = {"runs": len(trained), "seeds": [r.seed for r in trained], "profiles": {}}
+        ratios[learner] = {}
+        for profile in profiles:
+            rmse = np.array([[test_rmse[(r.run_dir, profile, s)] for s in test_seeds] for r in trained])
+            ratio = ratio_matrix(rmse, [tmm_test[(profile, s)] for s in test_seeds])
+            ratios[learner][profile] = ratio
+            falls = sum(test_fell[(r.run_dir, profile, s)] for r in trained for s in test_seeds)
+            entry["profiles"][profile] = {
+                "ratio_to_tmm": iqm_with_ci(ratio, reps, seed),
+                "probability_of_improvement_over_tmm": probability_of_improvement(
+                    ratio, np.ones((1, len(test_seeds))), reps, seed),
+                "falls": int(falls),
+                "episodes": int(ratio.size),
+                "per_run_ratio": ratio.tolist(),
+            }
+        points = min(len(r.history["timesteps"]) for r in trained)
+        curves = np.array([r.history["speed_rmse"][:points] for r in trained], dtype=float)
+        entry["learning_curve"] = {"timesteps": list(trained[0].history["timesteps"][:points]),
+                                   **iqm_curve_with_ci(curves, reps, seed)}
+        beats = [first_beat(r.history, tmm_val_rmse, tmm_val_hops) for r in trained]
+        censored = np.array([[b if b is not None else budget_hops] for b in beats], dtype=float)
+        entry["hops_to_beat_tmm_on_validation"] = {
+            **iqm_with_ci(censored, reps, seed), "per_run": beats,
+            "never": int(sum(b is None for b in beats)),
+        }
+        out["learners"][learner] = entry
+    pairs = [(a, b) for a in ratios for b in ratios if a != b and a.endswith("-residual") and b.endswith("-scratch")]
+    out["residual_vs_scratch"] = {
+        f"{a} vs {b}": {p: probability_of_improvement(ratios[a][p], ratios[b][p], reps, seed) for p in profiles}
+        for a, b in pairs
+    }
+    return out
