@@ -3,15 +3,18 @@
 
 Score matrices are ``(runs, tasks)``: a run is one training seed, a task one test seed of a profile.
 The stratified bootstrap resamples the runs within each task (:func:`rliable.library.get_interval_estimates`,
-percentile intervals); every interval here is drawn with ``reps`` samples from a ``RandomState`` seeded
-by the caller, so a report is reproducible. Why rliable: the field's reference implementation, not
-re-derived here.
+percentile intervals); every interval here is drawn with ``reps`` samples seeded by the caller, so a
+report is reproducible. rliable 1.2's stratified bootstraps draw their indices from NumPy's global
+random state (``np.random.choice``), not from the ``random_state`` they are given, so each call here
+seeds the global state for its draws and puts the caller's state back afterwards. Why rliable: the
+field's reference implementation, not re-derived here.
 """
 
 from __future__ import annotations
 
+import contextlib
 import warnings
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
 
 import numpy as np
 
@@ -29,16 +32,26 @@ def _rliable():
     return library, metrics
 
 
+@contextlib.contextmanager
+def _seeded(seed: int) -> Iterator[np.random.RandomState]:
+    """NumPy's global random state seeded with ``seed`` inside the block (restored after), and a RandomState
+    of the same seed for rliable's ``random_state``; arch's deprecation warning about the latter silenced."""
+    saved = np.random.get_state()
+    np.random.seed(seed)
+    try:
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message="random_state is deprecated", category=FutureWarning)
+            yield np.random.RandomState(seed)
+    finally:
+        np.random.set_state(saved)
+
+
 def _interval(scores: np.ndarray, func: Callable[[np.ndarray], np.ndarray], reps: int, seed: int,
               confidence: float = 0.95) -> tuple[np.ndarray, np.ndarray]:
     library, _ = _rliable()
-    with warnings.catch_warnings():
-        # arch (under rliable) deprecates the RandomState rliable passes it; the draws are the same.
-        warnings.filterwarnings("ignore", message="random_state is deprecated", category=FutureWarning)
+    with _seeded(seed) as random_state:
         point, interval = library.get_interval_estimates(
-            {"x": scores}, func, reps=reps, confidence_interval_size=confidence,
-            random_state=np.random.RandomState(seed),
-        )
+            {"x": scores}, func, reps=reps, confidence_interval_size=confidence, random_state=random_state)
     return np.asarray(point["x"], float), np.asarray(interval["x"], float)
 
 
@@ -56,12 +69,10 @@ def probability_of_improvement(lower_is_better_x: np.ndarray, lower_is_better_y:
     its 95 % stratified-bootstrap CI: ``{"probability", "ci_low", "ci_high"}``."""
     library, metrics = _rliable()
     x, y = -np.asarray(lower_is_better_x, float), -np.asarray(lower_is_better_y, float)
-    with warnings.catch_warnings():
-        warnings.filterwarnings("ignore", message="random_state is deprecated", category=FutureWarning)
+    with _seeded(seed) as random_state:
         point, interval = library.get_interval_estimates(
             {"x,y": (x, y)}, lambda a, b: np.array([metrics.probability_of_improvement(a, b)]), reps=reps,
-            random_state=np.random.RandomState(seed),
-        )
+            random_state=random_state)
     return {"probability": float(point["x,y"][0]), "ci_low": float(interval["x,y"][0, 0]),
             "ci_high": float(interval["x,y"][1, 0])}
 
