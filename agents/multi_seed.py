@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import dataclasses
 import json
+import os
 import shutil
 import traceback
 from pathlib import Path
@@ -38,7 +39,8 @@ from slip_common.atomic_io import REPORT_MARKER, OutputError, atomic_write_text,
 from slip_common.config import ConfigError
 from slip_common.task_backends import Backend
 
-#: Each run folder's state: ``{"seed", "status", "error", "resumed_from", "num_timesteps"}``.
+#: Each run folder's state: ``{"seed", "status", "error", "resumed_from", "num_timesteps"}`` (and ``pid``, the
+#: training process, while running; ``traceback`` when failed).
 STATUS_FILE = "status.json"
 #: The marker kind of a multi-seed root folder (``slip_common.atomic_io.write_marker``).
 ROOT_KIND = "training-seeds"
@@ -151,17 +153,19 @@ def train_seed(run: SeedRun) -> SeedOutcome:
     resumed_from = checkpoint.name if checkpoint is not None else None
     if plan == "new" or plan == "restart":
         claim_output_dir(run_dir, kind="training")
-    _write_status(run_dir, seed=run.seed, status="running", error=None, resumed_from=resumed_from, num_timesteps=0)
+    # The pid says which process trains it (a stale "running" of a killed one is resumed like any other).
+    _write_status(run_dir, seed=run.seed, status="running", error=None, resumed_from=resumed_from, num_timesteps=0,
+                  pid=os.getpid())
     try:
         final = train(config, run_dir, resume=checkpoint, progress=False, force=True)
     except Exception as exc:
         error = f"{type(exc).__name__}: {exc}"
         _write_status(run_dir, seed=run.seed, status="failed", error=error, resumed_from=resumed_from,
-                      num_timesteps=0, traceback=traceback.format_exc())
+                      num_timesteps=0, traceback=traceback.format_exc(), pid=os.getpid())
         return SeedOutcome(run.seed, run.run_dir, "failed", error=error, resumed_from=resumed_from)
     steps = _final_timesteps(final)
     _write_status(run_dir, seed=run.seed, status="finished", error=None, resumed_from=resumed_from,
-                  num_timesteps=steps)
+                  num_timesteps=steps, pid=os.getpid())
     return SeedOutcome(run.seed, run.run_dir, "finished", resumed_from=resumed_from, num_timesteps=steps)
 
 

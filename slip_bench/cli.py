@@ -23,7 +23,7 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "evaluate": ("evaluation.runs.evaluate", "run policies on speed profiles and write a report"),
     "sweep": ("evaluation.sweep.sweep", "robustness maps: policies x speeds x robot parameters, local or on Ray"),
     "run": ("evaluation.run_all", "the main job: stiffness study + evaluation into one report"),
-    "train": ("agents.train", "train a learner (PPO residual by default); --seeds N, local or on Ray"),
+    "train": ("agents.train_cli", "train a learner (PPO residual by default); --seeds N, local or on Ray"),
     "rl-benchmark": ("evaluation.rl_benchmark.rl_benchmark",
                      "learners x seeds against TMM: IQM with bootstrap CIs, learning curves (rliable)"),
     "video": ("evaluation.video", "save a video or GIF of a policy running the hopper"),

@@ -139,3 +139,42 @@ def test_a_run_whose_env_raises_in_a_worker_ends_by_name_and_the_others_finish(t
     assert read_status(out / "seed-1000")["status"] == "finished"
     assert (out / "seed-1000" / "final_model.zip").is_file()
     assert not (out / "seed-1001" / "final_model.zip").exists()
+
+
+@pytest.mark.slow
+def test_a_killed_ray_worker_has_its_run_resumed_and_nothing_finished_is_lost(tmp_path: Path) -> None:
+    from agents.multi_seed import last_checkpoint, read_status
+
+    config, out = _tiny(tmp_path, steps=768), tmp_path / "runs"
+    command = [sys.executable, "-m", "slip_bench.cli", "train", "--config", str(config), "--seeds", "2",
+               "--backend", "ray", "--workers", "2", "--out", str(out)]
+    env = dict(os.environ, PYTHONPATH=str(ROOT), MUJOCO_GL="egl")
+    process = subprocess.Popen(command, env=env, cwd=ROOT, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                               start_new_session=True)
+    first, second = out / "seed-1000", out / "seed-1001"
+    killed_pid = None
+    try:
+        deadline = time.monotonic() + 300
+        while time.monotonic() < deadline and process.poll() is None:
+            status = read_status(second) or {}
+            if (read_status(first) or {}).get("status") == "finished" and status.get("status") == "running" \
+                    and last_checkpoint(second) is not None:
+                killed_pid = status["pid"]
+                os.kill(killed_pid, signal.SIGKILL)  # the Ray worker training seed 1001
+                break
+            time.sleep(0.1)
+        assert killed_pid is not None, "seed 1001 never ran with a checkpoint while seed 1000 was finished"
+        killed_at = last_checkpoint(second)
+        finished_files = _fingerprints(first)
+        stdout, stderr = process.communicate(timeout=300)
+    finally:
+        if process.poll() is None:
+            os.killpg(process.pid, signal.SIGKILL)
+            process.wait()
+    assert process.returncode == 0, stdout + stderr
+    status = read_status(second)
+    assert status["status"] == "finished" and status["pid"] != killed_pid
+    assert status["resumed_from"] is not None
+    assert int(status["resumed_from"].rsplit("_", 2)[-2]) >= int(killed_at.stem.rsplit("_", 2)[-2])
+    assert status["num_timesteps"] >= 768
+    assert _fingerprints(first) == finished_files, "the finished seed was touched"

@@ -122,6 +122,9 @@ def _trained_runs(learner: str, outcomes: list[SeedOutcome], training_dir: Path)
 def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Path, *, resume: bool = False,
                   quick: bool = False) -> dict[str, Any]:
     """Train, evaluate and write the report (see the module doc); returns the report's JSON content."""
+    if is_report(out_dir) and not resume:
+        raise OutputError(f"--out {out_dir} holds a previous slip-bench report; pass --resume to reuse its training "
+                          "runs and replace it, or choose another --out")
     out_dir = check_output_dir(out_dir, force=resume)
     configs = {name: learner_training_config(benchmark, benchmark_path, name) for name in benchmark.learners}
     eval_seeds = {config.training.eval_seed for config in configs.values()}
