@@ -3,7 +3,7 @@
 rl_benchmark:
   learners: [ppo-residual, ppo-scratch, sac-residual]
   seeds: 5                     # per learner, from its ppo.seed (1000, 1001, ...)
-  total_timesteps: 8192        # hops a run (one env step is one hop), every learner
+  total_timesteps: 6144        # hops a run (one env step is one hop), every learner (sized for 60 min on 2 cores: README)
   eval_every_steps: 1024       # validation evaluations (the learning curves' points, the best-model choice)
   max_wall_time_s: 3600.0      # a safety net only: the budget is in hops
   profiles: [paper, ultra, braking]

@@ -30,7 +30,7 @@ class BenchmarkConfig:
 
     learners: tuple[Text, ...] = ("ppo-residual", "ppo-scratch", "sac-residual")
     seeds: Integer = 5
-    total_timesteps: Integer = 8192
+    total_timesteps: Integer = 6144
     eval_every_steps: Integer = 1024
     max_wall_time_s: Real = 3600.0
     profiles: tuple[Text, ...] = TEST_PROFILES
