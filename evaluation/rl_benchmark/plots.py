@@ -19,8 +19,9 @@ def plot_learning_curves(summary: dict[str, Any], path: Path) -> None:
         line = ax.plot(curve["timesteps"], curve["iqm"], marker=".", label=f"{learner} (IQM, {entry['runs']} runs)")
         ax.fill_between(curve["timesteps"], curve["ci_low"], curve["ci_high"], color=line[0].get_color(), alpha=0.2)
     ax.axhline(summary["tmm"]["validation_speed_rmse_m_per_s"], color="k", ls="--", label="TMM")
+    ax.set_yscale("log")  # a learner that falls is tens of times TMM's error: both must stay readable
     ax.set_xlabel("training hops")
-    ax.set_ylabel("validation speed RMSE (m/s)")
+    ax.set_ylabel("validation speed RMSE (m/s, log)")
     ax.set_title("Learning curves on the validation profile (95 % CI bands)", fontsize=10)
     ax.legend(fontsize=8)
     fig.tight_layout()
@@ -38,9 +39,10 @@ def plot_ratios(summary: dict[str, Any], profiles: list[str], path: Path) -> Non
             ax.errorbar(ratio["iqm"], row, xerr=[[ratio["iqm"] - ratio["ci_low"]], [ratio["ci_high"] - ratio["iqm"]]],
                         fmt="o", capsize=3)
         ax.axvline(1.0, color="k", ls="--", lw=1)
+        ax.set_xscale("log")
         ax.set_yticks(range(len(learners)), learners, fontsize=8)
         ax.set_ylim(-0.7, len(learners) - 0.3)
         ax.set_title(profile, fontsize=9)
-    axes[-1].set_xlabel("speed RMSE / TMM's (IQM, 95 % CI; 1 = TMM)")
+    axes[-1].set_xlabel("speed RMSE / TMM's (IQM, 95 % CI; 1 = TMM; log)")
     fig.tight_layout()
     fig.savefig(path, dpi=110)
