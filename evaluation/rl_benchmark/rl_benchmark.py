@@ -134,7 +134,9 @@ def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Pat
     eval_seed = eval_seeds.pop()
     training_dir = _claim_training_dir(training_dir_for(out_dir), resume)
     n_envs = max(config.ppo.n_envs for config in configs.values())
-    train_backend = make_backend(benchmark.backend, workers=benchmark.workers, ray_address=benchmark.ray_address,
+    # workers: runs at a time; on a local Ray instance that is workers x n_envs CPUs (a run is a task of n_envs).
+    train_workers = benchmark.workers * (n_envs if benchmark.backend == "ray" else 1)
+    train_backend = make_backend(benchmark.backend, workers=train_workers, ray_address=benchmark.ray_address,
                                  isolated=True, cpus_per_task=n_envs)
     runs = {name: seed_runs(config, training_dir / name, benchmark.seeds) for name, config in configs.items()}
     started = time.perf_counter()
