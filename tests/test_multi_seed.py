@@ -87,7 +87,7 @@ def test_two_seeds_evaluate_identically_on_the_local_and_the_ray_backend(local_r
 def test_a_killed_multi_seed_run_resumes_without_redoing_the_finished_seed(tmp_path: Path) -> None:
     from agents.multi_seed import last_checkpoint, read_status
 
-    config, out = _tiny(tmp_path, steps=768), tmp_path / "runs"
+    config, out = _tiny(tmp_path, steps=512), tmp_path / "runs"
     command = [sys.executable, "-m", "slip_bench.cli", "train", "--config", str(config), "--seeds", "2",
                "--workers", "1", "--out", str(out)]
     env = dict(os.environ, PYTHONPATH=str(ROOT), MUJOCO_GL="egl")
@@ -108,7 +108,7 @@ def test_a_killed_multi_seed_run_resumes_without_redoing_the_finished_seed(tmp_p
     assert (read_status(second) or {}).get("status") == "running"
     killed_at = last_checkpoint(second)
     steps_at_kill = int(killed_at.stem.rsplit("_", 2)[-2])
-    assert steps_at_kill < 768
+    assert steps_at_kill < 512
     finished_files = _fingerprints(first)
 
     result = _cli("train", "--config", str(config), "--seeds", "2", "--workers", "1", "--out", str(out))
@@ -118,10 +118,10 @@ def test_a_killed_multi_seed_run_resumes_without_redoing_the_finished_seed(tmp_p
     assert _fingerprints(first) == finished_files, "a finished seed was touched"
     status = read_status(second)
     assert status["status"] == "finished" and status["resumed_from"] == killed_at.name
-    assert status["num_timesteps"] >= 768
+    assert status["num_timesteps"] >= 512
     # The evaluations continue the checkpoint's history (not restarted from step 0).
     history = _evaluations(second)["timesteps"]
-    assert history[: steps_at_kill // 128] == list(range(128, steps_at_kill + 1, 128)) and history[-1] >= 768
+    assert history[: steps_at_kill // 128] == list(range(128, steps_at_kill + 1, 128)) and history[-1] >= 512
 
 
 @pytest.mark.slow
@@ -145,7 +145,7 @@ def test_a_run_whose_env_raises_in_a_worker_ends_by_name_and_the_others_finish(t
 def test_a_killed_ray_worker_has_its_run_resumed_and_nothing_finished_is_lost(tmp_path: Path) -> None:
     from agents.multi_seed import last_checkpoint, read_status
 
-    config, out = _tiny(tmp_path, steps=768), tmp_path / "runs"
+    config, out = _tiny(tmp_path, steps=512), tmp_path / "runs"
     command = [sys.executable, "-m", "slip_bench.cli", "train", "--config", str(config), "--seeds", "2",
                "--backend", "ray", "--workers", "2", "--out", str(out)]
     env = dict(os.environ, PYTHONPATH=str(ROOT), MUJOCO_GL="egl")
@@ -176,5 +176,5 @@ def test_a_killed_ray_worker_has_its_run_resumed_and_nothing_finished_is_lost(tm
     assert status["status"] == "finished" and status["pid"] != killed_pid
     assert status["resumed_from"] is not None
     assert int(status["resumed_from"].rsplit("_", 2)[-2]) >= int(killed_at.stem.rsplit("_", 2)[-2])
-    assert status["num_timesteps"] >= 768
+    assert status["num_timesteps"] >= 512
     assert _fingerprints(first) == finished_files, "the finished seed was touched"
