@@ -200,7 +200,8 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--quick", action="store_true", help="the config's quick section: 2 seeds, a small budget")
     parser.add_argument("--backend", choices=("local", "ray"), default=None, help="override the config's backend")
     parser.add_argument("--ray-address", default=None, help="Ray cluster to join (private network only)")
-    parser.add_argument("--workers", type=int, default=None, help="training runs at a time, or local Ray CPUs")
+    parser.add_argument("--workers", type=int, default=None,
+                        help="training runs at a time (a local Ray instance gets workers x ppo.n_envs CPUs)")
     parser.add_argument("--out", type=Path, default=None,
                         help="report folder (default: reports/rl-benchmark, or reports/rl-benchmark-quick)")
     parser.add_argument("--resume", action="store_true",
