@@ -25,7 +25,9 @@ SUBCOMMANDS: dict[str, tuple[str, str]] = {
     "robustness": ("evaluation.robustness.robustness",
                    "disturbances (ground, pushes, sensing noise, spring error) x policies x speeds, local or Ray"),
     "run": ("evaluation.run_all", "the main job: stiffness study + evaluation into one report"),
-    "train": ("agents.train", "train the PPO residual policy on top of TMM"),
+    "train": ("agents.train_cli", "train a learner (PPO residual by default); --seeds N, local or on Ray"),
+    "rl-benchmark": ("evaluation.rl_benchmark.rl_benchmark",
+                     "learners x seeds against TMM: IQM with bootstrap CIs, learning curves (rliable)"),
     "video": ("evaluation.video", "save a video or GIF of a policy running the hopper"),
 }
 
