@@ -134,6 +134,9 @@ class HopSimulator:
         """
         m, d, ids, v = self.model, self.data, self.ids, self._views
         p, c = self.controller_params[0], self.controller_state[0]
+        # Python floats for the compiled laws: another argument type (an int, a numpy float32) would make
+        # numba compile them anew in the middle of an episode.
+        leg_angle_rad = float(leg_angle_rad)
         mujoco.mj_resetData(m, d)
         self.set_ground_height(0.0)
         m.jnt_stiffness[ids.leg_joint] = stiffness
