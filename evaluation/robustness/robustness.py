@@ -19,9 +19,10 @@ from pathlib import Path
 from evaluation.robustness.robustness_cells import ROBUSTNESS_COLUMNS, execute_cell, make_cells
 from evaluation.robustness.robustness_config import SECTIONS, RobustnessFile, load_robustness_file, with_overrides
 from evaluation.robustness.robustness_report import RobustnessOutcome
+from evaluation.shared.grid_cli import add_grid_job_arguments, chosen_backend
 from evaluation.shared.journal import Row
 from slip_common.atomic_io import check_output_dir
-from slip_common.config import add_override_argument, default_config_path, parse_overrides
+from slip_common.config import default_config_path, parse_overrides
 
 DEFAULT_CONFIG = default_config_path("robustness.yaml")
 
@@ -77,19 +78,10 @@ def run_robustness(
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("--config", type=Path, default=None, help=f"robustness YAML (default: {DEFAULT_CONFIG})")
-    parser.add_argument("--backend", choices=("local", "ray"), default=None, help="where cells run (default: config)")
-    parser.add_argument("--ray-address", default=None,
-                        help="a running Ray cluster (auto, HOST:6379, ray://HOST:10001); implies --backend ray")
-    parser.add_argument("--workers", type=int, default=None,
-                        help="local processes, or CPUs of the Ray instance started here (default: config)")
-    parser.add_argument("--out", type=Path, default=Path("reports") / "robustness",
-                        help="report folder (default: reports/robustness)")
-    parser.add_argument("--resume", action="store_true", help="reuse the finished cells of an interrupted run")
-    parser.add_argument("--force", action="store_true", help="replace a previous slip-bench report at --out")
-    parser.add_argument("--model", type=Path, default=None, help="ppo-residual model zip (default: the shipped one)")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
-    add_override_argument(parser, SECTIONS)
+    add_grid_job_arguments(
+        parser, job="robustness run", default_config=DEFAULT_CONFIG, default_out=Path("reports") / "robustness",
+        sections=SECTIONS,
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -98,7 +90,7 @@ def run(args: argparse.Namespace) -> int:
 
     path = args.config if args.config is not None else DEFAULT_CONFIG
     config = load_robustness_file(path, parse_overrides(args.overrides))
-    backend = args.backend or ("ray" if args.ray_address else None)
+    backend = chosen_backend(args)
     config = with_overrides(config, backend=backend, ray_address=args.ray_address, workers=args.workers)
     outcome = run_robustness(config, args.out, resume=args.resume, force=args.force, progress=not args.no_progress,
                              model_path=args.model)
