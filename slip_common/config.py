@@ -161,8 +161,7 @@ Bounds = dict[str, tuple[float, float, bool]]
 def check_range(config: Any, bounds: Bounds) -> None:
     """Raise :class:`ConfigError` naming the first key of ``config`` outside its range in ``bounds``.
 
-    (A NaN is outside every range.) The form of ``slip_env.config.check_bounds``, here so that a section
-    module that ``slip_env.config`` itself imports (``slip_env.disturbances``) can check its own keys.
+    (A NaN is outside every range.) Every config section with physical ranges checks them with it.
     """
     for name, (low, high, low_is_open) in bounds.items():
         value = getattr(config, name)

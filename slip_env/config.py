@@ -26,8 +26,9 @@ from typing import Any
 
 from slip_common.config import (
     CONFIG_DIR,
-    ConfigError,
+    Bounds,
     apply_overrides,
+    check_range,
     check_sections,
     from_mapping,
     load_section,
@@ -45,11 +46,9 @@ INTEGRATORS = ("Euler", "implicitfast", "implicit", "RK4")
 MAX_STEPS_PER_HOP = 50_000
 FRICTION_CONES = ("elliptic", "pyramidal")
 
-#: ``(low, high, low_is_open)`` per numeric key: the physical range a value may take. Why: every env
-#: keyword must fail by name on a nonsense value (a 1 ns timestep never finishes a hop, a 1 ug body
-#: only gives a MuJoCo compiler message), not inside MuJoCo. Units are those of the key's name.
-Bounds = dict[str, tuple[float, float, bool]]
-
+# Bounds (slip_common.config): ``(low, high, low_is_open)`` per numeric key, the physical range a value may
+# take. Why: every env keyword must fail by name on a nonsense value (a 1 ns timestep never finishes a hop,
+# a 1 ug body only gives a MuJoCo compiler message), not inside MuJoCo. Units are those of the key's name.
 HOPPER_BOUNDS: Bounds = {
     "mass_kg": (1.0, 500.0, False),
     "body_pitch_inertia_kg_m2": (1e-3, 1e3, False),
@@ -123,16 +122,6 @@ ENV_BOUNDS: Bounds = {
 }
 
 
-def check_bounds(config: Any, bounds: Bounds) -> None:
-    """Raise :class:`ConfigError` naming the first key of ``config`` outside its range in ``bounds``."""
-    for name, (low, high, low_is_open) in bounds.items():
-        value = getattr(config, name)
-        inside = (low < value if low_is_open else low <= value) and value <= high
-        if not inside:
-            opening = "(" if low_is_open else "["
-            raise ConfigError(f"{name} must be in {opening}{low:g}, {high:g}], got {value!r}")
-
-
 @parameters
 class HopperConfig:
     """The planar one-legged hopper of the paper's co-simulation (spec section 5).
@@ -184,7 +173,7 @@ class HopperConfig:
     friction_cone: Text = "elliptic"
 
     def __post_init__(self) -> None:
-        check_bounds(self, HOPPER_BOUNDS)
+        check_range(self, HOPPER_BOUNDS)
         for name in (
             "friction_impratio",
             "mass_kg",
@@ -285,7 +274,7 @@ class ControllerConfig:
     thrust_max_n: Real = 3000.0
 
     def __post_init__(self) -> None:
-        check_bounds(self, CONTROLLER_BOUNDS)
+        check_range(self, CONTROLLER_BOUNDS)
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
             if f.name in (
@@ -336,7 +325,7 @@ class EnvConfig:
     render_height: Integer = 360
 
     def __post_init__(self) -> None:
-        check_bounds(self, ENV_BOUNDS)
+        check_range(self, ENV_BOUNDS)
         require(
             0 < self.stiffness_min_n_per_m < self.stiffness_max_n_per_m,
             "need 0 < stiffness_min_n_per_m < stiffness_max_n_per_m",
