@@ -10,8 +10,6 @@ needs, so it runs alike on any backend.
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 import os
 import time
 from typing import Any
@@ -71,7 +69,7 @@ def disturbance_kwargs(config: RobustnessFile, disturbance: str, magnitude: floa
 
 def make_cells(config: RobustnessFile, model_path: str | None = None) -> list[Cell]:
     """Every cell of the grid, in report order: policy (as listed), disturbance point, speed, seed."""
-    from evaluation.shared.fingerprint import fingerprint_parts
+    from evaluation.shared.fingerprint import fingerprint_parts, identity_digest
     from slip_env.config import load_hopper_config
 
     grid = config.robustness
@@ -90,7 +88,7 @@ def make_cells(config: RobustnessFile, model_path: str | None = None) -> list[Ce
                         **parts, "env_config": env_config, "speed": speed, "hops": grid.hops,
                         "settle_hops": grid.settle_hops, "seed": seed, "columns": ROBUSTNESS_COLUMNS,
                     }
-                    digest = hashlib.sha256(json.dumps(identity, sort_keys=True, default=repr).encode()).hexdigest()
+                    digest = identity_digest(identity)
                     cells.append(Cell(policy, disturbance, magnitude, float(speed), int(seed), grid.hops,
                                       grid.settle_hops, kwargs, config.gains, model_path, digest))
     return cells
@@ -99,15 +97,11 @@ def make_cells(config: RobustnessFile, model_path: str | None = None) -> list[Ce
 def execute_cell(cell: Cell) -> Row:
     """Run one cell in this process (a backend's worker) and return its row of :data:`ROBUSTNESS_COLUMNS`."""
     import slip_env  # noqa: F401  (registers the env in a fresh worker)
-    from baselines.registry import LEARNED_POLICIES, make_policy
-    from evaluation.shared.episode import run_episode
+    from baselines.registry import make_policy
+    from evaluation.shared.episode import one_thread_for, run_episode
     from slip_env.profiles import ConstantProfile
 
-    if cell.policy in LEARNED_POLICIES:
-        import torch
-
-        # One cell is one core's work; torch's default (a thread per core in every worker) oversubscribes.
-        torch.set_num_threads(1)
+    one_thread_for(cell.policy)
     started = time.perf_counter()
     env = gym.make("SlipHopper-v0", **dict(cell.env_kwargs))
     pushes = [0]

@@ -80,3 +80,17 @@ def run_episode(env: gym.Env, policy: Any, profile: Any, seed: int) -> tuple[dic
             break
     columns = {name: np.array([row.get(name, np.nan) for row in rows], dtype=float) for name in LOG_COLUMNS}
     return columns, termination
+
+
+def one_thread_for(policy_name: str) -> None:
+    """Keep torch to one thread in this process when ``policy_name`` is a learned policy.
+
+    One grid cell is one core's work: the policy's small MLP gains nothing from threads, and torch's
+    default (a thread per core in every worker) oversubscribes the cores. Results do not depend on it.
+    """
+    from baselines.registry import LEARNED_POLICIES
+
+    if policy_name in LEARNED_POLICIES:
+        import torch
+
+        torch.set_num_threads(1)

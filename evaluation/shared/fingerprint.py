@@ -10,6 +10,7 @@ from __future__ import annotations
 import dataclasses
 import functools
 import hashlib
+import json
 from pathlib import Path
 
 from baselines.policies import PolicyConfig
@@ -67,3 +68,8 @@ def fingerprint_parts(policy: str, gains: PolicyConfig | None = None, model_path
         "version": _package_version(),
         "code": _code_digest(),
     }
+
+
+def identity_digest(identity: dict) -> str:
+    """SHA-256 of a grid cell's ``identity`` (everything that determines its row), as its journal key."""
+    return hashlib.sha256(json.dumps(identity, sort_keys=True, default=repr).encode()).hexdigest()

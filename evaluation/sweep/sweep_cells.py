@@ -11,8 +11,6 @@ is deterministic from its seed and carries everything it needs, so it runs alike
 from __future__ import annotations
 
 import dataclasses
-import hashlib
-import json
 import os
 import time
 from typing import Any
@@ -45,7 +43,7 @@ class Cell:
 
 def make_cells(config: SweepFile, model_path: str | None = None) -> list[Cell]:
     """Every cell of the grid, in report order: policy (as listed), leg length, mass, speed, seed."""
-    from evaluation.shared.fingerprint import fingerprint_parts
+    from evaluation.shared.fingerprint import fingerprint_parts, identity_digest
     from slip_env.config import load_hopper_config
 
     sweep = config.sweep
@@ -64,7 +62,7 @@ def make_cells(config: SweepFile, model_path: str | None = None) -> list[Cell]:
                         **parts, "env_config": env_configs[kwargs], "speed": speed, "hops": sweep.hops,
                         "settle_hops": sweep.settle_hops, "seed": seed, "columns": SWEEP_COLUMNS,
                     }
-                    digest = hashlib.sha256(json.dumps(identity, sort_keys=True, default=repr).encode()).hexdigest()
+                    digest = identity_digest(identity)
                     cells.append(Cell(policy, float(speed), float(leg), float(mass), int(seed), sweep.hops,
                                       sweep.settle_hops, kwargs, gains, model_path, digest))
     return cells
@@ -75,16 +73,11 @@ def execute_cell(cell: Cell) -> Row:
     import gymnasium as gym
 
     import slip_env  # noqa: F401  (registers the env in a fresh worker)
-    from baselines.registry import LEARNED_POLICIES, make_policy
-    from evaluation.shared.episode import run_episode
+    from baselines.registry import make_policy
+    from evaluation.shared.episode import one_thread_for, run_episode
     from slip_env.profiles import ConstantProfile
 
-    if cell.policy in LEARNED_POLICIES:
-        import torch
-
-        # One cell is one core's work: the policy's small MLP gains nothing from threads, and torch's default
-        # (a thread per core in every worker) oversubscribes the cores. Results do not depend on it.
-        torch.set_num_threads(1)
+    one_thread_for(cell.policy)
     started = time.perf_counter()
     env = gym.make("SlipHopper-v0", **dict(cell.env_kwargs))
     try:
