@@ -20,7 +20,7 @@ from slip_env import hop_kernel
 from slip_env.config import ControllerConfig, EnvConfig, HopperConfig
 from slip_env.hop_kernel import HOP_FRAME, HOP_SET_TIMESTEP, HOP_STATE, LOOP_PARAMS, TERMINATION_NAMES
 from slip_env.model import HopperIndices, build_model
-from slip_env.mujoco_native import UNSTABLE_WARNINGS, MujocoViews, views_of
+from slip_env.mujoco_native import UNSTABLE_WARNINGS, views_of
 
 __all__ = ["UNSTABLE_WARNINGS", "HopMeasurement", "HopSimulator"]
 
@@ -115,11 +115,6 @@ class HopSimulator:
             "apex_time_cap_s": cfg.apex_time_cap_s,
         }
         return np.array([tuple(values[name] for name in LOOP_PARAMS.names)], dtype=LOOP_PARAMS)
-
-    @property
-    def views(self) -> MujocoViews:
-        """The model and data as the compiled laws take them."""
-        return self._views
 
     # --- state --------------------------------------------------------------------------------
     def reset_to_apex(
