@@ -23,6 +23,7 @@ from slip_common.config import (
     load_yaml,
     require,
 )
+from slip_env.robot_family import SIMILAR_LEG_LENGTHS, scalable_lengths
 from slip_model.params import Integer, Real, Text, parameters
 
 #: PPOConfig fields that are not ``PPO(...)`` keywords: the run length and env count (``learn`` and
@@ -81,7 +82,8 @@ class TrainingConfig:
     ``target_speed_range_m_per_s``, then a step of +-``speed_step_m_per_s`` (staying in range) every
     ``hops_per_step`` hops, for ``hops_per_episode`` hops. The ``randomize_*`` fractions draw the body
     mass, the foot friction and the leg rest length per episode uniformly within +-fraction of
-    nominal (0 = off).
+    nominal (0 = off). The mass one scales MuJoCo's masses without telling TMM or the agent: a hidden
+    model error, not a family of robots (that is the ``robots`` section, :class:`RobotFamilyConfig`).
     The evaluation callback selects the best model on ``eval_profile`` (not the paper's profile,
     which is the held-out test). Training stops at ``total_timesteps`` or after
     ``max_wall_time_s`` of learning, whichever comes first.
@@ -114,6 +116,41 @@ class TrainingConfig:
         require(self.eval_every_steps >= 1, "eval_every_steps must be >= 1")
         require(self.eval_episodes >= 1, "eval_episodes must be >= 1")
         require(self.max_wall_time_s > 0, "max_wall_time_s must be > 0")
+
+
+@parameters
+class RobotFamilyConfig:
+    """Section ``robots``: the family of robots a generalist residual trains on, and the ones it is chosen on.
+
+    Each training episode draws a leg rest length (m) and a body mass (kg) uniformly from their ranges
+    (an empty range keeps the nominal value) and rebuilds the hopper as that robot, every length in
+    ``scale_with_leg`` scaled with the leg (:func:`slip_env.robot_family.similar_robot_overrides`, as the
+    sweep builds its robots). TMM plans for the robot simulated, mass included. ``validation_robots``
+    (``[leg m, mass kg]`` pairs): the validation profile is run once on each for model selection, so
+    choose them off the sweep's grid; empty, the nominal robot. With both ranges empty the family is off
+    and the episodes are the nominal robot's, as before.
+    """
+
+    leg_rest_length_range_m: tuple[Real, ...] = ()
+    mass_range_kg: tuple[Real, ...] = ()
+    scale_with_leg: tuple[Text, ...] = SIMILAR_LEG_LENGTHS
+    validation_robots: tuple[tuple[Real, Real], ...] = ()
+
+    def __post_init__(self) -> None:
+        for name in ("leg_rest_length_range_m", "mass_range_kg"):
+            bounds = getattr(self, name)
+            require(bounds == () or (len(bounds) == 2 and 0 < bounds[0] <= bounds[1]),
+                    f"{name} must be [] (the nominal value) or [low, high] with 0 < low <= high, got {list(bounds)}")
+        lengths = scalable_lengths()
+        bad = [k for k in self.scale_with_leg if k not in lengths]
+        require(not bad, f"scale_with_leg: {bad} are not scalable lengths; allowed: {', '.join(lengths)}")
+        bad_robots = [list(r) for r in self.validation_robots if not (r[0] > 0 and r[1] > 0)]
+        require(not bad_robots, f"validation_robots must be [leg_rest_length_m, mass_kg] pairs > 0, got {bad_robots}")
+
+    @property
+    def enabled(self) -> bool:
+        """Whether training episodes draw their robot from the family."""
+        return bool(self.leg_rest_length_range_m or self.mass_range_kg)
 
 
 #: The algorithms a learner may use, and the actions it may learn.
@@ -194,6 +231,14 @@ class ResidualTrainingConfig:
     training: TrainingConfig = dataclasses.field(default_factory=TrainingConfig)
     learner: LearnerConfig = dataclasses.field(default_factory=LearnerConfig)
     sac: SACConfig = dataclasses.field(default_factory=SACConfig)
+    robots: RobotFamilyConfig = dataclasses.field(default_factory=RobotFamilyConfig)
+
+    def __post_init__(self) -> None:
+        require(not (self.robots.leg_rest_length_range_m and self.training.randomize_leg_length_fraction > 0),
+                "robots.leg_rest_length_range_m and training.randomize_leg_length_fraction both draw the leg: "
+                "set one of them")
+        require(not (self.robots.enabled and self.learner.action == "scratch"),
+                "robots: a robot family is for the residual learner (its observation carries the robot)")
 
 
 def load_training_config(

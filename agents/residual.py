@@ -14,7 +14,9 @@ base env flags that in ``info["action_clipped"]``).
 Observation: the base observation (:mod:`slip_model.observation`, SI units) followed by TMM's action
 ``[k_TMM (N/m), theta_TMM (rad)]`` for this state and the speed error ``target - forward speed`` (m/s),
 the quantity the reward scores, given on its own scale so the network need not learn the difference
-of two inputs scaled for their range (1 m/s in 10 m/s). With ``normalize_observation=True`` (what training
+of two inputs scaled for their range (1 m/s in 10 m/s). With ``ResidualConfig.observe_robot`` the robot
+TMM plans for follows (leg rest length, sprung mass): one residual for a family of robots. With
+``normalize_observation=True`` (what training
 uses) every element is divided by a fixed reference scale (:data:`OBSERVATION_SCALES`), so the
 network sees values of order one without running statistics that would have to ship with a model.
 
@@ -40,7 +42,7 @@ from baselines.protocol import env_robot_and_strategy, require_si_actions
 from slip_common.config import from_mapping, require
 from slip_env.validation import action_vector
 from slip_model.observation import FORWARD_SPEED, OBSERVATION_NAMES, TARGET_SPEED
-from slip_model.params import Real, parameters
+from slip_model.params import Flag, Real, RobotConfig, parameters
 
 #: The residual action's elements (named in errors about a malformed action).
 RESIDUAL_NAMES = ("stiffness_residual", "touchdown_angle_residual")
@@ -60,6 +62,8 @@ OBSERVATION_SCALES: dict[str, float] = {
     "tmm_stiffness": 2.0e4,
     "tmm_touchdown_angle": 0.5,
     "speed_error": 1.0,
+    "leg_rest_length": 0.6,
+    "sprung_mass": 30.0,
 }
 
 #: The residual observation's elements, in order.
@@ -67,6 +71,9 @@ RESIDUAL_OBSERVATION_NAMES: tuple[str, ...] = (
     *OBSERVATION_NAMES, "tmm_stiffness", "tmm_touchdown_angle", "speed_error"
 )
 RESIDUAL_OBSERVATION_SIZE = len(RESIDUAL_OBSERVATION_NAMES)
+#: What a robot-aware residual (``observe_robot``) sees after them: the robot TMM plans for, its leg rest
+#: length (m) and sprung mass (kg, body plus thigh: :attr:`slip_env.hopper.SlipHopperEnv.robot`).
+ROBOT_OBSERVATION_NAMES: tuple[str, ...] = ("leg_rest_length", "sprung_mass")
 
 
 #: Messages of the Gymnasium and SB3 env checkers that the residual env earns on purpose (see
@@ -80,10 +87,17 @@ DELIBERATE_CHECKER_WARNINGS = (
 
 @parameters
 class ResidualConfig:
-    """Section ``residual`` of ``configs/ppo_residual.yaml``: how far the residual may move TMM's action."""
+    """Section ``residual`` of ``configs/ppo_residual.yaml``: how far the residual may move TMM's action, and
+    whether it sees the robot.
+
+    ``observe_robot``: the observation ends with the robot's leg rest length and sprung mass
+    (:data:`ROBOT_OBSERVATION_NAMES`), so one residual can serve a family of robots
+    (``configs/ppo_generalist.yaml``); off, it is the specialist's observation.
+    """
 
     stiffness_scale: Real = 0.3
     angle_scale_deg: Real = 3.0
+    observe_robot: Flag = False
 
     def __post_init__(self) -> None:
         require(0 <= self.stiffness_scale < 1, "stiffness_scale must be in [0, 1) so the stiffness stays positive")
@@ -105,14 +119,26 @@ def residual_to_action(
 
 
 _SCALES = np.array([OBSERVATION_SCALES[n] for n in RESIDUAL_OBSERVATION_NAMES])
+_ROBOT_SCALES = np.array([OBSERVATION_SCALES[n] for n in ROBOT_OBSERVATION_NAMES])
 
 
-def residual_observation(base_observation: np.ndarray, tmm_action: np.ndarray, normalize: bool) -> np.ndarray:
-    """The residual agent's observation (:data:`RESIDUAL_OBSERVATION_NAMES`), optionally scaled."""
+def observation_size(config: ResidualConfig) -> int:
+    """The length of the residual observation ``config`` asks for."""
+    return RESIDUAL_OBSERVATION_SIZE + (len(ROBOT_OBSERVATION_NAMES) if config.observe_robot else 0)
+
+
+def residual_observation(base_observation: np.ndarray, tmm_action: np.ndarray, normalize: bool,
+                         robot: RobotConfig | None = None) -> np.ndarray:
+    """The residual agent's observation (:data:`RESIDUAL_OBSERVATION_NAMES`, then with ``robot`` its leg rest
+    length and SLIP mass, :data:`ROBOT_OBSERVATION_NAMES`), optionally scaled."""
     base = np.asarray(base_observation, dtype=np.float64).reshape(-1)
     speed_error = base[TARGET_SPEED] - base[FORWARD_SPEED]
     full = np.concatenate([base, np.asarray(tmm_action, float), [speed_error]])
-    return (full / _SCALES if normalize else full).astype(np.float32)
+    observation = full / _SCALES if normalize else full
+    if robot is not None:
+        body = np.array([robot.leg_rest_length_m, robot.mass_kg], dtype=np.float64)
+        observation = np.concatenate([observation, body / _ROBOT_SCALES if normalize else body])
+    return observation.astype(np.float32)
 
 
 def _as_config(value: Any, cls: type, key: str) -> Any:
@@ -129,7 +155,8 @@ def _as_config(value: Any, cls: type, key: str) -> Any:
 class TMMResidualWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """``SlipHopper-v0`` with a residual action on top of TMM (:class:`ClosedFormPolicy`) (see the module docstring).
 
-    Action space: ``Box(-1, 1, (2,), float32)``. Observation space: ``Box(-inf, inf, (13,), float32)``.
+    Action space: ``Box(-1, 1, (2,), float32)``. Observation space: ``Box(-inf, inf, (13,), float32)``,
+    ``(15,)`` with ``observe_robot``.
     Reward, termination and truncation are the base env's.
 
     ``env`` must take SI actions (``SlipHopper-v0`` with ``normalize_actions=False``, the default), else
@@ -171,12 +198,13 @@ class TMMResidualWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         robot, strategy = env_robot_and_strategy(base)
         self.tmm = ClosedFormPolicy("tmm", robot=robot, strategy=strategy, gains=gains)
         self.action_space = gym.spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
-        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(RESIDUAL_OBSERVATION_SIZE,), dtype=np.float32)
+        self.observation_space = gym.spaces.Box(-np.inf, np.inf, shape=(observation_size(config),), dtype=np.float32)
         self._tmm_action = np.zeros(2)
 
     def _observe(self, base_observation: np.ndarray) -> np.ndarray:
         self._tmm_action = self.tmm.predict(base_observation)[0].astype(np.float64)
-        return residual_observation(base_observation, self._tmm_action, self.normalize_observation)
+        robot = self.tmm.robot if self.config.observe_robot else None
+        return residual_observation(base_observation, self._tmm_action, self.normalize_observation, robot)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         observation, info = self.env.reset(seed=seed, options=options)

@@ -25,20 +25,31 @@ PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 #: SHA-256 of the shipped ``ppo_residual.zip``: an SB3 zip can carry pickled code, so the one zip this
 #: project loads without the user naming it is loaded only if it is the file that was committed.
 SHIPPED_MODEL_SHA256 = "0ba7c63e4e9a92452da3b4e715efcf0438769d3c0dc3d47e5ccc8a020be29a3d"
+#: The shipped generalist (``ppo_generalist.zip``, :func:`load_generalist_policy`), checked the same way.
+SHIPPED_GENERALIST_SHA256 = "0000000000000000000000000000000000000000000000000000000000000000"
+
+#: Policy name -> (file in ``agents/pretrained``, its committed SHA-256): the zips that ship.
+SHIPPED_MODELS: dict[str, tuple[str, str]] = {
+    "ppo-residual": ("ppo_residual.zip", SHIPPED_MODEL_SHA256),
+    "ppo-generalist": ("ppo_generalist.zip", SHIPPED_GENERALIST_SHA256),
+}
 
 
-def shipped_model_path() -> Path:
-    """The model zip that ships with the project (``agents/pretrained/ppo_residual.zip``)."""
-    return PRETRAINED_DIR / "ppo_residual.zip"
+def shipped_model_path(policy: str = "ppo-residual") -> Path:
+    """The model zip that ships with the project for ``policy`` (``agents/pretrained/ppo_residual.zip``, ...)."""
+    if policy not in SHIPPED_MODELS:
+        raise ConfigError(f"{policy} has no shipped model: pass the model zip (--model)")
+    return PRETRAINED_DIR / SHIPPED_MODELS[policy][0]
 
 
-def check_shipped_model(path: Path) -> None:
-    """Raise ``ValueError`` unless ``path`` holds the shipped model's bytes (:data:`SHIPPED_MODEL_SHA256`)."""
+def check_shipped_model(path: Path, policy: str = "ppo-residual") -> None:
+    """Raise ``ValueError`` unless ``path`` holds ``policy``'s shipped model's bytes (:data:`SHIPPED_MODELS`)."""
+    expected = SHIPPED_MODELS[policy][1]
     digest = hashlib.sha256(path.read_bytes()).hexdigest()
-    if digest != SHIPPED_MODEL_SHA256:
+    if digest != expected:
         raise ValueError(
-            f"the shipped residual model {path} is not the committed file (SHA-256 {digest[:16]}..., expected "
-            f"{SHIPPED_MODEL_SHA256[:16]}...); it is not loaded: an SB3 zip can run code. Pass a model you trust "
+            f"the shipped {policy} model {path} is not the committed file (SHA-256 {digest[:16]}..., expected "
+            f"{expected[:16]}...); it is not loaded: an SB3 zip can run code. Pass a model you trust "
             "by its path instead"
         )
 
@@ -65,7 +76,8 @@ class ResidualPolicy(Policy):
     def act(self, observation: np.ndarray, deterministic: bool = True) -> np.ndarray:
         """TMM's action on the base env's ``observation`` corrected by the model's residual (float32 SI action)."""
         tmm_action = self.tmm.act(observation)
-        features = residual_observation(observation, tmm_action, self.normalize_observation)
+        robot = self.tmm.robot if self.config.observe_robot else None
+        features = residual_observation(observation, tmm_action, self.normalize_observation, robot)
         residual, _ = self.model.predict(features, deterministic=deterministic)
         return residual_to_action(np.asarray(residual).reshape(2), tmm_action, self.config).astype(np.float32)
 
@@ -96,17 +108,38 @@ def load_residual_policy(
     algorithm (PPO or SAC) is the recorded ``learner.algorithm`` (PPO for a zip without one). The
     policy commands SI actions: an ``env`` with another action space raises ``ValueError``.
     """
+    path = Path(model_path) if model_path is not None else shipped_model_path()
+    return _load(path, model_path is None, env, gains, "ppo-residual")
+
+
+def load_generalist_policy(
+    model_path: str | Path | None = None, env: Any = None, gains: PolicyConfig | None = None
+) -> ResidualPolicy:
+    """Load a robot-aware residual (default: the shipped ``ppo_generalist.zip``, checked by its hash).
+
+    As :func:`load_residual_policy`; the model must have been trained with ``residual.observe_robot``
+    (it sees the robot it drives, which it reads from ``env`` as TMM does), else ``ValueError``.
+    """
+    path = Path(model_path) if model_path is not None else shipped_model_path("ppo-generalist")
+    policy = _load(path, model_path is None, env, gains, "ppo-generalist")
+    if not policy.config.observe_robot:
+        raise ValueError(f"{path} is not a robot-aware residual (its residual.observe_robot is false); "
+                         "load it as ppo-residual")
+    policy.name = "ppo-generalist"
+    return policy
+
+
+def _load(path: Path, shipped: bool, env: Any, gains: PolicyConfig | None, policy_name: str) -> ResidualPolicy:
     from agents.learners import algorithm_class
 
     if env is not None:
         require_si_actions(env, "the residual policy")
-    path = Path(model_path) if model_path is not None else shipped_model_path()
     if not path.is_file():
         raise ConfigError(
             f"residual model not found: {path}; train one with `slip-bench train` or pass its path"
         )
-    if model_path is None:
-        check_shipped_model(path)
+    if shipped:
+        check_shipped_model(path, policy_name)
     config, algorithm = _recorded_learner(path)  # a YAML member of the zip, read without unpickling
     robot, strategy = env_robot_and_strategy(env)
     tmm = ClosedFormPolicy("tmm", robot=robot, strategy=strategy, gains=gains)

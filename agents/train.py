@@ -34,6 +34,7 @@ replayed) and the callbacks' step counters (the next evaluation is ``eval_every_
 from __future__ import annotations
 
 import base64
+import functools
 import shutil
 import time
 import warnings
@@ -156,7 +157,9 @@ def train(
         _EnvFactory(config), n_envs=ppo.n_envs, seed=ppo.seed,
         vec_env_cls=SubprocVecEnv if ppo.n_envs > 1 else DummyVecEnv,
     )
-    eval_env = DummyVecEnv([lambda: make_eval_env(config)])
+    # One eval env per validation robot, each running eval_episodes episodes (SB3 splits n_eval_episodes evenly).
+    robots = config.robots.validation_robots or (None,)
+    eval_env = DummyVecEnv([functools.partial(make_eval_env, config, robot) for robot in robots])
     eval_env.seed(config.training.eval_seed)
     evaluation = ResumableEvalCallback(
         eval_env,
@@ -164,7 +167,7 @@ def train(
         history=state["evaluation"] if state else None,
         config=config,
         eval_freq=max(config.training.eval_every_steps // ppo.n_envs, 1),
-        n_eval_episodes=config.training.eval_episodes,
+        n_eval_episodes=config.training.eval_episodes * len(robots),
         deterministic=True,
         verbose=verbose,
     )

@@ -35,7 +35,7 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true")
     parser.add_argument("--verbose", type=int, default=0)
     parser.add_argument("--force", action="store_true", help="write into a previous training run's --out folder")
-    add_override_argument(parser, ("residual", "ppo", "training", "learner", "sac"))
+    add_override_argument(parser, ("residual", "ppo", "training", "learner", "sac", "robots"))
 
 
 def _run_seeds(args: argparse.Namespace, config: ResidualTrainingConfig) -> int:

@@ -15,12 +15,14 @@ import numpy as np
 
 from agents.config import (
     ResidualTrainingConfig,
+    RobotFamilyConfig,
     TrainingConfig,
 )
 from agents.env_errors import ReportEnvErrors
 from agents.residual import TMMResidualWrapper
 from agents.scratch import ScratchObservation
 from slip_env.profiles import MultistepProfile, make_profile
+from slip_env.robot_family import similar_robot_overrides
 
 
 def random_multistep_speeds(rng: np.random.Generator, training: TrainingConfig) -> list[float]:
@@ -35,18 +37,25 @@ def random_multistep_speeds(rng: np.random.Generator, training: TrainingConfig) 
 
 
 class RandomTrainingEpisodes(gym.Wrapper):
-    """On each reset: a random multistep target profile and, if configured, random physics.
+    """On each reset: a random multistep target profile and, if configured, a robot of the family and random physics.
+
+    A robot of the family (``robots``, :class:`agents.config.RobotFamilyConfig`) is drawn first (leg,
+    then mass) and the base env is rebuilt as that robot; the policies plan for it (TMM is told).
 
     Mass and friction are written into the compiled MuJoCo model (``body_mass``, ``body_inertia``,
     ``geom_friction``) from their nominal values, so no randomisation accumulates across episodes.
     A random leg length changes the geometry (thigh and leg travel scale with it), so the base env
-    is rebuilt with it (``make_env`` takes the env's keyword overrides). The policies keep planning
-    for the nominal robot: the agent has to cope with the mismatch, as on a real machine.
+    is rebuilt with it (``make_env`` takes the env's keyword overrides). These randomisations are
+    hidden from the policies, which keep planning for the robot they were built for: the agent has to
+    cope with the mismatch, as on a real machine.
     """
 
-    def __init__(self, make_env: Callable[..., gym.Env], training: TrainingConfig) -> None:
+    def __init__(self, make_env: Callable[..., gym.Env], training: TrainingConfig,
+                 robots: RobotFamilyConfig | None = None) -> None:
         self._make_env = make_env
         super().__init__(make_env())
+        self._nominal_config = self.env.unwrapped.config
+        self.robots = robots if robots is not None else RobotFamilyConfig()
         hopper = self.env.unwrapped.config.hopper
         self._nominal_leg_length_m = float(hopper.leg_rest_length_m)
         self._nominal_thigh_length_m = float(hopper.thigh_length_m)
@@ -72,6 +81,22 @@ class RandomTrainingEpisodes(gym.Wrapper):
         self.env.unwrapped.np_random = np_random
         self._skip_next_seed = True
 
+    def _draw_robot(self, rng: np.random.Generator) -> dict[str, float]:
+        """The keyword overrides of a robot drawn from the family: leg rest length, then body mass."""
+        nominal = self._nominal_config.hopper
+        leg_range, mass_range = self.robots.leg_rest_length_range_m, self.robots.mass_range_kg
+        leg = float(rng.uniform(*leg_range)) if leg_range else nominal.leg_rest_length_m
+        mass = float(rng.uniform(*mass_range)) if mass_range else nominal.mass_kg
+        return similar_robot_overrides(self._nominal_config, leg, mass, self.robots.scale_with_leg)
+
+    def _rebuild(self, overrides: dict[str, float]) -> None:
+        """The base env rebuilt with ``overrides``, continuing the old one's random stream."""
+        np_random = self.env.unwrapped.np_random  # the rebuilt env continues this stream, not a fresh one
+        self.env.close()
+        self.env = self._make_env(**overrides)
+        self.env.unwrapped.np_random = np_random
+        self._capture_nominal()
+
     def _capture_nominal(self) -> None:
         model = self.env.unwrapped.model
         self._nominal_mass = model.body_mass.copy()
@@ -84,19 +109,17 @@ class RandomTrainingEpisodes(gym.Wrapper):
         if seed is not None:
             self._rng = np.random.default_rng(seed)
         training, rng = self.training, self._rng
+        if self.robots.enabled:
+            self._rebuild(self._draw_robot(rng))
         if training.randomize_leg_length_fraction > 0:
             scale = 1.0 + training.randomize_leg_length_fraction * float(rng.uniform(-1, 1))
-            np_random = self.env.unwrapped.np_random  # the rebuilt env continues this stream, not a fresh one
-            self.env.close()
             # A geometrically similar leg: the thigh and the leg travel scale with it (a shorter leg
             # with the nominal 0.25 m travel has no valid shank, and the rebuild would fail).
-            self.env = self._make_env(
-                leg_rest_length_m=self._nominal_leg_length_m * scale,
-                thigh_length_m=self._nominal_thigh_length_m * scale,
-                leg_compression_max_m=self._nominal_leg_compression_max_m * scale,
-            )
-            self.env.unwrapped.np_random = np_random
-            self._capture_nominal()
+            self._rebuild({
+                "leg_rest_length_m": self._nominal_leg_length_m * scale,
+                "thigh_length_m": self._nominal_thigh_length_m * scale,
+                "leg_compression_max_m": self._nominal_leg_compression_max_m * scale,
+            })
         model = self.env.unwrapped.model
         mass_scale = 1.0 + training.randomize_mass_fraction * float(rng.uniform(-1, 1))
         friction_scale = 1.0 + training.randomize_friction_fraction * float(rng.uniform(-1, 1))
@@ -159,18 +182,24 @@ def make_training_env(config: ResidualTrainingConfig) -> gym.Env:
     import slip_env  # noqa: F401  (registers SlipHopper-v0 in worker processes)
 
     maker = _BaseEnvMaker(config.learner.env_id, config.learner.action == "scratch")
-    env = RandomTrainingEpisodes(maker, config.training)
+    env = RandomTrainingEpisodes(maker, config.training, config.robots)
     return ReportEnvErrors(_learner_view(env, config))
 
 
-def make_eval_env(config: ResidualTrainingConfig) -> gym.Env:
-    """The evaluation callback's env: the held-out ``training.eval_profile``, every episode from ``eval_seed``."""
+def make_eval_env(config: ResidualTrainingConfig, robot: tuple[float, float] | None = None) -> gym.Env:
+    """The evaluation callback's env: the held-out ``training.eval_profile``, every episode from ``eval_seed``,
+    on ``robot`` (``(leg_rest_length_m, mass_kg)``, built as the family builds its robots; None: the nominal one)."""
     from stable_baselines3.common.monitor import Monitor
 
     import slip_env  # noqa: F401
 
     maker = _BaseEnvMaker("SlipHopper-v0", config.learner.action == "scratch")
-    env = FixedProfile(maker(), config.training.eval_profile, seed=config.training.eval_seed)
+    overrides = {}
+    if robot is not None:
+        from slip_env.config import load_hopper_config
+
+        overrides = similar_robot_overrides(load_hopper_config(), robot[0], robot[1], config.robots.scale_with_leg)
+    env = FixedProfile(maker(**overrides), config.training.eval_profile, seed=config.training.eval_seed)
     return Monitor(_learner_view(env, config))
 
 

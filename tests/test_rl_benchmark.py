@@ -134,3 +134,28 @@ def test_benchmark_config_quick_section_and_errors(configs_dir: Path, tmp_path: 
     bad.write_text("rl_benchmark:\n  profiles: [validation]\n")
     with pytest.raises(ConfigError, match="test profiles"):
         load_benchmark_config(bad)
+
+
+def test_the_shipped_model_is_placed_by_counting_the_runs_with_a_lower_mean_ratio(made: tuple[dict, dict]) -> None:
+    from evaluation.rl_benchmark.summary import shipped_placement
+
+    runs = np.array([[0.5, 0.75], [0.25, 0.25], [1.0, 1.0], [0.75, 0.5]])  # means 0.625, 0.25, 1.0, 0.625
+    placed = shipped_placement(runs, np.array([0.5, 0.75]))  # mean 0.625: only the 0.25 run is lower, ties are not
+    assert placed["ratio_mean"] == 0.625
+    assert placed["runs_better"] == 1 and placed["runs"] == 4
+    assert placed["run_means"] == [0.625, 0.25, 1.0, 0.625]
+    assert shipped_placement(runs, np.array([0.1, 0.1]))["runs_better"] == 0
+
+    summary = dict(made[0])
+    summary.update({
+        "config": {"seeds": 5, "test_seeds": list(SEEDS), "quick": False}, "budget_hops": 300,
+        "method": {"statistics": "rliable stratified bootstrap", "bootstrap_samples": 300, "bootstrap_seed": 0},
+        "runs": {}, "backend": {"training": "local", "evaluation": "local"},
+        "wall_time_s": {"training": 1.0, "evaluation": 1.0}, "training_folder": "/x.training",
+        "shipped": {"ppo-residual": {"model": "/m.zip", "seed": 1000, "trained_hops": 23298,
+                                     "profiles": {p: placed for p in PROFILES}}},
+    })
+    text = markdown_report(summary, list(PROFILES))
+    assert "## The shipped ppo-residual model in the spread" in text
+    assert "(seed 1000, 23298 training hops)" in text
+    assert f"| {PROFILES[0]} | 0.62 | 1 of 4 | 0.25, 0.62, 0.62, 1.00 |" in text

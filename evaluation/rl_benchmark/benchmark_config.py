@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from slip_common.config import ConfigError, check_sections, from_mapping, load_yaml, require
-from slip_model.params import Integer, Real, Text, parameters
+from slip_model.params import Flag, Integer, Real, Text, parameters
 
 SECTIONS = ("rl_benchmark", "quick")
 BACKENDS = ("local", "ray")
@@ -40,6 +40,9 @@ class BenchmarkConfig:
     backend: Text = "local"
     ray_address: Text | None = None
     workers: Integer = 2
+    #: Evaluate each learner's shipped model (``ppo-residual``: ``agents/pretrained/ppo_residual.zip``, checked
+    #: by its hash) on the same test episodes and say where it sits in that learner's spread.
+    place_shipped: Flag = True
 
     def __post_init__(self) -> None:
         require(len(self.learners) >= 1, "learners must name at least one learner")

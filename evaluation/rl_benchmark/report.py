@@ -53,6 +53,18 @@ def markdown_report(summary: dict[str, Any], profiles: list[str]) -> str:
         for pair, by_profile in summary["residual_vs_scratch"].items():
             parts.append(f"| {pair} | " + " | ".join(_interval(by_profile[p], "probability") for p in profiles) + " |")
         parts.append("")
+    for learner, placed in summary.get("shipped", {}).items():
+        parts += [f"## The shipped {learner} model in the spread", "",
+                  f"`{placed['model']}` (seed {placed['seed']}, {placed['trained_hops']} training hops) on the same "
+                  "test episodes: its ratio to TMM, the mean over the test seeds, against the same mean of each "
+                  "of this benchmark's runs.", "",
+                  "| profile | shipped model's ratio | runs with a lower ratio | the runs' ratios |",
+                  "| --- | --- | --- | --- |"]
+        for profile in profiles:
+            cell = placed["profiles"][profile]
+            runs = ", ".join(f"{r:.2f}" for r in sorted(cell["run_means"]))
+            parts.append(f"| {profile} | {cell['ratio_mean']:.2f} | {cell['runs_better']} of {cell['runs']} | {runs} |")
+        parts.append("")
     parts += ["## Hops to first beat TMM on validation", "",
               f"TMM's validation speed RMSE: {summary['tmm']['validation_speed_rmse_m_per_s']:.3f} m/s. An evaluation "
               "beats it with a lower speed RMSE on the same episode and no fall; a run that never does counts as "

@@ -11,7 +11,8 @@ stay there: they hold the models the report's numbers come from. Without ``--res
 must not exist yet; with ``--resume`` finished runs and episodes are reused (a run or episode is reused
 only if everything that determines it is unchanged), killed runs resume from their last checkpoint,
 and a previous report of this benchmark at ``--out`` is replaced. Models are loaded only from that
-folder, which this tool created and trained them into (an SB3 zip may carry pickled code).
+folder, which this tool created and trained them into (an SB3 zip may carry pickled code), and the shipped
+model placed in its learner's spread (``place_shipped``), checked by its hash.
 """
 
 from __future__ import annotations
@@ -21,17 +22,19 @@ import dataclasses
 import json
 import threading
 import time
+import zipfile
 from pathlib import Path
 from typing import Any
 
-from agents.config import ResidualTrainingConfig, load_training_config
+from agents.config import ResidualTrainingConfig, load_training_config, zip_config
 from agents.multi_seed import SeedOutcome, seed_runs, train_seeds
+from agents.residual_policy import SHIPPED_MODELS, check_shipped_model, shipped_model_path
 from evaluation.rl_benchmark.benchmark_config import BenchmarkConfig, learner_config_path, load_benchmark_config
 from evaluation.rl_benchmark.episodes import EpisodeCache, EpisodeResult, EpisodeTask, run_episode_task
 from evaluation.rl_benchmark.plots import plot_learning_curves, plot_ratios
 from evaluation.rl_benchmark.report import markdown_report
 from evaluation.rl_benchmark.statistics import METHOD
-from evaluation.rl_benchmark.summary import TrainedRun, summarise
+from evaluation.rl_benchmark.summary import TrainedRun, shipped_placement, summarise
 from slip_common.atomic_io import (
     REPORT_MARKER,
     OutputError,
@@ -119,6 +122,23 @@ def _trained_runs(learner: str, outcomes: list[SeedOutcome], training_dir: Path)
     return runs
 
 
+def shipped_learners(benchmark: BenchmarkConfig, trained: dict[str, list[TrainedRun]]) -> dict[str, Any]:
+    """The learners whose shipped model is placed in their spread (``place_shipped``): (its recorded config, the
+    hops it was trained for)."""
+    if not benchmark.place_shipped:
+        return {}
+    shipped = {}
+    for name in benchmark.learners:
+        if name in SHIPPED_MODELS and trained[name]:
+            path = shipped_model_path(name)
+            check_shipped_model(path, name)  # before anything reads it
+            config = zip_config(path) or load_training_config(path.with_suffix(".yaml"))
+            with zipfile.ZipFile(path) as archive:  # SB3's "data" member is JSON: read without unpickling
+                hops = int(json.loads(archive.read("data"))["num_timesteps"])
+            shipped[name] = (config, hops)
+    return shipped
+
+
 def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Path, *, resume: bool = False,
                   quick: bool = False) -> dict[str, Any]:
     """Train, evaluate and write the report (see the module doc); returns the report's JSON content."""
@@ -151,6 +171,9 @@ def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Pat
     for name in benchmark.learners:
         tasks += [EpisodeTask(name, run.model_path, p, s) for run in trained[name]
                   for p in benchmark.profiles for s in benchmark.test_seeds]
+    shipped = shipped_learners(benchmark, trained)
+    tasks += [EpisodeTask(name, None, p, s)
+              for name in shipped for p in benchmark.profiles for s in benchmark.test_seeds]
     eval_backend = make_backend(benchmark.backend, workers=benchmark.workers * n_envs,
                                 ray_address=benchmark.ray_address)
     started = time.perf_counter()
@@ -177,6 +200,18 @@ def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Pat
         (validation.speed_rmse_m_per_s, validation.hops), benchmark.profiles, benchmark.test_seeds,
         benchmark.total_timesteps, benchmark.bootstrap_samples, benchmark.bootstrap_seed,
     )
+    summary["shipped"] = {
+        name: {
+            "model": str(shipped_model_path(name)),
+            "trained_hops": shipped[name][1],
+            "seed": shipped[name][0].ppo.seed,
+            "profiles": {p: shipped_placement(
+                summary["learners"][name]["profiles"][p]["per_run_ratio"],
+                [result(name, None, p, s).speed_rmse_m_per_s / result("tmm", None, p, s).speed_rmse_m_per_s
+                 for s in benchmark.test_seeds]) for p in benchmark.profiles},
+        }
+        for name in shipped
+    }
     summary.update({
         "config": {**dataclasses.asdict(benchmark), "file": str(benchmark_path), "quick": quick},
         "method": {"statistics": METHOD, "bootstrap_samples": benchmark.bootstrap_samples,

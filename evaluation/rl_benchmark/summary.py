@@ -105,3 +105,21 @@ def summarise(
         for a, b in pairs
     }
     return out
+
+
+def shipped_placement(run_ratios: np.ndarray, shipped_ratios: np.ndarray) -> dict[str, Any]:
+    """Where a shipped model sits among a learner's runs on one profile.
+
+    ``run_ratios``: ``(runs, test seeds)`` ratios to TMM; ``shipped_ratios``: ``(test seeds,)`` the shipped
+    model's on the same episodes. Each is reduced to its mean over the test seeds; ``runs_better`` counts the
+    runs with a lower mean (0: the shipped model is better than every run).
+    """
+    run_means = np.asarray(run_ratios, float).mean(axis=1)
+    shipped_mean = float(np.mean(shipped_ratios))
+    return {
+        "ratio_mean": shipped_mean,
+        "per_test_seed": [float(r) for r in shipped_ratios],
+        "runs_better": int(np.sum(run_means < shipped_mean)),
+        "runs": int(run_means.size),
+        "run_means": [float(r) for r in run_means],
+    }

@@ -53,9 +53,10 @@ def fingerprint_parts(policy: str, gains: PolicyConfig | None = None, model_path
 
     model: dict[str, str] | None = None
     if policy in LEARNED_POLICIES:
-        from agents.residual_policy import shipped_model_path
+        from agents.residual_policy import SHIPPED_MODELS, shipped_model_path
 
-        path = Path(model_path) if model_path else shipped_model_path()
+        path = Path(model_path) if model_path else shipped_model_path(policy if policy in SHIPPED_MODELS
+                                                                      else "ppo-residual")
         sidecar = path.with_suffix(".yaml")
         model = {
             "zip": _file_digest(path) if path.is_file() else "missing",

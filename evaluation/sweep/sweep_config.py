@@ -28,6 +28,7 @@ from slip_common.config import (
     unknown_keys_message,
 )
 from slip_env.config import HOPPER_BOUNDS, SlipHopperConfig, load_hopper_config
+from slip_env.robot_family import SIMILAR_LEG_LENGTHS, scalable_lengths, similar_robot_overrides
 from slip_env.validation import MAX_SPEED_M_PER_S
 from slip_model.params import Integer, Real, Text, parameters
 
@@ -73,8 +74,7 @@ class SweepConfig:
     first_seed: Integer = 0
     hops: Integer = 20
     settle_hops: Integer = 6
-    scale_with_leg: tuple[Text, ...] = ("thigh_length_m", "leg_compression_max_m", "apex_height_target_m",
-                                       "fall_height_m")
+    scale_with_leg: tuple[Text, ...] = SIMILAR_LEG_LENGTHS
     backend: Text = "local"
     ray_address: Text | None = None
     workers: Integer = 2
@@ -104,20 +104,6 @@ class SweepConfig:
     @property
     def seed_values(self) -> range:
         return range(self.first_seed, self.first_seed + self.seeds)
-
-
-def scalable_lengths() -> tuple[str, ...]:
-    """The SlipHopperEnv options that are lengths (m) and may scale with the leg (not the leg itself).
-
-    By the units convention of the config names: ``*_m`` is metres, ``*_per_m`` and ``*_n_m`` are not.
-    """
-    default = SlipHopperConfig()
-    return tuple(
-        f.name
-        for section in (default.hopper, default.controller, default.env)
-        for f in dataclasses.fields(section)
-        if f.name.endswith("_m") and not f.name.endswith(("_per_m", "_n_m")) and f.name != "leg_rest_length_m"
-    )
 
 
 @parameters
@@ -217,15 +203,10 @@ def robot_points(config: SweepFile) -> list[tuple[float, float]]:
 
 
 def robot_overrides(config: SweepFile, leg_rest_length_m: float, mass_kg: float) -> dict[str, Any]:
-    """The SlipHopperEnv keywords of one robot point: the ``env`` section, the leg and mass, scaled lengths."""
-    nominal = nominal_config(config)
-    overrides = config.env_overrides
-    overrides["leg_rest_length_m"] = float(leg_rest_length_m)
-    overrides["mass_kg"] = float(mass_kg)
-    for key in config.sweep.scale_with_leg:
-        section = next(s for s in (nominal.hopper, nominal.controller, nominal.env) if hasattr(s, key))
-        overrides[key] = getattr(section, key) * leg_rest_length_m / nominal.hopper.leg_rest_length_m
-    return overrides
+    """The SlipHopperEnv keywords of one robot point: the ``env`` section, then the leg, mass and scaled lengths
+    (:func:`slip_env.robot_family.similar_robot_overrides`)."""
+    similar = similar_robot_overrides(nominal_config(config), leg_rest_length_m, mass_kg, config.sweep.scale_with_leg)
+    return {**config.env_overrides, **similar}
 
 
 def check_robot_points(config: SweepFile) -> None:
