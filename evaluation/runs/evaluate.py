@@ -44,7 +44,8 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int, default=None, help="parallel runs (default: config)")
     parser.add_argument("--out", type=Path, default=None, help="report folder (default: reports/evaluation-PROFILE)")
     parser.add_argument("--resume", action="store_true", help="reuse the finished runs of an interrupted evaluation")
-    parser.add_argument("--model", type=Path, default=None, help="ppo-residual model zip (default: the shipped one)")
+    parser.add_argument("--model", type=Path, default=None,
+                        help="the learned policies' model zip (default: each one's shipped model)")
     parser.add_argument("--force", action="store_true", help="replace a previous slip-bench report at --out")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_override_argument(parser, (*SECTIONS, *ENV_SECTIONS))

@@ -23,7 +23,8 @@ def add_grid_job_arguments(
     parser.add_argument("--out", type=Path, default=default_out, help=f"report folder (default: {default_out})")
     parser.add_argument("--resume", action="store_true", help=f"reuse the finished cells of an interrupted {job}")
     parser.add_argument("--force", action="store_true", help="replace a previous slip-bench report at --out")
-    parser.add_argument("--model", type=Path, default=None, help="ppo-residual model zip (default: the shipped one)")
+    parser.add_argument("--model", type=Path, default=None,
+                        help="the learned policies' model zip (default: each one's shipped model)")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     add_override_argument(parser, tuple(sections))
 
