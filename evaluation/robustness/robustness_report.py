@@ -7,7 +7,6 @@ survives at each speed (every seed held there and at every smaller magnitude).
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import math
 from pathlib import Path
@@ -19,7 +18,8 @@ from matplotlib.figure import Figure
 from evaluation.robustness.robustness_cells import ROBUSTNESS_COLUMNS
 from evaluation.robustness.robustness_config import RobustnessFile
 from evaluation.robustness.robustness_stats import summary
-from evaluation.shared.journal import Row, format_rows
+from evaluation.shared.grid_job import GridOutcome
+from evaluation.shared.journal import format_rows
 from slip_common.atomic_io import atomic_directory
 
 #: Per disturbance: its label, the unit shown and the factor from the keyword's unit to it.
@@ -32,16 +32,8 @@ DISPLAY: dict[str, tuple[str, str, float]] = {
 }
 
 
-@dataclasses.dataclass(frozen=True)
-class RobustnessOutcome:
-    """A finished benchmark: its rows in grid order, what this invocation ran, and how long it took."""
-
-    rows: list[Row]
-    computed: int
-    reused: int
-    elapsed_s: float
-    backend: str
-    out_dir: Path
+#: A finished benchmark: its rows in grid order, what this invocation ran, and how long it took.
+RobustnessOutcome = GridOutcome
 
 
 def _show(disturbance: str, magnitude: float | None) -> str:

@@ -4,10 +4,12 @@ workers, output folder, resume and force, model and progress, then ``SECTION.KEY
 from __future__ import annotations
 
 import argparse
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
-from slip_common.config import add_override_argument
+from evaluation.shared.grid_job import GridOutcome
+from slip_common.config import add_override_argument, parse_overrides
 
 
 def add_grid_job_arguments(
@@ -31,3 +33,25 @@ def add_grid_job_arguments(
 def chosen_backend(args: argparse.Namespace) -> str | None:
     """``--backend``, or ``ray`` when only ``--ray-address`` was given, or None (the config's)."""
     return args.backend or ("ray" if args.ray_address else None)
+
+
+def config_from_args(
+    args: argparse.Namespace,
+    default_config: Path | None,
+    load_file: Callable[[Path | None, dict[str, Any]], Any],
+    with_overrides: Callable[..., Any],
+) -> Any:
+    """The job's config: ``--config`` (else ``default_config``) with the overrides, then the backend flags.
+
+    ``load_file(path, overrides)`` and ``with_overrides(config, backend=..., ray_address=..., workers=...)``
+    are the job's own; each raises :class:`slip_common.config.ConfigError` naming the file or the flag.
+    """
+    path = args.config if args.config is not None else default_config
+    config = load_file(path, parse_overrides(args.overrides))
+    return with_overrides(config, backend=chosen_backend(args), ray_address=args.ray_address, workers=args.workers)
+
+
+def finished_line(outcome: GridOutcome) -> str:
+    """The line a grid command prints when its report is written (cells, how many ran here, time, backend)."""
+    return (f"wrote {outcome.out_dir / 'summary.md'} ({len(outcome.rows)} cells, {outcome.computed} run here, "
+            f"{outcome.elapsed_s:.0f} s on {outcome.backend})\n")

@@ -19,69 +19,37 @@ with ``--force``, a user's file or folder never.
 from __future__ import annotations
 
 import argparse
-import time
-from collections.abc import Callable
 from pathlib import Path
 
-from evaluation.shared.grid_cli import add_grid_job_arguments, chosen_backend
+from evaluation.shared.grid_cli import add_grid_job_arguments, config_from_args, finished_line
+from evaluation.shared.grid_job import GridJob
 from evaluation.sweep.sweep_cells import execute_cell, make_cells
 from evaluation.sweep.sweep_config import SECTIONS, SweepFile, load_sweep_file, with_overrides
-from evaluation.sweep.sweep_rows import SWEEP_COLUMNS, Row, SweepOutcome
-from slip_common.atomic_io import check_output_dir
-from slip_common.config import default_config_path, parse_overrides
+from evaluation.sweep.sweep_rows import SWEEP_COLUMNS, SweepOutcome
+from slip_common.config import default_config_path
 
 DEFAULT_CONFIG = default_config_path("sweep.yaml")
 
 
-def work_dir_for(out_dir: Path) -> Path:
-    """The hidden folder beside ``out_dir`` that holds the journal of a sweep in progress."""
-    return out_dir.with_name(f".{out_dir.name}.sweep")
-
-
-def run_sweep(
-    config: SweepFile,
-    out_dir: Path,
-    *,
-    resume: bool = False,
-    force: bool = False,
-    progress: bool = True,
-    model_path: str | Path | None = None,
-    on_cell: Callable[[Row], None] | None = None,
-    command: str = "slip-bench sweep",
-) -> SweepOutcome:
-    """Run the sweep of ``config`` on its backend and write its report into ``out_dir``.
-
-    Raises :class:`slip_common.atomic_io.OutputError` before any cell if ``out_dir`` may not be written.
-    With ``resume`` the cells of the journal (and of a previous report at ``out_dir``, which ``force``
-    then replaces) whose fingerprint matches are reused; without it the sweep starts afresh.
-    ``on_cell(row)`` is called after each new row is saved (for progress hooks; an exception from it,
-    KeyboardInterrupt included, stops the sweep like Ctrl-C). On Ctrl-C or an error the journal keeps
-    every finished cell and the exception propagates.
-    """
-    from evaluation.shared.backends import make_backend
-    from evaluation.shared.cell_runs import previous_report_rows, run_cells
-    from evaluation.shared.model_file import check_model_file
-    from evaluation.shared.work_dirs import remove_cache
+def _write_report(outcome: SweepOutcome, config: SweepFile, *, force: bool, command: str) -> None:
     from evaluation.sweep.sweep_report import write_sweep_report
 
-    started = time.perf_counter()
-    sweep = config.sweep
-    if model_path is not None:
-        check_model_file(Path(model_path))
-    backend = make_backend(sweep.backend, workers=sweep.workers, ray_address=sweep.ray_address)
-    out_dir = check_output_dir(out_dir, force=force)
-    cells = make_cells(config, None if model_path is None else str(model_path))
-    work_dir = work_dir_for(out_dir)
-    previous = previous_report_rows(out_dir / "sweep.csv", SWEEP_COLUMNS) if resume else []
-    runs = run_cells(
-        cells, execute_cell, backend, work_dir, SWEEP_COLUMNS, resume=resume, previous_rows=previous,
-        progress=progress, describe=lambda row: f"{row['policy']} {float(row['speed_m_per_s']):g} m/s", on_row=on_cell,
-    )
-    outcome = SweepOutcome(runs.rows, runs.computed, runs.reused, time.perf_counter() - started, backend.describe(),
-                           out_dir)
     write_sweep_report(outcome, config, force=force, command=command)
-    remove_cache(work_dir)
-    return outcome
+
+
+#: The sweep as a grid job (:mod:`evaluation.shared.grid_job`).
+SWEEP_JOB = GridJob(
+    name="sweep", section="sweep", report_csv="sweep.csv", columns=SWEEP_COLUMNS, make_cells=make_cells,
+    execute_cell=execute_cell, write_report=_write_report,
+    describe=lambda row: f"{row['policy']} {float(row['speed_m_per_s']):g} m/s",
+)
+
+
+#: Run the sweep of ``config`` on its backend and write its report into ``out_dir``
+#: (:meth:`evaluation.shared.grid_job.GridJob.run`: ``resume``, ``force``, ``progress``, ``model_path``,
+#: ``on_cell``, ``command``); the journal of a sweep in progress is in ``work_dir_for(out_dir)``.
+run_sweep = SWEEP_JOB.run
+work_dir_for = SWEEP_JOB.work_dir_for
 
 
 def configure_parser(parser: argparse.ArgumentParser) -> None:
@@ -92,13 +60,9 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from evaluation.sweep.sweep_report import summary_table
 
-    path = args.config if args.config is not None else DEFAULT_CONFIG
-    config = load_sweep_file(path, parse_overrides(args.overrides))
-    backend = chosen_backend(args)
-    config = with_overrides(config, backend=backend, ray_address=args.ray_address, workers=args.workers)
+    config = config_from_args(args, DEFAULT_CONFIG, load_sweep_file, with_overrides)
     outcome = run_sweep(config, args.out, resume=args.resume, force=args.force, progress=not args.no_progress,
                         model_path=args.model)
-    print(f"wrote {outcome.out_dir / 'summary.md'} ({len(outcome.rows)} cells, {outcome.computed} run here, "
-          f"{outcome.elapsed_s:.0f} s on {outcome.backend})\n")
+    print(finished_line(outcome))
     print(summary_table(outcome.rows, config))
     return 0

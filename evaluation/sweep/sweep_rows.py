@@ -8,11 +8,11 @@ sweep that writes rows and the report that reads them both depend on it, and on 
 
 from __future__ import annotations
 
-import dataclasses
 from collections.abc import Sequence
 from pathlib import Path
 
 from evaluation.shared.cell_outcome import RESULT_COLUMNS
+from evaluation.shared.grid_job import GridOutcome
 from evaluation.shared.journal import Row, RowJournal, format_rows, parse_rows
 
 __all__ = ["DETERMINISTIC_COLUMNS", "GRID_COLUMNS", "RESULT_COLUMNS", "SWEEP_COLUMNS", "CellJournal", "Row",
@@ -42,13 +42,5 @@ class CellJournal(RowJournal):
         super().__init__(path, SWEEP_COLUMNS)
 
 
-@dataclasses.dataclass(frozen=True)
-class SweepOutcome:
-    """A finished sweep: its rows in grid order, what this invocation ran, and how long it took."""
-
-    rows: list[Row]
-    computed: int
-    reused: int
-    elapsed_s: float
-    backend: str
-    out_dir: Path
+#: A finished sweep: its rows in grid order, what this invocation ran, and how long it took.
+SweepOutcome = GridOutcome
