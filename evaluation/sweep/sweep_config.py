@@ -16,17 +16,9 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
-from baselines.policies import PolicyConfig, load_policy_config
-from slip_common.config import (
-    ConfigError,
-    check_sections,
-    load_section,
-    load_yaml,
-    replace_checked,
-    require,
-    split_overrides,
-    unknown_keys_message,
-)
+from evaluation.shared import grid_config
+from evaluation.shared.grid_config import GridFile, GridSection
+from slip_common.config import ConfigError, require
 from slip_env.config import HOPPER_BOUNDS, SlipHopperConfig, load_hopper_config
 from slip_env.validation import MAX_SPEED_M_PER_S
 from slip_model.params import Integer, Real, Text, parameters
@@ -34,9 +26,6 @@ from slip_model.params import Integer, Real, Text, parameters
 #: The top-level sections a sweep YAML may hold.
 SECTIONS = ("sweep", "policy", "env")
 GRIDS = ("cross", "full")
-BACKENDS = ("local", "ray")
-#: Largest hops per cell: a cell is one episode on one core, and its wall time must stay bounded.
-MAX_HOPS_PER_CELL = 10_000
 
 
 def _increasing(values: tuple[float, ...], name: str, low: float, high: float, unit: str) -> None:
@@ -48,7 +37,7 @@ def _increasing(values: tuple[float, ...], name: str, low: float, high: float, u
 
 
 @parameters
-class SweepConfig:
+class SweepConfig(GridSection):
     """The grid of a robustness sweep and how to run it (section ``sweep``).
 
     A *cell* is one policy at one constant target speed on one robot with one seed: ``hops`` hops from
@@ -80,30 +69,16 @@ class SweepConfig:
     workers: Integer = 2
 
     def __post_init__(self) -> None:
-        from baselines.registry import known_policies
-
-        require(len(self.policies) >= 1, "policies must name at least one policy")
-        unknown = [p for p in self.policies if p not in known_policies()]
-        require(not unknown, f"policies: unknown policy name(s) {unknown}; known: {', '.join(known_policies())}")
-        require(len(set(self.policies)) == len(self.policies), f"policies must not repeat, got {list(self.policies)}")
+        grid_config.check_policies(self.policies)
         _increasing(self.speeds_m_per_s, "speeds_m_per_s", 0.0, MAX_SPEED_M_PER_S, "m/s")
         _increasing(self.leg_rest_lengths_m, "leg_rest_lengths_m", *HOPPER_BOUNDS["leg_rest_length_m"][:2], "m")
         _increasing(self.masses_kg, "masses_kg", *HOPPER_BOUNDS["mass_kg"][:2], "kg")
         require(self.grid in GRIDS, f"grid must be one of {', '.join(GRIDS)}, got {self.grid!r}")
-        require(self.seeds >= 1, f"seeds must be >= 1, got {self.seeds}")
-        require(self.first_seed >= 0, f"first_seed must be >= 0, got {self.first_seed}")
-        require(1 <= self.hops <= MAX_HOPS_PER_CELL, f"hops must be in [1, {MAX_HOPS_PER_CELL}], got {self.hops}")
-        require(0 <= self.settle_hops < self.hops, f"settle_hops must be in [0, hops - 1], got {self.settle_hops}")
+        grid_config.check_cell_episodes(self.seeds, self.first_seed, self.hops, self.settle_hops)
         lengths = scalable_lengths()
         bad = [k for k in self.scale_with_leg if k not in lengths]
         require(not bad, f"scale_with_leg: {bad} are not scalable lengths; allowed: {', '.join(lengths)}")
-        require(self.backend in BACKENDS, f"backend must be one of {', '.join(BACKENDS)}, got {self.backend!r}")
-        require(self.ray_address is None or self.ray_address.strip() != "", "ray_address must not be empty")
-        require(self.workers >= 1, f"workers must be >= 1, got {self.workers}")
-
-    @property
-    def seed_values(self) -> range:
-        return range(self.first_seed, self.first_seed + self.seeds)
+        grid_config.check_backend(self.backend, self.ray_address, self.workers)
 
 
 def scalable_lengths() -> tuple[str, ...]:
@@ -121,17 +96,10 @@ def scalable_lengths() -> tuple[str, ...]:
 
 
 @parameters
-class SweepFile:
+class SweepFile(GridFile):
     """A loaded sweep YAML: the grid, the nominal env overrides, the file, and the resolved ``policy`` gains."""
 
-    sweep: SweepConfig
-    env: tuple[tuple[Text, Any], ...]
-    path: Path | None
-    gains: PolicyConfig = dataclasses.field(default_factory=PolicyConfig)
-
-    @property
-    def env_overrides(self) -> dict[str, Any]:
-        return dict(self.env)
+    sweep: SweepConfig = dataclasses.field(default_factory=SweepConfig)
 
 
 def load_sweep_file(path: str | Path | None, overrides: Mapping[str, Any] | None = None) -> SweepFile:
@@ -141,63 +109,23 @@ def load_sweep_file(path: str | Path | None, overrides: Mapping[str, Any] | None
     own sections). Raises :class:`ConfigError` naming the file (or the command line) and the key on an
     unknown section or key, a bad value, a bad ``env`` override, or a grid point that gives no valid hopper.
     """
-    if path is None:
-        config = SweepFile(SweepConfig(), (), None)
-    else:
-        path = Path(path)
-        check_sections(path, SECTIONS)
-        sweep = _named(path, lambda: load_section(SweepConfig, path, "sweep"), "sweep")
-        gains = _named(path, lambda: load_policy_config(path), "policy")
-        env = load_yaml(path).get("env") or {}
-        if not isinstance(env, Mapping):
-            raise ConfigError(f"{path}: env: expected a mapping of SlipHopperEnv options, got {env!r}")
-        _named(path, lambda: load_hopper_config(None, env), "env")
-        config = SweepFile(sweep, tuple(sorted((str(k), v) for k, v in env.items())), path, gains)
-    if overrides:
-        config = _with_command_line(config, overrides)
+    config = grid_config.load_grid_file(SweepFile, SweepConfig, "sweep", SECTIONS, path, overrides,
+                                        check_env=_check_env)
     check_robot_points(config)
     return config
 
 
-def _with_command_line(config: SweepFile, overrides: Mapping[str, Any]) -> SweepFile:
-    """``config`` with ``sweep.*``, ``policy.*`` and ``env.*`` command-line overrides, each checked by name."""
-    mine, unknown = split_overrides(overrides, SECTIONS)
-    if unknown:
-        raise ConfigError(unknown_keys_message("command line", unknown, SECTIONS, what="section"))
-    by_section: dict[str, dict[str, Any]] = {}
-    for key, value in mine.items():
-        section, _, name = str(key).partition(".")
-        by_section.setdefault(section, {})[name] = value
-    sweep = replace_checked(config.sweep, by_section.get("sweep", {}), "command line: sweep")
-    gains = replace_checked(config.gains, by_section.get("policy", {}), "command line: policy")
-    env = {**config.env_overrides, **by_section.get("env", {})}
-    _named(Path("command line"), lambda: load_hopper_config(None, env), "env")
-    return dataclasses.replace(config, sweep=sweep, gains=gains, env=tuple(sorted(env.items())))
+def _check_env(where: str | Path, env: Mapping[str, Any]) -> None:
+    """The env options (of the file ``where``, or of the command line merged with the file's) give a valid hopper."""
+    grid_config.named(where, lambda: load_hopper_config(None, env), "env")
 
 
 def with_overrides(config: SweepFile, **overrides: Any) -> SweepFile:
     """``config`` with command-line values for ``sweep`` keys, checked like the file (errors name the flag)."""
-    given = {k: v for k, v in overrides.items() if v is not None}
-    if not given:
-        return config
-    try:
-        sweep = dataclasses.replace(config.sweep, **given)
-    except ConfigError as exc:
-        raise ConfigError(f"command line: {exc}") from exc
-    config = dataclasses.replace(config, sweep=sweep)
-    check_robot_points(config)
-    return config
-
-
-def _named(path: Path, load: Any, section: str) -> Any:
-    """Run ``load``; a ConfigError that does not name the file gets ``path: section:`` in front."""
-    try:
-        return load()
-    except ConfigError as exc:
-        message = str(exc)
-        if str(path) not in message:
-            message = f"{path}: {section}: {message}"
-        raise ConfigError(message) from exc
+    changed = grid_config.with_grid_values(config, "sweep", **overrides)
+    if changed is not config:
+        check_robot_points(changed)
+    return changed
 
 
 def nominal_config(config: SweepFile) -> SlipHopperConfig:
