@@ -11,14 +11,13 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import time
 from typing import Any
 
 import gymnasium as gym
 
-from baselines.policies import PolicyConfig
 from evaluation.robustness.robustness_config import UNDISTURBED, RobustnessFile
-from evaluation.shared.cell_outcome import RESULT_COLUMNS, cell_metrics, csv_text
+from evaluation.shared.cell_outcome import RESULT_COLUMNS, csv_text
+from evaluation.shared.grid_cell import GridCell, measure_cell
 from evaluation.shared.journal import Row
 
 #: The grid coordinates of a cell, in CSV order: ``disturbance`` is the env keyword of the magnitude
@@ -31,22 +30,11 @@ DETERMINISTIC_COLUMNS: tuple[str, ...] = tuple(c for c in ROBUSTNESS_COLUMNS if 
 
 
 @dataclasses.dataclass(frozen=True)
-class Cell:
-    """One cell of the grid, with everything a worker needs to run it (picklable, for any backend)."""
+class Cell(GridCell):
+    """One cell of the grid: a :class:`evaluation.shared.grid_cell.GridCell` under one disturbance at one magnitude."""
 
-    policy: str
     disturbance: str
     magnitude: float
-    speed_m_per_s: float
-    seed: int
-    hops: int
-    settle_hops: int
-    env_kwargs: tuple[tuple[str, Any], ...]
-    gains: PolicyConfig = dataclasses.field(default_factory=PolicyConfig)
-    #: A ppo-residual model zip (absolute; it must exist at that path on every worker), None = the shipped one.
-    model_path: str | None = None
-    #: SHA-256 of everything that determines the cell's row (:func:`make_cells` fills it in).
-    fingerprint: str = ""
 
 
 def disturbance_points(config: RobustnessFile) -> list[tuple[str, float]]:
@@ -89,33 +77,21 @@ def make_cells(config: RobustnessFile, model_path: str | None = None) -> list[Ce
                         "settle_hops": grid.settle_hops, "seed": seed, "columns": ROBUSTNESS_COLUMNS,
                     }
                     digest = identity_digest(identity)
-                    cells.append(Cell(policy, disturbance, magnitude, float(speed), int(seed), grid.hops,
-                                      grid.settle_hops, kwargs, config.gains, model_path, digest))
+                    cells.append(Cell(policy=policy, disturbance=disturbance, magnitude=magnitude,
+                                      speed_m_per_s=float(speed), seed=int(seed), hops=grid.hops,
+                                      settle_hops=grid.settle_hops, env_kwargs=kwargs, gains=config.gains,
+                                      model_path=model_path, fingerprint=digest))
     return cells
 
 
 def execute_cell(cell: Cell) -> Row:
     """Run one cell in this process (a backend's worker) and return its row of :data:`ROBUSTNESS_COLUMNS`."""
-    import slip_env  # noqa: F401  (registers the env in a fresh worker)
-    from baselines.registry import make_policy
-    from evaluation.shared.episode import one_thread_for, run_episode
-    from slip_env.profiles import ConstantProfile
-
-    one_thread_for(cell.policy)
-    started = time.perf_counter()
-    env = gym.make("SlipHopper-v0", **dict(cell.env_kwargs))
     pushes = [0]
-    try:
-        policy = make_policy(cell.policy, env, gains=cell.gains, model_path=cell.model_path)
-        counted = _PushCounter(env, pushes)
-        columns, termination = run_episode(counted, policy, ConstantProfile(cell.speed_m_per_s, cell.hops), cell.seed)
-    finally:
-        env.close()
+    measured = measure_cell(cell, wrap=lambda env: _PushCounter(env, pushes))
     values = {
         "policy": cell.policy, "disturbance": cell.disturbance, "magnitude": cell.magnitude,
-        "speed_m_per_s": cell.speed_m_per_s, "seed": cell.seed, "hops": cell.hops,
-        **cell_metrics(columns, termination, cell.settle_hops),
-        "pushes_applied": pushes[0], "wall_time_s": time.perf_counter() - started, "fingerprint": cell.fingerprint,
+        "speed_m_per_s": cell.speed_m_per_s, "seed": cell.seed, **measured, "pushes_applied": pushes[0],
+        "fingerprint": cell.fingerprint,
     }
     return {name: csv_text(values[name]) for name in ROBUSTNESS_COLUMNS}
 

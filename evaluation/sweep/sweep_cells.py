@@ -12,33 +12,19 @@ from __future__ import annotations
 
 import dataclasses
 import os
-import time
-from typing import Any
 
-from baselines.policies import PolicyConfig
-from evaluation.shared.cell_outcome import cell_metrics, csv_text
+from evaluation.shared.cell_outcome import csv_text
+from evaluation.shared.grid_cell import GridCell, measure_cell
 from evaluation.sweep.sweep_config import SweepFile, robot_overrides, robot_points
 from evaluation.sweep.sweep_rows import SWEEP_COLUMNS, Row
 
 
 @dataclasses.dataclass(frozen=True)
-class Cell:
-    """One cell of the grid, with everything a worker needs to run it (picklable, for any backend)."""
+class Cell(GridCell):
+    """One cell of the grid: a :class:`evaluation.shared.grid_cell.GridCell` on one robot (SI units)."""
 
-    policy: str
-    speed_m_per_s: float
     leg_rest_length_m: float
     mass_kg: float
-    seed: int
-    hops: int
-    settle_hops: int
-    env_kwargs: tuple[tuple[str, Any], ...]
-    #: The analytic policies' gains, resolved here: a worker (on another node too) reads no config file.
-    gains: PolicyConfig = dataclasses.field(default_factory=PolicyConfig)
-    #: A ppo-residual model zip (absolute; it must exist at that path on every worker), None = the shipped one.
-    model_path: str | None = None
-    #: SHA-256 of everything that determines the cell's row (:func:`make_cells` fills it in).
-    fingerprint: str = ""
 
 
 def make_cells(config: SweepFile, model_path: str | None = None) -> list[Cell]:
@@ -63,32 +49,17 @@ def make_cells(config: SweepFile, model_path: str | None = None) -> list[Cell]:
                         "settle_hops": sweep.settle_hops, "seed": seed, "columns": SWEEP_COLUMNS,
                     }
                     digest = identity_digest(identity)
-                    cells.append(Cell(policy, float(speed), float(leg), float(mass), int(seed), sweep.hops,
-                                      sweep.settle_hops, kwargs, gains, model_path, digest))
+                    cells.append(Cell(policy=policy, speed_m_per_s=float(speed), leg_rest_length_m=float(leg),
+                                      mass_kg=float(mass), seed=int(seed), hops=sweep.hops,
+                                      settle_hops=sweep.settle_hops, env_kwargs=kwargs, gains=gains,
+                                      model_path=model_path, fingerprint=digest))
     return cells
 
 
 def execute_cell(cell: Cell) -> Row:
     """Run one cell in this process (a backend's worker) and return its row of :data:`SWEEP_COLUMNS`."""
-    import gymnasium as gym
-
-    import slip_env  # noqa: F401  (registers the env in a fresh worker)
-    from baselines.registry import make_policy
-    from evaluation.shared.episode import one_thread_for, run_episode
-    from slip_env.profiles import ConstantProfile
-
-    one_thread_for(cell.policy)
-    started = time.perf_counter()
-    env = gym.make("SlipHopper-v0", **dict(cell.env_kwargs))
-    try:
-        policy = make_policy(cell.policy, env, gains=cell.gains, model_path=cell.model_path)
-        columns, termination = run_episode(env, policy, ConstantProfile(cell.speed_m_per_s, cell.hops), cell.seed)
-    finally:
-        env.close()
     values = {
         "policy": cell.policy, "speed_m_per_s": cell.speed_m_per_s, "leg_rest_length_m": cell.leg_rest_length_m,
-        "mass_kg": cell.mass_kg, "seed": cell.seed, "hops": cell.hops,
-        **cell_metrics(columns, termination, cell.settle_hops),
-        "wall_time_s": time.perf_counter() - started, "fingerprint": cell.fingerprint,
+        "mass_kg": cell.mass_kg, "seed": cell.seed, **measure_cell(cell), "fingerprint": cell.fingerprint,
     }
     return {name: csv_text(values[name]) for name in SWEEP_COLUMNS}
