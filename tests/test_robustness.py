@@ -3,19 +3,17 @@ local and Ray backends, an interrupted run that resumes to the same CSV, and the
 
 from __future__ import annotations
 
-import csv
-import io
 import json
 from pathlib import Path
 
 import matplotlib.image
 import pytest
+from grid_job_checks import check_an_interrupted_run_resumes, check_ray_gives_the_local_rows, table
 
 from evaluation.robustness.robustness import run_robustness, work_dir_for
 from evaluation.robustness.robustness_cells import DETERMINISTIC_COLUMNS, ROBUSTNESS_COLUMNS, make_cells
 from evaluation.robustness.robustness_config import load_robustness_file
 from evaluation.robustness.robustness_stats import curve, largest_survived, wilson_interval
-from evaluation.shared.journal import RowJournal
 from slip_bench.cli import main
 from slip_common.config import ConfigError
 
@@ -36,14 +34,6 @@ robustness:
   workers: 2
 """
 CELLS = 16
-
-
-def _table(path: Path) -> list[dict[str, str]]:
-    return list(csv.DictReader(io.StringIO(path.read_text())))
-
-
-def _deterministic(rows: list[dict[str, str]]) -> list[tuple[str, ...]]:
-    return [tuple(row[c] for c in DETERMINISTIC_COLUMNS) for row in rows]
 
 
 @pytest.fixture(scope="module")
@@ -126,7 +116,7 @@ def test_config_errors_name_the_key(text: str, fragment: str, tmp_path: Path) ->
 # --- the job ----------------------------------------------------------------------------------
 @pytest.mark.slow
 def test_report_has_a_row_per_cell_tables_json_and_a_figure(small: Path, reference: Path) -> None:
-    rows = _table(reference / "robustness.csv")
+    rows = table(reference / "robustness.csv")
     config = load_robustness_file(small)
     assert [row["fingerprint"] for row in rows] == [cell.fingerprint for cell in make_cells(config)]
     assert tuple(rows[0]) == ROBUSTNESS_COLUMNS and len(rows) == CELLS
@@ -150,38 +140,15 @@ def test_report_has_a_row_per_cell_tables_json_and_a_figure(small: Path, referen
 
 @pytest.mark.slow
 def test_local_and_ray_backends_give_identical_rows(small: Path, reference: Path, tmp_path: Path) -> None:
-    import ray
-
-    out = tmp_path / "ray"
-    assert main(["robustness", "--config", str(small), "--backend", "ray", "--out", str(out), "--no-progress"]) == 0
-    assert not ray.is_initialized(), "the Ray instance started for the job must be shut down"
-    assert _deterministic(_table(out / "robustness.csv")) == _deterministic(_table(reference / "robustness.csv"))
-    assert "on ray (local instance, 2 CPUs)" in (out / "summary.md").read_text()
+    check_ray_gives_the_local_rows("robustness", small, reference, tmp_path / "ray", "robustness.csv",
+                                   DETERMINISTIC_COLUMNS)
 
 
 @pytest.mark.slow
 def test_an_interrupted_run_resumes_to_the_same_csv(small: Path, reference: Path, tmp_path: Path) -> None:
-    config, out = load_robustness_file(small), tmp_path / "robustness"
-    seen: list[str] = []
-
-    def interrupt_after_three(row: dict[str, str]) -> None:
-        seen.append(row["fingerprint"])
-        if len(seen) == 3:
-            raise KeyboardInterrupt  # what Ctrl-C does in the middle of the run
-
-    with pytest.raises(KeyboardInterrupt):
-        run_robustness(config, out, progress=False, on_cell=interrupt_after_three)
-    assert not out.exists(), "no report before the run is complete"
-    kept = {row["fingerprint"]: row for row in RowJournal(work_dir_for(out) / "cells.csv", ROBUSTNESS_COLUMNS).read()}
-    assert set(seen) <= set(kept) and 3 <= len(kept) < CELLS
-    outcome = run_robustness(config, out, resume=True, progress=False)
-    assert (outcome.reused, outcome.computed) == (len(kept), CELLS - len(kept))
-    rows = _table(out / "robustness.csv")
-    assert _deterministic(rows) == _deterministic(_table(reference / "robustness.csv"))
-    for row in rows:  # the kept cells were reused, not run again: their wall times are the first run's
-        if row["fingerprint"] in kept:
-            assert row["wall_time_s"] == kept[row["fingerprint"]]["wall_time_s"]
-    assert not work_dir_for(out).exists()
+    out = tmp_path / "robustness"
+    check_an_interrupted_run_resumes(run_robustness, load_robustness_file(small), out, work_dir_for(out),
+                                     reference / "robustness.csv", ROBUSTNESS_COLUMNS, DETERMINISTIC_COLUMNS, CELLS)
 
 
 @pytest.mark.slow

@@ -3,8 +3,6 @@ an interrupted or killed sweep resumes to the same sweep.csv, bad configs fail b
 
 from __future__ import annotations
 
-import csv
-import io
 import math
 import os
 import signal
@@ -17,6 +15,7 @@ import gymnasium as gym
 import matplotlib.image
 import numpy as np
 import pytest
+from grid_job_checks import check_an_interrupted_run_resumes, check_ray_gives_the_local_rows, deterministic, table
 
 import slip_env  # noqa: F401
 from baselines.registry import make_policy
@@ -48,14 +47,6 @@ sweep:
 def _write(path: Path, text: str) -> Path:
     path.write_text(text)
     return path
-
-
-def _table(path: Path) -> list[dict[str, str]]:
-    return list(csv.DictReader(io.StringIO(path.read_text())))
-
-
-def _deterministic(rows: list[dict[str, str]]) -> list[tuple[str, ...]]:
-    return [tuple(row[c] for c in DETERMINISTIC_COLUMNS) for row in rows]
 
 
 @pytest.fixture(scope="module")
@@ -130,7 +121,7 @@ def test_a_cell_measures_what_an_independent_episode_measures() -> None:
 
 @pytest.mark.slow
 def test_report_has_a_row_per_cell_in_grid_order_and_a_heatmap_per_policy(reference: Path) -> None:
-    rows = _table(reference / "sweep.csv")
+    rows = table(reference / "sweep.csv")
     assert tuple(rows[0]) == SWEEP_COLUMNS
     keys = [(r["policy"], float(r["leg_rest_length_m"]), float(r["speed_m_per_s"])) for r in rows]
     assert keys == [(p, leg, s) for p in ("raibert", "ppo-residual") for leg in (0.5, 0.6) for s in (2.0, 6.0, 10.0)]
@@ -147,38 +138,14 @@ def test_report_has_a_row_per_cell_in_grid_order_and_a_heatmap_per_policy(refere
 
 @pytest.mark.slow
 def test_local_and_ray_backends_give_identical_rows(small: Path, reference: Path, tmp_path: Path) -> None:
-    import ray
-
-    out = tmp_path / "ray"
-    assert main(["sweep", "--config", str(small), "--backend", "ray", "--out", str(out), "--no-progress"]) == 0
-    assert not ray.is_initialized(), "the Ray instance started for the sweep must be shut down"
-    assert _deterministic(_table(out / "sweep.csv")) == _deterministic(_table(reference / "sweep.csv"))
-    assert "on ray (local instance, 2 CPUs)" in (out / "summary.md").read_text()
+    check_ray_gives_the_local_rows("sweep", small, reference, tmp_path / "ray", "sweep.csv", DETERMINISTIC_COLUMNS)
 
 
 @pytest.mark.slow
 def test_an_interrupted_sweep_resumes_to_the_same_csv(small: Path, reference: Path, tmp_path: Path) -> None:
-    config, out = load_sweep_file(small), tmp_path / "sweep"
-    seen: list[str] = []
-
-    def interrupt_after_three(row: dict[str, str]) -> None:
-        seen.append(row["fingerprint"])
-        if len(seen) == 3:
-            raise KeyboardInterrupt  # what Ctrl-C does in the middle of the sweep
-
-    with pytest.raises(KeyboardInterrupt):
-        run_sweep(config, out, progress=False, on_cell=interrupt_after_three)
-    assert not out.exists(), "no report before the sweep is complete"
-    kept = {row["fingerprint"]: row for row in CellJournal(work_dir_for(out) / "cells.csv").read()}
-    assert set(seen) <= set(kept) and 3 <= len(kept) < 12
-    outcome = run_sweep(config, out, resume=True, progress=False)
-    assert (outcome.reused, outcome.computed) == (len(kept), 12 - len(kept))
-    rows = _table(out / "sweep.csv")
-    assert _deterministic(rows) == _deterministic(_table(reference / "sweep.csv"))
-    for row in rows:  # the kept cells were reused, not run again: their wall times are the first run's
-        if row["fingerprint"] in kept:
-            assert row["wall_time_s"] == kept[row["fingerprint"]]["wall_time_s"]
-    assert not work_dir_for(out).exists()
+    out = tmp_path / "sweep"
+    check_an_interrupted_run_resumes(run_sweep, load_sweep_file(small), out, work_dir_for(out), reference / "sweep.csv",
+                                     SWEEP_COLUMNS, DETERMINISTIC_COLUMNS, cells=12)
 
 
 @pytest.mark.slow
@@ -203,7 +170,8 @@ def test_a_killed_sweep_resumes_to_the_same_csv(small: Path, reference: Path, tm
     kept = CellJournal(journal).read()
     assert 2 <= len(kept) < 12 and not out.exists()
     assert main(["sweep", "--config", str(small), "--out", str(out), "--resume", "--no-progress"]) == 0
-    assert _deterministic(_table(out / "sweep.csv")) == _deterministic(_table(reference / "sweep.csv"))
+    assert (deterministic(table(out / "sweep.csv"), DETERMINISTIC_COLUMNS)
+            == deterministic(table(reference / "sweep.csv"), DETERMINISTIC_COLUMNS))
 
 
 @pytest.mark.slow
