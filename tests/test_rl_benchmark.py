@@ -101,14 +101,20 @@ def test_a_fall_scores_the_rest_of_the_profile_at_standstill() -> None:
     assert fallen_speed_error(float("nan"), 2.0) == -2.0 and fallen_speed_error(2.5, 2.0) == 0.5
 
 
-def test_the_report_names_the_method_the_samples_and_each_learner(made: tuple[dict, dict]) -> None:
+def _report_summary(made: tuple[dict, dict], **extra) -> dict:
+    """The hand-made summary with the run-level keys the report reads."""
     summary = dict(made[0])
     summary.update({
         "config": {"seeds": 5, "test_seeds": list(SEEDS), "quick": False}, "budget_hops": 300,
         "method": {"statistics": "rliable stratified bootstrap", "bootstrap_samples": 300, "bootstrap_seed": 0},
         "runs": {}, "backend": {"training": "local", "evaluation": "local"},
-        "wall_time_s": {"training": 1.0, "evaluation": 1.0}, "training_folder": "/x.training",
+        "wall_time_s": {"training": 1.0, "evaluation": 1.0}, "training_folder": "/x.training", **extra,
     })
+    return summary
+
+
+def test_the_report_names_the_method_the_samples_and_each_learner(made: tuple[dict, dict]) -> None:
+    summary = _report_summary(made)
     text = markdown_report(summary, list(PROFILES))
     assert "rliable stratified bootstrap, 300 bootstrap samples" in text
     ratio = summary["learners"]["ppo-residual"]["profiles"]["paper"]["ratio_to_tmm"]
@@ -146,15 +152,8 @@ def test_the_shipped_model_is_placed_by_counting_the_runs_with_a_lower_mean_rati
     assert placed["run_means"] == [0.625, 0.25, 1.0, 0.625]
     assert shipped_placement(runs, np.array([0.1, 0.1]))["runs_better"] == 0
 
-    summary = dict(made[0])
-    summary.update({
-        "config": {"seeds": 5, "test_seeds": list(SEEDS), "quick": False}, "budget_hops": 300,
-        "method": {"statistics": "rliable stratified bootstrap", "bootstrap_samples": 300, "bootstrap_seed": 0},
-        "runs": {}, "backend": {"training": "local", "evaluation": "local"},
-        "wall_time_s": {"training": 1.0, "evaluation": 1.0}, "training_folder": "/x.training",
-        "shipped": {"ppo-residual": {"model": "/m.zip", "seed": 1000, "trained_hops": 23298,
-                                     "profiles": {p: placed for p in PROFILES}}},
-    })
+    summary = _report_summary(made, shipped={"ppo-residual": {
+        "model": "/m.zip", "seed": 1000, "trained_hops": 23298, "profiles": {p: placed for p in PROFILES}}})
     text = markdown_report(summary, list(PROFILES))
     assert "## The shipped ppo-residual model in the spread" in text
     assert "(seed 1000, 23298 training hops)" in text
