@@ -3,7 +3,7 @@
 rl_benchmark:
   learners: [ppo-residual, ppo-scratch, sac-residual]
   seeds: 5                     # per learner, from its ppo.seed (1000, 1001, ...)
-  total_timesteps: 6144        # hops a run (one env step is one hop), every learner (sized for 60 min on 2 cores: README)
+  total_timesteps: 6144        # hops a run (one env step is one hop), every learner (36 min on 2 cores in all: README)
   eval_every_steps: 1024       # validation evaluations (the learning curves' points, the best-model choice)
   max_wall_time_s: 3600.0      # a safety net only: the budget is in hops
   profiles: [paper, ultra, braking]
@@ -13,6 +13,7 @@ rl_benchmark:
   backend: local               # local: processes here; ray: Ray tasks (ray_address for a cluster, private network)
   ray_address: null
   workers: 1                   # training runs at a time (each uses ppo.n_envs = 2 env processes), or Ray CPUs
+  place_shipped: true          # evaluate the shipped ppo_residual.zip (hash-checked) on the same test episodes
 
 # --quick: a first try in minutes (the same code path, a small budget).
 quick:
