@@ -16,7 +16,8 @@ robots:
   validation_robots: [[0.5, 20.0], [0.7, 40.0], [0.85, 45.0]]
 
 ppo:
-  total_timesteps: 46080      # hops: 90 rollouts of n_envs x n_steps = 512
+  total_timesteps: 92160      # hops: 180 rollouts of n_envs x n_steps = 512 (the shipped runs: 46,080, then
+                              # continued to this budget as validation was still improving: README)
   n_envs: 2                   # one per core (SubprocVecEnv)
   n_steps: 256
   batch_size: 128

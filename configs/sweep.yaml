@@ -1,7 +1,7 @@
 # slip-bench sweep: robustness maps, policies x constant target speeds x robot parameters x seeds.
 # SI units. Every key is checked (evaluation/sweep/sweep_config.py); an unknown one is an error naming it.
 sweep:
-  policies: [tmm, hmm, numerical, table, ppo-residual]
+  policies: [tmm, hmm, numerical, table, ppo-residual, ppo-generalist]
   speeds_m_per_s: [1.0, 3.0, 5.0, 7.0, 9.0, 11.0, 13.0, 15.0]
   leg_rest_lengths_m: [0.45, 0.6, 0.75, 0.9]
   masses_kg: [15.0, 30.0, 45.0, 60.0, 75.0]

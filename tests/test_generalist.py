@@ -177,3 +177,20 @@ def test_a_tiny_generalist_trains_is_chosen_on_every_validation_robot_and_plays_
     expected = residual_to_action(np.asarray(residual).reshape(2), tmm_action, policy.config).astype(np.float32)
     np.testing.assert_allclose(action, expected, rtol=1e-6)
     env.close()
+
+
+def test_the_shipped_generalist_is_the_committed_file_and_plans_for_the_robot_it_drives() -> None:
+    import gymnasium as gym
+
+    from agents.residual_policy import SHIPPED_GENERALIST_SHA256, shipped_model_path
+    from baselines.registry import make_policy
+
+    path = shipped_model_path("ppo-generalist")
+    import hashlib
+
+    assert hashlib.sha256(path.read_bytes()).hexdigest() == SHIPPED_GENERALIST_SHA256
+    env = gym.make("SlipHopper-v0", **similar_robot_overrides(load_hopper_config(), 0.8, 50.0, SIMILAR_LEG_LENGTHS))
+    policy = make_policy("ppo-generalist", env)
+    assert policy.name == "ppo-generalist" and policy.config.observe_robot
+    assert policy.tmm.robot == env.unwrapped.robot and policy.tmm.robot.mass_kg == pytest.approx(51.25)
+    env.close()

@@ -70,21 +70,23 @@ def test_config_bounds_are_checked() -> None:
         from_mapping(ResidualConfig, {"angle_scale_deg": -1.0}, "residual")
 
 
-def test_a_tampered_shipped_model_is_not_unpickled(tmp_path, monkeypatch) -> None:
+@pytest.mark.parametrize(("policy", "loader"), [("ppo-residual", "load_residual_policy"),
+                                              ("ppo-generalist", "load_generalist_policy")])
+def test_a_tampered_shipped_model_is_not_unpickled(tmp_path, monkeypatch, policy, loader) -> None:
     import agents.residual_policy as residual_policy
 
-    tampered = tmp_path / "ppo_residual.zip"
-    data = bytearray(residual_policy.shipped_model_path().read_bytes())
+    tampered = tmp_path / f"{policy}.zip"
+    data = bytearray(residual_policy.shipped_model_path(policy).read_bytes())
     data[-1] ^= 0xFF  # one byte of the zip's end record: still a file, not the committed one
     tampered.write_bytes(bytes(data))
-    monkeypatch.setattr(residual_policy, "shipped_model_path", lambda: tampered)
+    monkeypatch.setattr(residual_policy, "shipped_model_path", lambda name="ppo-residual": tampered)
 
     def never(*args, **kwargs):
         raise AssertionError("PPO.load was reached")
 
     monkeypatch.setattr("stable_baselines3.PPO.load", never)
     with pytest.raises(ValueError, match="not the committed file"):
-        residual_policy.load_residual_policy()
+        getattr(residual_policy, loader)()
     # A zip the user names is theirs to trust: the same bytes load when passed by path (up to PPO.load).
     with pytest.raises(AssertionError, match="PPO.load was reached"):
-        residual_policy.load_residual_policy(tampered)
+        getattr(residual_policy, loader)(tampered)

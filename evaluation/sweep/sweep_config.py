@@ -54,7 +54,7 @@ class SweepConfig(GridSection):
     instead (``backend: ray``), e.g. ``auto`` or ``ray://head:10001``.
     """
 
-    policies: tuple[Text, ...] = ("tmm", "hmm", "numerical", "table", "ppo-residual")
+    policies: tuple[Text, ...] = ("tmm", "hmm", "numerical", "table", "ppo-residual", "ppo-generalist")
     speeds_m_per_s: tuple[Real, ...] = (1.0, 3.0, 5.0, 7.0, 9.0, 11.0, 13.0, 15.0)
     leg_rest_lengths_m: tuple[Real, ...] = (0.45, 0.6, 0.75, 0.9)
     masses_kg: tuple[Real, ...] = (15.0, 30.0, 45.0, 60.0, 75.0)
