@@ -31,6 +31,14 @@ from slip_model.params import Integer, Real, Text, parameters
 NOT_PPO_KEYWORDS = ("total_timesteps", "n_envs", "net_arch", "log_std_init")
 
 
+def _algorithm_keywords(section: Any, excluded: tuple[str, ...]) -> dict[str, Any]:
+    """``section``'s fields as keywords of its stable-baselines3 algorithm, but ``excluded``; the policy network's
+    shape (``net_arch``, ``log_std_init``) goes into ``policy_kwargs``."""
+    keywords = {f.name: getattr(section, f.name) for f in dataclasses.fields(section) if f.name not in excluded}
+    keywords["policy_kwargs"] = {"net_arch": list(section.net_arch), "log_std_init": section.log_std_init}
+    return keywords
+
+
 @parameters
 class PPOConfig:
     """stable-baselines3 PPO hyperparameters (names as in ``stable_baselines3.PPO``)."""
@@ -57,9 +65,7 @@ class PPOConfig:
         Why the whole config and not a hand-copied list: a new field reaches PPO (or fails there by name)
         instead of being silently ignored.
         """
-        keywords = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name not in NOT_PPO_KEYWORDS}
-        keywords["policy_kwargs"] = {"net_arch": list(self.net_arch), "log_std_init": self.log_std_init}
-        return keywords
+        return _algorithm_keywords(self, NOT_PPO_KEYWORDS)
 
     def __post_init__(self) -> None:
         require(self.total_timesteps >= 1, "total_timesteps must be >= 1")
@@ -206,9 +212,7 @@ class SACConfig:
 
     def sac_keywords(self) -> dict[str, Any]:
         """Every field as a keyword of ``stable_baselines3.SAC``, except :data:`NOT_SAC_KEYWORDS`."""
-        keywords = {f.name: getattr(self, f.name) for f in dataclasses.fields(self) if f.name not in NOT_SAC_KEYWORDS}
-        keywords["policy_kwargs"] = {"net_arch": list(self.net_arch), "log_std_init": self.log_std_init}
-        return keywords
+        return _algorithm_keywords(self, NOT_SAC_KEYWORDS)
 
     def __post_init__(self) -> None:
         require(self.learning_rate > 0, "learning_rate must be > 0")

@@ -234,8 +234,7 @@ def train(
 def replay_buffer_path(checkpoint: Path) -> Path:
     """Where an off-policy checkpoint's replay buffer sits (SB3's CheckpointCallback naming)."""
     checkpoint = Path(checkpoint)
-    stem = checkpoint.stem
-    prefix, steps = stem.rsplit("_", 2)[0], stem.rsplit("_", 2)[1]
+    prefix, steps, _ = checkpoint.stem.rsplit("_", 2)
     return checkpoint.with_name(f"{prefix}_replay_buffer_{steps}_steps.pkl")
 
 

@@ -56,10 +56,6 @@ class RandomTrainingEpisodes(gym.Wrapper):
         super().__init__(make_env())
         self._nominal_config = self.env.unwrapped.config
         self.robots = robots if robots is not None else RobotFamilyConfig()
-        hopper = self.env.unwrapped.config.hopper
-        self._nominal_leg_length_m = float(hopper.leg_rest_length_m)
-        self._nominal_thigh_length_m = float(hopper.thigh_length_m)
-        self._nominal_leg_compression_max_m = float(hopper.leg_compression_max_m)
         self.training = training
         self._rng = np.random.default_rng()
         self._skip_next_seed = False
@@ -115,11 +111,9 @@ class RandomTrainingEpisodes(gym.Wrapper):
             scale = 1.0 + training.randomize_leg_length_fraction * float(rng.uniform(-1, 1))
             # A geometrically similar leg: the thigh and the leg travel scale with it (a shorter leg
             # with the nominal 0.25 m travel has no valid shank, and the rebuild would fail).
-            self._rebuild({
-                "leg_rest_length_m": self._nominal_leg_length_m * scale,
-                "thigh_length_m": self._nominal_thigh_length_m * scale,
-                "leg_compression_max_m": self._nominal_leg_compression_max_m * scale,
-            })
+            hopper = self._nominal_config.hopper
+            self._rebuild({key: getattr(hopper, key) * scale
+                           for key in ("leg_rest_length_m", "thigh_length_m", "leg_compression_max_m")})
         model = self.env.unwrapped.model
         mass_scale = 1.0 + training.randomize_mass_fraction * float(rng.uniform(-1, 1))
         friction_scale = 1.0 + training.randomize_friction_fraction * float(rng.uniform(-1, 1))

@@ -11,9 +11,10 @@ with ``ppo-generalist`` rows is checked against them (one line each: e.g. one sw
 from __future__ import annotations
 
 import argparse
-import csv
 import sys
 from pathlib import Path
+
+from evaluation.sweep.sweep_rows import parse_csv
 
 MARGIN_M_PER_S = 0.02
 MEAN_RATIO = 0.6
@@ -21,8 +22,8 @@ CELL = ("speed_m_per_s", "leg_rest_length_m", "mass_kg", "seed")
 
 
 def _rows(path: Path, policy: str) -> dict[tuple[str, ...], dict[str, str]]:
-    with path.open(newline="") as handle:
-        return {tuple(r[k] for k in CELL): r for r in csv.DictReader(handle) if r["policy"] == policy}
+    """``policy``'s rows of a sweep CSV by cell (the sweep's own parser: a file of another tool is an error)."""
+    return {tuple(r[k] for k in CELL): r for r in parse_csv(path.read_text()) if r["policy"] == policy}
 
 
 def check(tmm: dict, generalist: dict) -> dict:

@@ -2,6 +2,7 @@
 the observation, model selection on validation robots off the sweep's grid, and the ``ppo-generalist`` policy."""
 
 import dataclasses
+import json
 from pathlib import Path
 
 import mujoco
@@ -148,7 +149,7 @@ def test_a_tiny_generalist_trains_is_chosen_on_every_validation_robot_and_plays_
 
     from agents.config import zip_config
     from agents.residual import residual_to_action
-    from agents.residual_policy import load_generalist_policy
+    from agents.residual_policy import ResidualPolicy
     from agents.train import train
     from baselines.registry import make_policy
 
@@ -160,14 +161,14 @@ def test_a_tiny_generalist_trains_is_chosen_on_every_validation_robot_and_plays_
     )
     final = train(config, tmp_path / "run", progress=False)
     assert zip_config(final).residual.observe_robot
-    history = __import__("json").loads((tmp_path / "run" / "eval" / "history.json").read_text())
+    history = json.loads((tmp_path / "run" / "eval" / "history.json").read_text())
     # One validation episode on each of the three robots, each the validation profile's 130 hops or a fall.
     assert [len(lengths) for lengths in history["ep_lengths"]] == [3] * len(history["timesteps"])
     assert len(set(history["results"][0])) == 3, "the three validation episodes were the same episode"
 
     env = gym.make("SlipHopper-v0", **similar_robot_overrides(load_hopper_config(), 0.8, 50.0, SIMILAR_LEG_LENGTHS))
     policy = make_policy("ppo-generalist", env, model_path=str(final))
-    assert policy.name == "ppo-generalist" and isinstance(policy, type(load_generalist_policy(final, env=env)))
+    assert policy.name == "ppo-generalist" and isinstance(policy, ResidualPolicy)
     assert policy.tmm.robot == env.unwrapped.robot
     observation, _ = env.reset(seed=0)
     action, _ = policy.predict(observation, deterministic=True)

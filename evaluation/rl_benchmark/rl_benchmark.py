@@ -34,7 +34,7 @@ from evaluation.rl_benchmark.episodes import EpisodeCache, EpisodeResult, Episod
 from evaluation.rl_benchmark.plots import plot_learning_curves, plot_ratios
 from evaluation.rl_benchmark.report import markdown_report
 from evaluation.rl_benchmark.statistics import METHOD
-from evaluation.rl_benchmark.summary import TrainedRun, shipped_placement, summarise
+from evaluation.rl_benchmark.summary import TrainedRun, ratio_matrix, shipped_placement, summarise
 from slip_common.atomic_io import (
     REPORT_MARKER,
     OutputError,
@@ -207,8 +207,9 @@ def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Pat
             "seed": shipped[name][0].ppo.seed,
             "profiles": {p: shipped_placement(
                 summary["learners"][name]["profiles"][p]["per_run_ratio"],
-                [result(name, None, p, s).speed_rmse_m_per_s / result("tmm", None, p, s).speed_rmse_m_per_s
-                 for s in benchmark.test_seeds]) for p in benchmark.profiles},
+                ratio_matrix([[result(name, None, p, s).speed_rmse_m_per_s for s in benchmark.test_seeds]],
+                             [result("tmm", None, p, s).speed_rmse_m_per_s for s in benchmark.test_seeds])[0])
+                for p in benchmark.profiles},
         }
         for name in shipped
     }
