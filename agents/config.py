@@ -93,6 +93,11 @@ class TrainingConfig:
     The evaluation callback selects the best model on ``eval_profile`` (not the paper's profile,
     which is the held-out test). Training stops at ``total_timesteps`` or after
     ``max_wall_time_s`` of learning, whichever comes first.
+
+    ``reward_speed_scale_m_per_s``: the width of the speed reward (``SlipHopperEnv``'s key of that name)
+    in the training and validation envs; None keeps the env's own (0.5 m/s in ``configs/hopper.yaml``).
+    Why a training key: a 0.5 m/s Gaussian barely tells a 0.02 from a 0.08 m/s error, which is where
+    slow robots settle; evaluations score the speed RMSE, not the reward, so they are unchanged by it.
     """
 
     target_speed_range_m_per_s: tuple[Real, Real] = (1.0, 15.0)
@@ -108,6 +113,7 @@ class TrainingConfig:
     eval_profile: Text = "validation"
     eval_seed: Integer = 10_000
     max_wall_time_s: Real = 540.0
+    reward_speed_scale_m_per_s: Real | None = None
 
     def __post_init__(self) -> None:
         low, high = self.target_speed_range_m_per_s
@@ -122,6 +128,8 @@ class TrainingConfig:
         require(self.eval_every_steps >= 1, "eval_every_steps must be >= 1")
         require(self.eval_episodes >= 1, "eval_episodes must be >= 1")
         require(self.max_wall_time_s > 0, "max_wall_time_s must be > 0")
+        require(self.reward_speed_scale_m_per_s is None or self.reward_speed_scale_m_per_s > 0,
+                "reward_speed_scale_m_per_s must be > 0 or null (the env's own)")
 
 
 @parameters

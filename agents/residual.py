@@ -4,8 +4,8 @@
 ``a = [a_k, a_theta]`` in ``[-1, 1]^2`` applied to the action :class:`baselines.policies.ClosedFormPolicy` ``"tmm"``
 would take in the same state:
 
-    stiffness       = k_TMM * (1 + stiffness_scale * a_k)        (multiplicative)
-    touchdown angle = theta_TMM + angle_scale_rad * a_theta       (additive)
+    stiffness       = k_TMM * (1 + stiffness_scale * a_k)                                (multiplicative)
+    touchdown angle = theta_TMM + (angle_scale_rad + angle_scale_fraction * |theta_TMM|) * a_theta
 
 so a zero residual gives exactly TMM's action. A residual outside [-1, 1] is clipped first
 (``info["residual_clipped"]``); the resulting action is clipped to the base env's SI bounds (the
@@ -90,6 +90,11 @@ class ResidualConfig:
     """Section ``residual`` of ``configs/ppo_residual.yaml``: how far the residual may move TMM's action, and
     whether it sees the robot.
 
+    The angle residual's reach is ``angle_scale_deg`` plus ``angle_scale_fraction`` of TMM's touchdown angle.
+    Why a relative part: the touchdown angle, and the speed change one degree makes, scale with the speed
+    (8 deg at 1 m/s, 25 deg at 11 m/s on the nominal robot), so a fixed 3 deg reach is coarse at low speed.
+    Tried for the generalist, it did worse on validation and no shipped config uses it (``docs/design.md``).
+
     ``observe_robot``: the observation ends with the robot's leg rest length and sprung mass
     (:data:`ROBOT_OBSERVATION_NAMES`), so one residual can serve a family of robots
     (``configs/ppo_generalist.yaml``); off, it is the specialist's observation.
@@ -97,11 +102,14 @@ class ResidualConfig:
 
     stiffness_scale: Real = 0.3
     angle_scale_deg: Real = 3.0
+    angle_scale_fraction: Real = 0.0
     observe_robot: Flag = False
 
     def __post_init__(self) -> None:
         require(0 <= self.stiffness_scale < 1, "stiffness_scale must be in [0, 1) so the stiffness stays positive")
         require(0 <= self.angle_scale_deg <= 20, "angle_scale_deg must be in [0, 20]")
+        require(0 <= self.angle_scale_fraction < 1,
+                "angle_scale_fraction must be in [0, 1) so the angle keeps TMM's sign")
 
     @property
     def angle_scale_rad(self) -> float:
@@ -114,7 +122,8 @@ def residual_to_action(
     """The base-env action ``[stiffness, angle]`` for a residual in [-1, 1]^2 (clipped there first)."""
     residual = np.clip(np.asarray(residual, dtype=np.float64), -1.0, 1.0)
     stiffness = float(tmm_action[0]) * (1.0 + config.stiffness_scale * residual[0])
-    angle = float(tmm_action[1]) + config.angle_scale_rad * residual[1]
+    tmm_angle = float(tmm_action[1])
+    angle = tmm_angle + (config.angle_scale_rad + config.angle_scale_fraction * abs(tmm_angle)) * residual[1]
     return np.array([stiffness, angle], dtype=np.float64)
 
 

@@ -26,7 +26,7 @@ PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 #: project loads without the user naming it is loaded only if it is the file that was committed.
 SHIPPED_MODEL_SHA256 = "0ba7c63e4e9a92452da3b4e715efcf0438769d3c0dc3d47e5ccc8a020be29a3d"
 #: The shipped generalist (``ppo_generalist.zip``, :func:`load_generalist_policy`), checked the same way.
-SHIPPED_GENERALIST_SHA256 = "94f937b8e5ac19de26a235ed1fde5f819739f4e07be692fa9dd8c3930a223108"
+SHIPPED_GENERALIST_SHA256 = "daf6b10a10fa2833ca91d4350f4884cc65a9b4cbd80e1e42b2964a8f23a70d67"
 
 #: Policy name -> (file in ``agents/pretrained``, its committed SHA-256): the zips that ship.
 SHIPPED_MODELS: dict[str, tuple[str, str]] = {

@@ -133,16 +133,20 @@ def _make_hopper(**overrides: Any) -> gym.Env:
 
 class _BaseEnvMaker:
     """A picklable ``make_env(**overrides)`` for :class:`RandomTrainingEpisodes`: ``env_id`` with the
-    learner's action mode (``normalize_actions`` for the from-scratch learner)."""
+    learner's action mode (``normalize_actions`` for the from-scratch learner) and the training's reward."""
 
-    def __init__(self, env_id: str, normalize_actions: bool) -> None:
-        self.env_id, self.normalize_actions = env_id, normalize_actions
+    def __init__(self, env_id: str, config: ResidualTrainingConfig) -> None:
+        self.env_id = env_id
+        self.normalize_actions = config.learner.action == "scratch"
+        self.reward_speed_scale_m_per_s = config.training.reward_speed_scale_m_per_s
 
     def __call__(self, **overrides: Any) -> gym.Env:
         import slip_env  # noqa: F401  (registers SlipHopper-v0 in worker processes)
 
         if self.normalize_actions:
             overrides["normalize_actions"] = True
+        if self.reward_speed_scale_m_per_s is not None:
+            overrides["reward_speed_scale_m_per_s"] = self.reward_speed_scale_m_per_s
         return gym.make(self.env_id, **overrides)
 
 
@@ -175,7 +179,7 @@ def make_training_env(config: ResidualTrainingConfig) -> gym.Env:
     (:mod:`agents.env_errors`); ``make_vec_env`` adds the Monitor and the seeds."""
     import slip_env  # noqa: F401  (registers SlipHopper-v0 in worker processes)
 
-    maker = _BaseEnvMaker(config.learner.env_id, config.learner.action == "scratch")
+    maker = _BaseEnvMaker(config.learner.env_id, config)
     env = RandomTrainingEpisodes(maker, config.training, config.robots)
     return ReportEnvErrors(_learner_view(env, config))
 
@@ -187,7 +191,7 @@ def make_eval_env(config: ResidualTrainingConfig, robot: tuple[float, float] | N
 
     import slip_env  # noqa: F401
 
-    maker = _BaseEnvMaker("SlipHopper-v0", config.learner.action == "scratch")
+    maker = _BaseEnvMaker("SlipHopper-v0", config)
     overrides = {}
     if robot is not None:
         from slip_env.config import load_hopper_config

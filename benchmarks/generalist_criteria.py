@@ -62,10 +62,12 @@ def main(argv: list[str] | None = None) -> int:
         ok = not figures["fell"] and not figures["over_margin"] and ratio <= MEAN_RATIO
         passed &= ok
         worst = figures["worst"]
+        worst_text = ("no cell held" if worst is None else
+                      f"worst excess {figures['excess'][worst]:+.3f} m/s at (speed, leg, mass, seed) {worst}")
         print(f"{path}: TMM holds {figures['held_by_tmm']} cells; the generalist falls in {len(figures['fell'])}"
               f"{' ' + str(figures['fell']) if figures['fell'] else ''}; {len(figures['over_margin'])} over TMM + "
               f"{MARGIN_M_PER_S} m/s{' ' + str(figures['over_margin'][:5]) if figures['over_margin'] else ''}; "
-              f"worst excess {figures['excess'][worst]:+.3f} m/s at (speed, leg, mass, seed) {worst}; "
+              f"{worst_text}; "
               f"mean settled RMSE {figures['mean_generalist']:.3f} vs TMM {figures['mean_tmm']:.3f} m/s "
               f"= {ratio:.2f} x (target <= {MEAN_RATIO}): {'met' if ok else 'NOT met'}")
     return 0 if passed else 1

@@ -1,10 +1,12 @@
 # PPO generalist residual on top of TMM (slip-bench train --config configs/ppo_generalist.yaml --seeds 3):
 # one residual for a family of robots. Each episode draws a robot (leg 0.45-0.9 m, body mass 15-60 kg, the
 # other lengths scaled with the leg as the sweep scales them); TMM plans for that robot and the residual
-# sees it (residual.observe_robot). The PPO hyperparameters are ppo-residual's.
+# sees it (residual.observe_robot). The PPO hyperparameters are ppo-residual's; the speed reward is
+# narrower (training.reward_speed_scale_m_per_s).
 residual:
   stiffness_scale: 0.3        # stiffness = k_TMM * (1 + 0.3 a_k),  a_k in [-1, 1]
-  angle_scale_deg: 3.0        # angle = theta_TMM + 3 deg * a_theta
+  angle_scale_deg: 3.0        # angle = theta_TMM + 3 deg * a_theta (a reach relative to theta_TMM,
+                              # angle_scale_fraction, did worse on validation: docs/design.md)
   observe_robot: true         # the observation ends with the leg rest length and the body mass
 
 robots:
@@ -12,12 +14,13 @@ robots:
   mass_range_kg: [15.0, 60.0]
   scale_with_leg: [thigh_length_m, leg_compression_max_m, apex_height_target_m, fall_height_m]
   # Model selection: the validation profile on each of these [leg m, mass kg], none on the sweep's grid
-  # (legs 0.45-0.9 m at 30 kg, masses 15-75 kg at 0.6 m); TMM holds all three.
-  validation_robots: [[0.5, 20.0], [0.7, 40.0], [0.85, 45.0]]
+  # (legs 0.45-0.9 m at 30 kg, masses 15-75 kg at 0.6 m). TMM holds the first three; the last is the
+  # family's short, heavy corner, which they left out: TMM falls on it past ~9.5 m/s (as on the sweep's
+  # heavy robots), so its return scores the tracking and how far a policy gets (README).
+  validation_robots: [[0.5, 20.0], [0.7, 40.0], [0.85, 45.0], [0.55, 55.0]]
 
 ppo:
-  total_timesteps: 92160      # hops: 180 rollouts of n_envs x n_steps = 512 (the shipped runs: 46,080, then
-                              # continued to this budget as validation was still improving: README)
+  total_timesteps: 92160      # hops: 180 rollouts of n_envs x n_steps = 512, each seed one uninterrupted run
   n_envs: 2                   # one per core (SubprocVecEnv)
   n_steps: 256
   batch_size: 128
@@ -42,6 +45,7 @@ training:
   speed_step_m_per_s: 1.0
   hops_per_step: 15
   hops_per_episode: 90
+  reward_speed_scale_m_per_s: 0.25 # half the env's 0.5 m/s: the reward tells 0.02 from 0.08 m/s (README)
   randomize_mass_fraction: 0.0     # the hidden model error (MuJoCo's masses scaled, TMM not told): off
   randomize_friction_fraction: 0.0
   randomize_leg_length_fraction: 0.0

@@ -2,6 +2,7 @@
 the observation, model selection on validation robots off the sweep's grid, and the ``ppo-generalist`` policy."""
 
 import dataclasses
+import hashlib
 import json
 from pathlib import Path
 
@@ -95,7 +96,7 @@ def test_validation_runs_once_on_each_validation_robot_none_of_them_on_the_sweep
 
     grid = {(round(leg, 9), round(mass, 9)) for leg, mass in robot_points(load_sweep_file(configs_dir / "sweep.yaml"))}
     validation = generalist_config.robots.validation_robots
-    assert len(validation) == 3
+    assert len(validation) == 4
     assert not {(round(leg, 9), round(mass, 9)) for leg, mass in validation} & grid
     for leg, mass in validation:
         env = make_eval_env(generalist_config, (leg, mass))
@@ -105,6 +106,21 @@ def test_validation_runs_once_on_each_validation_robot_none_of_them_on_the_sweep
         expected = similar_robot_overrides(load_hopper_config(), leg, mass, SIMILAR_LEG_LENGTHS)
         assert hopper.thigh_length_m == expected["thigh_length_m"]
         np.testing.assert_allclose(observation[-2:] * ROBOT_SCALES, [leg, hopper.sprung_mass_kg], rtol=1e-6)
+        env.close()
+
+
+@pytest.mark.parametrize(("config_name", "width_m_per_s"), [("ppo_generalist.yaml", 0.25), ("ppo_residual.yaml", 0.5)])
+def test_the_training_and_validation_envs_score_speed_with_the_configured_width(
+        configs_dir: Path, config_name: str, width_m_per_s: float) -> None:
+    config = load_training_config(configs_dir / config_name)
+    robot = (0.55, 55.0) if config.robots.enabled else None
+    for env in (make_training_env(config), make_eval_env(config, robot)):
+        env.reset(seed=4)
+        for _ in range(3):
+            _, _, _, _, info = env.step(np.array([0.4, -0.3], dtype=np.float32))
+            # The env's Gaussian speed reward, by hand, with the width the config names (null: hopper.yaml's 0.5).
+            error = (info["forward_speed"] - info["target_speed"]) / width_m_per_s
+            assert info["reward_speed"] == pytest.approx(np.exp(-error**2), rel=1e-12)
         env.close()
 
 
@@ -162,9 +178,11 @@ def test_a_tiny_generalist_trains_is_chosen_on_every_validation_robot_and_plays_
     final = train(config, tmp_path / "run", progress=False)
     assert zip_config(final).residual.observe_robot
     history = json.loads((tmp_path / "run" / "eval" / "history.json").read_text())
-    # One validation episode on each of the three robots, each the validation profile's 130 hops or a fall.
-    assert [len(lengths) for lengths in history["ep_lengths"]] == [3] * len(history["timesteps"])
-    assert len(set(history["results"][0])) == 3, "the three validation episodes were the same episode"
+    # One validation episode on each of the four robots, each the validation profile's 130 hops or a fall.
+    robots = len(config.robots.validation_robots)
+    assert robots == 4
+    assert [len(lengths) for lengths in history["ep_lengths"]] == [robots] * len(history["timesteps"])
+    assert len(set(history["results"][0])) == robots, "validation episodes on different robots were the same"
 
     env = gym.make("SlipHopper-v0", **similar_robot_overrides(load_hopper_config(), 0.8, 50.0, SIMILAR_LEG_LENGTHS))
     policy = make_policy("ppo-generalist", env, model_path=str(final))
@@ -187,8 +205,6 @@ def test_the_shipped_generalist_is_the_committed_file_and_plans_for_the_robot_it
     from baselines.registry import make_policy
 
     path = shipped_model_path("ppo-generalist")
-    import hashlib
-
     assert hashlib.sha256(path.read_bytes()).hexdigest() == SHIPPED_GENERALIST_SHA256
     env = gym.make("SlipHopper-v0", **similar_robot_overrides(load_hopper_config(), 0.8, 50.0, SIMILAR_LEG_LENGTHS))
     policy = make_policy("ppo-generalist", env)

@@ -30,6 +30,19 @@ def test_residual_arithmetic_by_hand() -> None:
     np.testing.assert_allclose(residual_to_action(np.array([5.0, -9.0]), tmm, config), [13_000.0, low[1]])
 
 
+def test_a_relative_angle_residual_reaches_a_fraction_of_tmms_angle_by_hand() -> None:
+    config = ResidualConfig(stiffness_scale=0.3, angle_scale_deg=0.0, angle_scale_fraction=0.12)
+    for tmm_angle in (0.14, 0.44):  # about 8 deg (1 m/s) and 25 deg (11 m/s)
+        tmm = np.array([10_000.0, tmm_angle])
+        assert residual_to_action(np.array([0.0, 1.0]), tmm, config)[1] == pytest.approx(tmm_angle * 1.12)
+        assert residual_to_action(np.array([0.0, -0.5]), tmm, config)[1] == pytest.approx(tmm_angle * 0.94)
+    both = ResidualConfig(angle_scale_deg=1.0, angle_scale_fraction=0.1)
+    assert residual_to_action(np.array([0.0, 1.0]), np.array([1.0, 0.3]), both)[1] == pytest.approx(
+        0.3 + math.radians(1.0) + 0.03)
+    with pytest.raises(ValueError, match="angle_scale_fraction must be in"):
+        ResidualConfig(angle_scale_fraction=1.0)
+
+
 def test_zero_residual_follows_tmm_exactly() -> None:
     wrapped = make_env(normalize_observation=False)
     base = gym.make("SlipHopper-v0")

@@ -1,6 +1,7 @@
 residual:
   stiffness_scale: 0.3
   angle_scale_deg: 3.0
+  angle_scale_fraction: 0.0
   observe_robot: true
 ppo:
   total_timesteps: 92160
@@ -19,7 +20,7 @@ ppo:
   net_arch:
   - 64
   - 64
-  seed: 1000
+  seed: 1002
 training:
   target_speed_range_m_per_s:
   - 1.0
@@ -36,6 +37,7 @@ training:
   eval_profile: validation
   eval_seed: 10000
   max_wall_time_s: 14400.0
+  reward_speed_scale_m_per_s: 0.25
 learner:
   algorithm: ppo
   action: residual
@@ -72,3 +74,5 @@ robots:
     - 40.0
   - - 0.85
     - 45.0
+  - - 0.55
+    - 55.0
