@@ -98,18 +98,25 @@ class ResidualConfig:
     ``observe_robot``: the observation ends with the robot's leg rest length and sprung mass
     (:data:`ROBOT_OBSERVATION_NAMES`), so one residual can serve a family of robots
     (``configs/ppo_generalist.yaml``); off, it is the specialist's observation.
+
+    ``speed_error_scale_m_per_s``: the reference scale of the speed-error input (normalised observation).
+    Why a key: at the default 1 m/s a 0.05 m/s error is an input of 0.05, and the shipped generalist's
+    residual answered 0.1 m/s of error with 0.2 deg of angle where 1.5 deg moves the speed 0.1 m/s at
+    1 m/s (``docs/design.md``).
     """
 
     stiffness_scale: Real = 0.3
     angle_scale_deg: Real = 3.0
     angle_scale_fraction: Real = 0.0
     observe_robot: Flag = False
+    speed_error_scale_m_per_s: Real = 1.0
 
     def __post_init__(self) -> None:
         require(0 <= self.stiffness_scale < 1, "stiffness_scale must be in [0, 1) so the stiffness stays positive")
         require(0 <= self.angle_scale_deg <= 20, "angle_scale_deg must be in [0, 20]")
         require(0 <= self.angle_scale_fraction < 1,
                 "angle_scale_fraction must be in [0, 1) so the angle keeps TMM's sign")
+        require(0 < self.speed_error_scale_m_per_s <= 10, "speed_error_scale_m_per_s must be in (0, 10]")
 
     @property
     def angle_scale_rad(self) -> float:
@@ -137,13 +144,17 @@ def observation_size(config: ResidualConfig) -> int:
 
 
 def residual_observation(base_observation: np.ndarray, tmm_action: np.ndarray, normalize: bool,
-                         robot: RobotConfig | None = None) -> np.ndarray:
+                         robot: RobotConfig | None = None,
+                         speed_error_scale_m_per_s: float = OBSERVATION_SCALES["speed_error"]) -> np.ndarray:
     """The residual agent's observation (:data:`RESIDUAL_OBSERVATION_NAMES`, then with ``robot`` its leg rest
-    length and SLIP mass, :data:`ROBOT_OBSERVATION_NAMES`), optionally scaled."""
+    length and SLIP mass, :data:`ROBOT_OBSERVATION_NAMES`), optionally scaled (the speed error by
+    ``speed_error_scale_m_per_s``, :attr:`ResidualConfig.speed_error_scale_m_per_s`)."""
     base = np.asarray(base_observation, dtype=np.float64).reshape(-1)
     speed_error = base[TARGET_SPEED] - base[FORWARD_SPEED]
     full = np.concatenate([base, np.asarray(tmm_action, float), [speed_error]])
-    observation = full / _SCALES if normalize else full
+    scales = _SCALES.copy()
+    scales[-1] = speed_error_scale_m_per_s
+    observation = full / scales if normalize else full
     if robot is not None:
         body = np.array([robot.leg_rest_length_m, robot.mass_kg], dtype=np.float64)
         observation = np.concatenate([observation, body / _ROBOT_SCALES if normalize else body])
@@ -213,7 +224,8 @@ class TMMResidualWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
     def _observe(self, base_observation: np.ndarray) -> np.ndarray:
         self._tmm_action = self.tmm.predict(base_observation)[0].astype(np.float64)
         robot = self.tmm.robot if self.config.observe_robot else None
-        return residual_observation(base_observation, self._tmm_action, self.normalize_observation, robot)
+        return residual_observation(base_observation, self._tmm_action, self.normalize_observation, robot,
+                                    self.config.speed_error_scale_m_per_s)
 
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         observation, info = self.env.reset(seed=seed, options=options)

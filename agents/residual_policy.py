@@ -77,7 +77,8 @@ class ResidualPolicy(Policy):
         """TMM's action on the base env's ``observation`` corrected by the model's residual (float32 SI action)."""
         tmm_action = self.tmm.act(observation)
         robot = self.tmm.robot if self.config.observe_robot else None
-        features = residual_observation(observation, tmm_action, self.normalize_observation, robot)
+        features = residual_observation(observation, tmm_action, self.normalize_observation, robot,
+                                        self.config.speed_error_scale_m_per_s)
         residual, _ = self.model.predict(features, deterministic=deterministic)
         return residual_to_action(np.asarray(residual).reshape(2), tmm_action, self.config).astype(np.float32)
 
