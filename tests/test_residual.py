@@ -9,7 +9,7 @@ import pytest
 import slip_env  # noqa: F401
 from agents.residual import RESIDUAL_OBSERVATION_SIZE, ResidualConfig, TMMResidualWrapper, residual_to_action
 from baselines.policies import ClosedFormPolicy
-from slip_model.observation import OBSERVATION_SIZE
+from slip_model.observation import FORWARD_SPEED, OBSERVATION_SIZE, TARGET_SPEED
 
 
 def make_env(**kwargs) -> TMMResidualWrapper:
@@ -41,6 +41,25 @@ def test_a_relative_angle_residual_reaches_a_fraction_of_tmms_angle_by_hand() ->
         0.3 + math.radians(1.0) + 0.03)
     with pytest.raises(ValueError, match="angle_scale_fraction must be in"):
         ResidualConfig(angle_scale_fraction=1.0)
+
+
+def test_the_speed_error_input_is_divided_by_its_configured_scale() -> None:
+    config = ResidualConfig(speed_error_scale_m_per_s=0.2)
+    wrapped = make_env(normalize_observation=True, config={"speed_error_scale_m_per_s": 0.2})
+    default = make_env(normalize_observation=True)
+    raw = make_env(normalize_observation=False)
+    observations = [env.reset(seed=5)[0] for env in (wrapped, default, raw)]
+    # raw: the speed error in m/s, target minus forward speed (by hand from the base observation's elements).
+    speed_error = observations[2][TARGET_SPEED] - observations[2][FORWARD_SPEED]
+    assert observations[2][-1] == pytest.approx(speed_error, rel=1e-6) and abs(speed_error) > 1e-3
+    assert observations[0][-1] == pytest.approx(speed_error / 0.2, rel=1e-5)
+    assert observations[1][-1] == pytest.approx(speed_error / 1.0, rel=1e-5)
+    np.testing.assert_array_equal(observations[0][:-1], observations[1][:-1])  # only that element changes
+    assert config.speed_error_scale_m_per_s == 0.2
+    with pytest.raises(ValueError, match="speed_error_scale_m_per_s must be in"):
+        ResidualConfig(speed_error_scale_m_per_s=0.0)
+    for env in (wrapped, default, raw):
+        env.close()
 
 
 def test_zero_residual_follows_tmm_exactly() -> None:
