@@ -20,8 +20,9 @@ TMM plans for follows (leg rest length, sprung mass): one residual for a family 
 uses) every element is divided by a fixed reference scale (:data:`OBSERVATION_SCALES`), so the
 network sees values of order one without running statistics that would have to ship with a model.
 
-``info`` gains ``tmm_stiffness``, ``tmm_touchdown_angle``, ``residual`` (the clipped ``a``) and
-``residual_clipped``.
+``info`` gains ``tmm_stiffness``, ``tmm_touchdown_angle``, ``residual`` (the clipped ``a``),
+``residual_clipped`` and ``residual_cost`` (what :attr:`ResidualConfig.residual_cost_weight` took off the
+reward; 0 by default).
 
 ``SlipHopperResidual-v0`` (registered by :mod:`slip_env` with the entry point
 ``agents.residual:make_residual_env``) is this wrapper on ``SlipHopper-v0``.
@@ -103,6 +104,10 @@ class ResidualConfig:
     Why a key: at the default 1 m/s a 0.05 m/s error is an input of 0.05, and the shipped generalist's
     residual answered 0.1 m/s of error with 0.2 deg of angle where 1.5 deg moves the speed 0.1 m/s at
     1 m/s (``docs/design.md``).
+
+    ``residual_cost_weight``: a cost on the residual itself, ``weight * mean(a**2)`` per hop taken off the
+    reward (``info["residual_cost"]``). Why: where the reward is flat near TMM's action, nothing else holds
+    the residual at zero; with a cost it corrects only where that pays. 0 (the default): no cost.
     """
 
     stiffness_scale: Real = 0.3
@@ -110,6 +115,7 @@ class ResidualConfig:
     angle_scale_fraction: Real = 0.0
     observe_robot: Flag = False
     speed_error_scale_m_per_s: Real = 1.0
+    residual_cost_weight: Real = 0.0
 
     def __post_init__(self) -> None:
         require(0 <= self.stiffness_scale < 1, "stiffness_scale must be in [0, 1) so the stiffness stays positive")
@@ -117,6 +123,7 @@ class ResidualConfig:
         require(0 <= self.angle_scale_fraction < 1,
                 "angle_scale_fraction must be in [0, 1) so the angle keeps TMM's sign")
         require(0 < self.speed_error_scale_m_per_s <= 10, "speed_error_scale_m_per_s must be in (0, 10]")
+        require(0 <= self.residual_cost_weight <= 10, "residual_cost_weight must be in [0, 10]")
 
     @property
     def angle_scale_rad(self) -> float:
@@ -177,7 +184,8 @@ class TMMResidualWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
 
     Action space: ``Box(-1, 1, (2,), float32)``. Observation space: ``Box(-inf, inf, (13,), float32)``,
     ``(15,)`` with ``observe_robot``.
-    Reward, termination and truncation are the base env's.
+    Reward: the base env's minus ``config.residual_cost_weight * mean(a**2)`` (the clipped residual; 0 by
+    default). Termination and truncation are the base env's.
 
     ``env`` must take SI actions (``SlipHopper-v0`` with ``normalize_actions=False``, the default), else
     ``ValueError``. ``config`` (:class:`ResidualConfig`) and ``gains`` (:class:`PolicyConfig`, TMM's foot
@@ -246,9 +254,11 @@ class TMMResidualWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
         tmm_action = self._tmm_action.copy()
         base_action = residual_to_action(clipped, tmm_action, self.config)
         observation, reward, terminated, truncated, info = self.env.step(base_action.astype(np.float32))
+        residual_cost = self.config.residual_cost_weight * float(np.mean(clipped**2))
         info = dict(info, tmm_stiffness=float(tmm_action[0]), tmm_touchdown_angle=float(tmm_action[1]),
-                    residual=clipped, residual_clipped=bool(np.any(clipped != residual)))
-        return self._observe(observation), reward, terminated, truncated, info
+                    residual=clipped, residual_clipped=bool(np.any(clipped != residual)),
+                    residual_cost=residual_cost)
+        return self._observe(observation), float(reward) - residual_cost, terminated, truncated, info
 
 
 def make_residual_env(

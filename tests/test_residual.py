@@ -62,6 +62,27 @@ def test_the_speed_error_input_is_divided_by_its_configured_scale() -> None:
         env.close()
 
 
+def test_a_residual_cost_comes_off_the_base_reward_by_hand() -> None:
+    costed = make_env(config={"residual_cost_weight": 0.5})
+    base = gym.make("SlipHopper-v0")
+    costed.reset(seed=7)
+    base.reset(seed=7)
+    for residual in ([0.4, -0.3], [2.0, 0.0]):  # the second is clipped to [1, 0] before it is costed
+        tmm_action = costed._tmm_action.copy()
+        action = np.array(residual, dtype=np.float32)
+        _, reward, _, _, info = costed.step(action)
+        si_action = residual_to_action(action, tmm_action, costed.config).astype(np.float32)
+        _, base_reward, _, _, _ = base.step(si_action)
+        clipped = np.clip(action.astype(np.float64), -1.0, 1.0)
+        expected_cost = 0.5 * (clipped[0] ** 2 + clipped[1] ** 2) / 2
+        assert info["residual_cost"] == pytest.approx(expected_cost, rel=1e-6)
+        assert reward == pytest.approx(base_reward - expected_cost, rel=1e-9, abs=1e-9)
+    with pytest.raises(ValueError, match="residual_cost_weight must be in"):
+        ResidualConfig(residual_cost_weight=-0.1)
+    costed.close()
+    base.close()
+
+
 def test_zero_residual_follows_tmm_exactly() -> None:
     wrapped = make_env(normalize_observation=False)
     base = gym.make("SlipHopper-v0")
