@@ -18,6 +18,7 @@ from agents.residual import ResidualConfig, residual_observation, residual_to_ac
 from baselines.policies import ClosedFormPolicy, PolicyConfig
 from baselines.protocol import Policy, env_robot_and_strategy, require_si_actions
 from slip_common.config import ConfigError, load_section
+from slip_model.params import RobotConfig
 
 PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 
@@ -73,11 +74,14 @@ class ResidualPolicy(Policy):
         """TMM's plan for the last hop (its desired stance time is what the residual corrects around)."""
         return self.tmm.last_decision
 
+    def observed_robot(self) -> RobotConfig | None:
+        """The robot the residual's observation carries: the one TMM plans for, or None without ``observe_robot``."""
+        return self.tmm.robot if self.config.observe_robot else None
+
     def act(self, observation: np.ndarray, deterministic: bool = True) -> np.ndarray:
         """TMM's action on the base env's ``observation`` corrected by the model's residual (float32 SI action)."""
         tmm_action = self.tmm.act(observation)
-        robot = self.tmm.robot if self.config.observe_robot else None
-        features = residual_observation(observation, tmm_action, self.normalize_observation, robot,
+        features = residual_observation(observation, tmm_action, self.normalize_observation, self.observed_robot(),
                                         self.config.speed_error_scale_m_per_s)
         residual, _ = self.model.predict(features, deterministic=deterministic)
         return residual_to_action(np.asarray(residual).reshape(2), tmm_action, self.config).astype(np.float32)

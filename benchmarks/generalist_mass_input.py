@@ -17,13 +17,16 @@ import argparse
 import dataclasses
 
 import gymnasium as gym
-import numpy as np
 
 import slip_env  # noqa: F401  (registers SlipHopper-v0)
-from agents.residual import residual_observation, residual_to_action
+from agents.residual_policy import ResidualPolicy
 from baselines.registry import make_policy
+from evaluation.shared.episode import run_episode
+from evaluation.shared.metrics import speed_rmse_settled
 from slip_env.config import load_hopper_config
+from slip_env.profiles import ConstantProfile
 from slip_env.robot_family import SIMILAR_LEG_LENGTHS, similar_robot_overrides
+from slip_model.params import RobotConfig
 
 HOPS = 20
 SETTLE_HOPS = 6
@@ -31,29 +34,22 @@ ROBOTS = ((0.6, 60.0), (0.6, 75.0))  # (leg rest length m, body mass kg)
 SHOWN_SPRUNG_MASSES_KG = (20.0, 35.0, 50.0)
 
 
-def settled_rmse(env: gym.Env, policy, speed_m_per_s: float, shown_sprung_mass_kg: float | None,
-                 use_residual: bool) -> tuple[float, bool]:
-    """Settled speed RMSE (m/s) of one episode and whether it fell; ``shown_sprung_mass_kg`` replaces the
-    robot's mass in the residual's observation only."""
-    observation, _ = env.reset(seed=0, options={"target_speed": speed_m_per_s})
-    policy.reset()
-    shown = policy.tmm.robot if shown_sprung_mass_kg is None else dataclasses.replace(
-        policy.tmm.robot, mass_kg=shown_sprung_mass_kg)
-    speeds, fell = [], False
-    for _ in range(HOPS):
-        tmm_action = policy.tmm.act(observation)
-        action = tmm_action
-        if use_residual:
-            features = residual_observation(observation, tmm_action, True, shown,
-                                            policy.config.speed_error_scale_m_per_s)
-            residual, _ = policy.model.predict(features, deterministic=True)
-            action = residual_to_action(np.asarray(residual).reshape(2), tmm_action, policy.config)
-        observation, _, fell, _, info = env.step(np.asarray(action, dtype=np.float32))
-        speeds.append(info["forward_speed"])
-        if fell:
-            break
-    errors = np.array(speeds[SETTLE_HOPS:]) - speed_m_per_s
-    return float(np.sqrt(np.mean(errors**2))) if errors.size else float("nan"), bool(fell)
+class ShownMassPolicy(ResidualPolicy):
+    """``policy`` whose residual is shown ``sprung_mass_kg`` instead of the robot's; TMM plans for the robot."""
+
+    def __init__(self, policy: ResidualPolicy, sprung_mass_kg: float) -> None:
+        super().__init__(policy.model, policy.config, policy.tmm, policy.normalize_observation)
+        self.sprung_mass_kg = sprung_mass_kg
+
+    def observed_robot(self) -> RobotConfig:
+        return dataclasses.replace(self.tmm.robot, mass_kg=self.sprung_mass_kg)
+
+
+def settled_rmse(env: gym.Env, policy, speed_m_per_s: float) -> tuple[float, bool]:
+    """Settled speed RMSE (m/s) of one sweep-like cell and whether it fell."""
+    columns, termination = run_episode(env, policy, ConstantProfile(speed_m_per_s, HOPS), seed=0)
+    rmse = speed_rmse_settled(columns["forward_speed"], columns["target_speed"], SETTLE_HOPS)
+    return rmse, termination is not None
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -63,14 +59,14 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     for leg, mass in ROBOTS:
         env = gym.make("SlipHopper-v0", **similar_robot_overrides(load_hopper_config(), leg, mass, SIMILAR_LEG_LENGTHS))
-        policy = make_policy("ppo-generalist", env, model_path=args.model)
-        cells = [("tmm", None, False), ("generalist", None, True)]
-        cells += [(f"told {m:.0f} kg", m, True) for m in SHOWN_SPRUNG_MASSES_KG]
+        generalist = make_policy("ppo-generalist", env, model_path=args.model)
+        cells = [("tmm", generalist.tmm), ("generalist", generalist)]
+        cells += [(f"told {m:.0f} kg", ShownMassPolicy(generalist, m)) for m in SHOWN_SPRUNG_MASSES_KG]
         figures = []
-        for label, shown, use_residual in cells:
-            rmse, fell = settled_rmse(env, policy, args.speed, shown, use_residual)
+        for label, policy in cells:
+            rmse, fell = settled_rmse(env, policy, args.speed)
             figures.append(f"{label} {rmse:.3f}{' FELL' if fell else ''}")
-        print(f"{leg} m / {mass:.0f} kg (sprung {policy.tmm.robot.mass_kg:.1f} kg) at {args.speed} m/s, "
+        print(f"{leg} m / {mass:.0f} kg (sprung {generalist.tmm.robot.mass_kg:.1f} kg) at {args.speed} m/s, "
               f"settled RMSE (m/s): " + "; ".join(figures))
         env.close()
     return 0
