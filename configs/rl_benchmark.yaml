@@ -3,9 +3,9 @@
 rl_benchmark:
   learners: [ppo-residual, ppo-scratch, sac-residual]
   seeds: 5                     # per learner, from its ppo.seed (1000, 1001, ...)
-  total_timesteps: 6144        # hops a run (one env step is one hop), every learner (36 min on 2 cores in all: README)
-  eval_every_steps: 1024       # validation evaluations (the learning curves' points, the best-model choice)
-  max_wall_time_s: 3600.0      # a safety net only: the budget is in hops
+  total_timesteps: 23040       # hops a run (one env step is one hop), every learner: the shipped model's budget
+  eval_every_steps: 2048       # validation evaluations (the learning curves' points, the best-model choice)
+  max_wall_time_s: 36000.0     # a safety net only: the budget is in hops
   profiles: [paper, ultra, braking]
   test_seeds: [0, 1, 2]
   bootstrap_samples: 2000      # rliable stratified bootstrap
