@@ -26,8 +26,9 @@ import numpy as np
 from numba import njit
 
 from slip_env import controller as law
-from slip_env import hop_record, mujoco_native
+from slip_env import hop_loads, hop_record, mujoco_native
 from slip_env.controller import ASCENT, COMPRESSION, DESCENT, LOADED_COMPRESSION_M, REBOUND
+from slip_env.hop_loads import accumulate_loads, record_hop_work, record_stance_loads, reset_loads
 from slip_env.hop_record import MEASUREMENT_FIELDS, TERMINATION_CODES, initial_values
 from slip_env.mujoco_native import MujocoViews, mj_step
 from slip_model.numba_cache import drop_stale_cache
@@ -60,6 +61,9 @@ LOOP_PARAMS = np.dtype(
         ("foot_geom", "i8"),
         ("foot_radius_m", "f8"),
         ("contact_sensor", "i8"),
+        ("grf_sensor", "i8"),
+        ("weight_n", "f8"),
+        ("impact_window_s", "f8"),
         ("fall_height_m", "f8"),
         ("fall_pitch_rad", "f8"),
         ("foot_slip_max_m", "f8"),
@@ -102,6 +106,19 @@ HOP_STATE = np.dtype(
         ("running_max_compression_m", "f8"),
         ("running_peak_force_n", "f8"),
         ("running_max_slip_m", "f8"),
+        # the hop's loads and work (slip_env.hop_loads), from the apex it started at
+        ("start_x_m", "f8"),
+        ("first_contact_time_s", "f8"),
+        ("running_peak_vertical_grf_n", "f8"),
+        ("running_peak_horizontal_grf_n", "f8"),
+        ("running_impact_n", "f8"),
+        ("running_vertical_impulse_n_s", "f8"),
+        ("running_horizontal_impulse_n_s", "f8"),
+        ("running_leg_positive_work_j", "f8"),
+        ("running_leg_negative_work_j", "f8"),
+        ("running_hip_positive_work_j", "f8"),
+        ("running_hip_negative_work_j", "f8"),
+        ("running_damping_work_j", "f8"),
         # the measurements
         *MEASUREMENT_FIELDS,
     ]
@@ -183,8 +200,9 @@ def _in_contact(lp, v: MujocoViews) -> bool:
 
 
 @njit(cache=True)
-def _step(p, h, v: MujocoViews, steps: int) -> None:
-    """``steps`` physics steps at the model's timestep, the clock kept as MuJoCo keeps ``d.time``.
+def _step(p, lp, h, v: MujocoViews, steps: int) -> None:
+    """``steps`` physics steps at the model's timestep, the clock kept as MuJoCo keeps ``d.time``; each
+    step's forces and work are added to the hop's loads (:func:`slip_env.hop_loads.accumulate_loads`).
 
     A push due (:func:`start_hop`) is applied within one step, whatever the step size: a force of
     ``impulse / dt`` on the torso for exactly that step of known ``dt``, then zero again.
@@ -199,6 +217,7 @@ def _step(p, h, v: MujocoViews, steps: int) -> None:
             h.push_applied_impulse_n_s = h.push_impulse_n_s
         else:
             mj_step(v.model_address, v.data_address)
+        accumulate_loads(p, lp, h, v, dt, h.time_s)
         h.time_s += dt
     h.physics_steps += steps
 
@@ -248,7 +267,7 @@ def on_touchdown(p, lp, c, h, v: MujocoViews) -> None:
 @njit(cache=True)
 def flight_advance(p, lp, c, h, v: MujocoViews) -> bool:
     """Flight: the planned advance, then touchdown, apex or termination; True = the hop is over."""
-    _step(p, h, v, h.pending_steps)
+    _step(p, lp, h, v, h.pending_steps)
     if h.phase == DESCENT:
         if _in_contact(lp, v):
             on_touchdown(p, lp, c, h, v)
@@ -259,6 +278,9 @@ def flight_advance(p, lp, c, h, v: MujocoViews) -> bool:
         # back as an apex (its observation would overflow float32).
         if h.termination == NO_TERMINATION and (has_unstable_warning(v) or not state_is_finite(v)):
             h.termination = UNSTABLE
+        if h.termination == NO_TERMINATION:
+            h.hop_duration_s = h.time_s - h.start_time_s
+            record_hop_work(p, lp, h, v)
         return True
     if h.termination == NO_TERMINATION and h.period_due:
         h.termination = termination(p, lp, h, v)
@@ -266,11 +288,12 @@ def flight_advance(p, lp, c, h, v: MujocoViews) -> bool:
 
 
 @njit(cache=True)
-def on_liftoff(p, c, h, detector, liftoff_qpos: np.ndarray, v: MujocoViews) -> None:
+def on_liftoff(p, lp, c, h, detector, liftoff_qpos: np.ndarray, v: MujocoViews) -> None:
     """Record the stance in the hop's measurements at the liftoff the detector confirmed."""
     # The confirming absence is the liftoff itself, not a dropout.
     h.contact_dropouts = h.stance_steps_without_contact - detector.steps_without_contact
     h.stance_time_s = detector.liftoff_time_s - h.touchdown_time_s
+    record_stance_loads(lp, h)
     h.liftoff_angle_rad = liftoff_qpos[p.qpos_pitch] + liftoff_qpos[p.qpos_hip]
     h.max_compression_m = h.running_max_compression_m
     h.peak_leg_force_n = h.running_peak_force_n
@@ -288,7 +311,7 @@ _STANCE_GOES_ON, _STANCE_PASS_OVER, _STANCE_HOP_OVER = 0, 1, 2
 def stance_step(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: np.ndarray, v: MujocoViews) -> int:
     """One stance physics step and its bookkeeping: contact, compression, force, slip, the phase
     events (maximum compression, thrust on and off, liftoff) and the checks; a ``_STANCE_*`` code."""
-    _step(p, h, v, 1)
+    _step(p, lp, h, v, 1)
     qpos = v.qpos
     in_contact = _in_contact(lp, v)
     compression = qpos[p.qpos_leg]
@@ -327,7 +350,7 @@ def stance_step(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: n
             liftoff_qpos,
             liftoff_qvel,
         ):
-            on_liftoff(p, c, h, detector, liftoff_qpos, v)
+            on_liftoff(p, lp, c, h, detector, liftoff_qpos, v)
             h.phase = ASCENT
     if h.running_max_slip_m > lp.foot_slip_max_m:
         h.foot_slip_m = h.running_max_slip_m
@@ -365,6 +388,7 @@ def hop_kernel(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: np
     if h.resume == RESUME_START:
         law.on_apex(p, c, v, h.stiffness_n_per_m, h.touchdown_angle_rad)
         law.liftoff_reset(detector)
+        reset_loads(p, h, v)
         h.resume = RESUME_TOP
     while True:
         if h.resume == RESUME_TOP:
@@ -407,5 +431,5 @@ def hop_kernel(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: np
 
 # The loop calls the controller's compiled laws and MuJoCo, and takes its termination codes from hop_record:
 # its cache follows those files and MuJoCo's version.
-drop_stale_cache(globals(), depends_on=[law.__file__, mujoco_native.__file__, hop_record.__file__],
+drop_stale_cache(globals(), depends_on=[law.__file__, mujoco_native.__file__, hop_record.__file__, hop_loads.__file__],
                  key=mujoco_native.CACHE_KEY)

@@ -88,6 +88,39 @@ MEASUREMENTS: tuple[Measurement, ...] = (
                 dtype="i8", initial=0, read=int, python_type=int),
     Measurement("termination", "termination", "name", "the termination's name (Episode End), None if the hop did not "
                 "end the episode", dtype="i8", initial=0, read=termination_name, python_type="str | None"),
+    Measurement("peak_vertical_grf_n", "peak_vertical_grf_n", "N",
+                "the floor's largest vertical force on the foot in the stance after the landing transient (the "
+                "active peak, the spring's; the transient's own peak is ``touchdown_impact_n``)"),
+    Measurement("peak_grf_body_weights", "peak_grf_body_weights", "BW",
+                "``peak_vertical_grf_n`` in body weights (the whole robot's mass x g)"),
+    Measurement("touchdown_impact_n", "touchdown_impact_n", "N",
+                "the largest vertical force of the landing transient: the first 10 contact time constants after "
+                "the foot meets the floor (1 ms by default), while the soft contact stops the unsprung shank and "
+                "foot; its height scales with the contact's stiffness, its impulse is the foot's momentum"),
+    Measurement("peak_horizontal_grf_n", "peak_horizontal_grf_n", "N",
+                "the floor's largest horizontal force on the foot (magnitude) after the landing transient"),
+    Measurement("mean_vertical_grf_n", "mean_vertical_grf_n", "N",
+                "``vertical_impulse_n_s / stance_time``: the stance-averaged vertical force"),
+    Measurement("vertical_impulse_n_s", "vertical_impulse_n_s", "N s",
+                "the floor's vertical impulse on the foot over the stance (its landing transient included)"),
+    Measurement("horizontal_impulse_n_s", "horizontal_impulse_n_s", "N s",
+                "the floor's horizontal impulse on the foot over the stance, + = forward (propulsive)"),
+    Measurement("hop_duration_s", "hop_duration_s", "s", "apex to apex"),
+    Measurement("hop_distance_m", "hop_distance_m", "m", "the body's travel in x, apex to apex"),
+    Measurement("leg_positive_work_j", "leg_positive_work_j", "J",
+                "over the hop, the positive work of the leg's spring and actuator (flight servo, thrust) on the "
+                "prismatic joint: the integral of max(force x velocity, 0)"),
+    Measurement("leg_negative_work_j", "leg_negative_work_j", "J",
+                "over the hop, their negative work (<= 0): the integral of min(force x velocity, 0)"),
+    Measurement("hip_positive_work_j", "hip_positive_work_j", "J", "over the hop, the hip motor's positive work"),
+    Measurement("hip_negative_work_j", "hip_negative_work_j", "J", "over the hop, the hip motor's negative work (<= 0)"),
+    Measurement("damping_work_j", "damping_work_j", "J",
+                "over the hop, the work of the joints' viscous damping (<= 0): energy the robot itself dissipates"),
+    Measurement("cost_of_transport", "cost_of_transport", "1",
+                "mechanical: ``(leg_positive_work_j + hip_positive_work_j) / (m g hop_distance_m)``, m the whole "
+                "robot's mass; positive work because an actuator that emulates the spring pays for the work it "
+                "does and gets nothing back for the work done on it (no regeneration); NaN if the hop did not "
+                "travel forward"),
     Measurement("push_impulse_n_s", "push_applied_impulse_n_s", "N s",
                 "the push this hop applied (slip_env.disturbances), signed along x, 0.0 = none", initial=0.0),
     Measurement("push_time_s", "push_applied_time_s", "s",

@@ -82,6 +82,7 @@ class HopperIndices:
     torso_body: int
     camera: int
     foot_contact_sensor: int
+    foot_grf_sensor: int
 
     @classmethod
     def of(cls, model: mujoco.MjModel) -> HopperIndices:
@@ -114,4 +115,5 @@ class HopperIndices:
             torso_body=named(mujoco.mjtObj.mjOBJ_BODY, "torso"),
             camera=named(mujoco.mjtObj.mjOBJ_CAMERA, "side_track"),
             foot_contact_sensor=int(model.sensor_adr[named(mujoco.mjtObj.mjOBJ_SENSOR, "foot_contact")]),
+            foot_grf_sensor=int(model.sensor_adr[named(mujoco.mjtObj.mjOBJ_SENSOR, "foot_grf")]),
         )

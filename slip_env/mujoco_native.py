@@ -141,6 +141,10 @@ class MujocoViews(NamedTuple):
     qpos: np.ndarray
     qvel: np.ndarray
     ctrl: np.ndarray
+    actuator_force: np.ndarray
+    actuator_velocity: np.ndarray
+    qfrc_spring: np.ndarray
+    dof_damping: np.ndarray
     geom_xpos: np.ndarray
     sensordata: np.ndarray
     energy: np.ndarray
@@ -163,6 +167,10 @@ def views_of(model: mujoco.MjModel, data: mujoco.MjData) -> MujocoViews:
         qpos=data.qpos,
         qvel=data.qvel,
         ctrl=data.ctrl,
+        actuator_force=data.actuator_force,
+        actuator_velocity=data.actuator_velocity,
+        qfrc_spring=data.qfrc_spring,
+        dof_damping=model.dof_damping,
         geom_xpos=data.geom_xpos,
         sensordata=data.sensordata,
         energy=data.energy,

@@ -17,7 +17,7 @@ import mujoco
 import numpy as np
 
 from slip_env import controller as law
-from slip_env import hop_kernel, mujoco_native
+from slip_env import hop_kernel, hop_loads, mujoco_native
 from slip_env.config import ControllerConfig, EnvConfig, HopperConfig
 from slip_env.hop_kernel import HOP_FRAME, HOP_SET_TIMESTEP, HOP_STATE, LOOP_PARAMS
 from slip_env.hop_record import HopMeasurement
@@ -102,6 +102,9 @@ class HopSimulator:
             "foot_geom": self.ids.foot_geom,
             "foot_radius_m": float(self.model.geom_size[self.ids.foot_geom][0]),
             "contact_sensor": self.ids.foot_contact_sensor,
+            "grf_sensor": self.ids.foot_grf_sensor,
+            "weight_n": float(mujoco.mj_getTotalmass(self.model)) * self.hopper.gravity_m_per_s2,
+            "impact_window_s": hop_loads.IMPACT_WINDOW_TIMECONSTANTS * self.hopper.contact_timeconst_s,
             "fall_height_m": cfg.fall_height_m,
             "fall_pitch_rad": cfg.fall_pitch_rad,
             "foot_slip_max_m": cfg.foot_slip_max_m,

@@ -63,5 +63,8 @@
     <!-- contacts of the foot found in the step (the foot and the floor are the only colliding geoms, so
          this is d.ncon): an array the compiled hop loop reads, where d.ncon is a struct field -->
     <contact name="foot_contact" geom1="foot" data="found" num="1"/>
+    <!-- the floor's force on the foot, world frame (x, y, z), summed over the foot's contacts: zero in
+         flight; the ground reaction force of the hop measurements -->
+    <contact name="foot_grf" geom1="floor" geom2="foot" data="force" reduce="netforce" num="1"/>
   </sensor>
 </mujoco>
