@@ -67,6 +67,7 @@ env:
   reward_height_weight: 0.2
   reward_height_scale_m: 0.05
   reward_alive_weight: 0.1
+  energy_cost_weight: 0.0    # reward_energy = -weight x the hop's positive actuator work / (m g L0); 0 = off
   termination_penalty: 10.0
   fall_height_m: 0.3
   fall_pitch_rad: 0.8

@@ -113,6 +113,7 @@ ENV_BOUNDS: Bounds = {
     "reward_height_weight": (0.0, 1e6, False),
     "reward_height_scale_m": (0.0, 1e6, True),
     "reward_alive_weight": (0.0, 1e6, False),
+    "energy_cost_weight": (0.0, 1e6, False),
     "termination_penalty": (0.0, 1e6, False),
     "fall_height_m": (0.0, 10.0, True),
     "fall_pitch_rad": (0.0, math.pi, True),
@@ -321,6 +322,7 @@ class EnvConfig:
     reward_height_weight: Real = 0.2
     reward_height_scale_m: Real = 0.05
     reward_alive_weight: Real = 0.1
+    energy_cost_weight: Real = 0.0
     termination_penalty: Real = 10.0
     fall_height_m: Real = 0.3
     fall_pitch_rad: Real = 0.8
@@ -365,6 +367,7 @@ class EnvConfig:
             "reward_sweep_weight",
             "reward_height_weight",
             "reward_alive_weight",
+            "energy_cost_weight",
             "termination_penalty",
         ):
             require(getattr(self, name) >= 0, f"{name} must be >= 0, got {getattr(self, name)}")

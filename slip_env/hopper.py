@@ -73,6 +73,7 @@ ENV_INFO: tuple[InfoEntry, ...] = (
     InfoEntry("reward_height", "reward", "the apex-height reward term"),
     InfoEntry("reward_alive", "reward", "the alive reward term"),
     InfoEntry("reward_termination", "reward", "minus the termination penalty on a terminating hop, else 0"),
+    InfoEntry("reward_energy", "reward", "minus the energy cost of the hop (0 with the default energy_cost_weight)"),
     InfoEntry("x_position", "m", "of the body at the new apex"),
     InfoEntry("body_pitch", "rad", "at the new apex"),
     InfoEntry("ground_height_m", "m", "the floor this hop landed on (slip_env.disturbances; 0 when off)"),
@@ -177,8 +178,13 @@ class SlipHopperEnv(gym.Env):
     - ``reward_height = reward_height_weight * exp(-((h - apex_height_target_m) / reward_height_scale_m)^2)``.
     - ``reward_alive = reward_alive_weight`` for a hop that did not end the episode.
     - ``reward_termination = -termination_penalty`` on a terminating hop, else 0.
+    - ``reward_energy = -energy_cost_weight * (leg_positive_work_j + hip_positive_work_j) / (m g L0)``
+      (``m`` the whole robot's mass, ``L0`` the leg's rest length): the hop's positive actuator work in
+      units of lifting the robot by one leg length, the per-hop integral of the actuator-power
+      penalties of MuJoCo Playground's locomotion envs; finite whatever the hop's travel, unlike the
+      cost of transport. Off by default (weight 0), so the reward is the other five terms.
 
-    A terminated hop earns no speed, sweep or height reward. ``reward`` is the sum of the five.
+    A terminated hop earns no speed, sweep, height or energy term. ``reward`` is the sum of the six.
 
     ## Starting State
     At a flight apex: body at ``apex_height_target_m``, level and still in pitch, moving forward at
@@ -653,6 +659,7 @@ class SlipHopperEnv(gym.Env):
                 "reward_height": 0.0,
                 "reward_alive": 0.0,
                 "reward_termination": -cfg.termination_penalty,
+                "reward_energy": 0.0,
             }
         speed_error = (hop.forward_speed - target) / cfg.reward_speed_scale_m_per_s
         sweep = hop.touchdown_angle + hop.liftoff_angle
@@ -664,7 +671,16 @@ class SlipHopperEnv(gym.Env):
             "reward_height": cfg.reward_height_weight * math.exp(-(height_error**2)),
             "reward_alive": cfg.reward_alive_weight,
             "reward_termination": 0.0,
+            "reward_energy": self._energy_cost(hop),
         }
+
+    def _energy_cost(self, hop: HopMeasurement) -> float:
+        """``reward_energy`` of a hop that did not end the episode (Rewards); 0.0 when the weight is 0."""
+        weight = self.config.env.energy_cost_weight
+        if weight == 0.0:
+            return 0.0
+        work_scale_j = self.sim.weight_n * self.config.hopper.leg_rest_length_m
+        return -weight * (hop.leg_positive_work_j + hop.hip_positive_work_j) / work_scale_j
 
     def _info(
         self,

@@ -83,6 +83,8 @@ class HopSimulator:
         self.controller_params = law.controller_params(controller, hopper, self.ids)
         #: What the controller remembers (:data:`slip_env.controller.CONTROLLER_STATE`), one row.
         self.controller_state = law.new_controller_state()
+        #: The whole robot's weight, N (total mass x g): the unit of ``peak_grf_body_weights``.
+        self.weight_n = float(mujoco.mj_getTotalmass(self.model)) * hopper.gravity_m_per_s2
         self.loop_params = self._loop_params()
         self.hop_state = np.zeros(1, HOP_STATE)
         self.liftoff_state = np.zeros(1, law.LIFTOFF_STATE)
@@ -103,7 +105,7 @@ class HopSimulator:
             "foot_radius_m": float(self.model.geom_size[self.ids.foot_geom][0]),
             "contact_sensor": self.ids.foot_contact_sensor,
             "grf_sensor": self.ids.foot_grf_sensor,
-            "weight_n": float(mujoco.mj_getTotalmass(self.model)) * self.hopper.gravity_m_per_s2,
+            "weight_n": self.weight_n,
             "impact_window_s": hop_loads.IMPACT_WINDOW_TIMECONSTANTS * self.hopper.contact_timeconst_s,
             "fall_height_m": cfg.fall_height_m,
             "fall_pitch_rad": cfg.fall_pitch_rad,

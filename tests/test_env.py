@@ -196,6 +196,7 @@ def test_each_reward_term_is_its_hand_value() -> None:
             "reward_height": 0.2 * math.exp(-(((h - 0.7) / 0.05) ** 2)),
             "reward_alive": 0.1,
             "reward_termination": 0.0,
+            "reward_energy": 0.0,  # energy_cost_weight 0 by default
         }
         for name, value in hand.items():
             assert info[name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
@@ -209,7 +210,7 @@ def test_each_reward_term_is_its_hand_value() -> None:
     assert terminated
     assert {k: v for k, v in info.items() if k.startswith("reward_")} == {
         "reward_speed": 0.0, "reward_sweep": 0.0, "reward_height": 0.0, "reward_alive": 0.0,
-        "reward_termination": -10.0,
+        "reward_termination": -10.0, "reward_energy": 0.0,
     }
     assert reward == -10.0
 
