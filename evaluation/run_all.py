@@ -20,6 +20,7 @@ from pathlib import Path
 from evaluation.runs.config import load_evaluation_file
 from evaluation.runs.evaluate import DEFAULT_CONFIG, ENV_SECTIONS, evaluate
 from evaluation.runs.report import metrics_table
+from evaluation.shared.metrics import LOAD_METRIC_NAMES
 from evaluation.study.study_config import load_study_inputs
 from slip_common.atomic_io import atomic_write_text, claim_output_dir
 from slip_common.config import (
@@ -81,7 +82,7 @@ def run(args: argparse.Namespace) -> int:
                            env_kwargs=env_overrides, resume=args.resume, progress=not args.no_progress, force=force)
         sections.append(
             f"## Evaluation: profile `{profile}`\n\n[full report](evaluation-{profile}/report.md)\n\n"
-            f"{metrics_table(metrics)}\n"
+            f"{metrics_table(metrics)}\n\nLoads and energy:\n\n{metrics_table(metrics, LOAD_METRIC_NAMES)}\n"
         )
     elapsed = time.perf_counter() - started
     stiffness_table = (out / "stiffness" / "errors.md").read_text()

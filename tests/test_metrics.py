@@ -9,6 +9,7 @@ from evaluation.shared.metrics import (
     METRIC_NAMES,
     aggregate,
     episode_metrics,
+    load_metrics,
     mean_abs_asymmetry,
     overshoot,
     segments,
@@ -151,3 +152,22 @@ def test_action_clipped_hops_counts_every_clipped_hop_including_a_falling_one() 
         "action_clipped_hops"])
     runs = [episode_metrics(log, fell=True), episode_metrics(dict(log, action_clipped=np.zeros(4)), fell=True)]
     assert aggregate(runs)["action_clipped_hops"] == {"mean": 1.0, "std": 1.0, "total": 2.0}
+
+
+def test_load_metrics_by_hand() -> None:
+    """Three hops of a 300 N robot (the third unmeasured): body weights from the N columns, medians, means."""
+    log = {
+        "peak_vertical_grf_n": np.array([900.0, 1500.0, np.nan]),
+        "peak_grf_body_weights": np.array([3.0, 5.0, np.nan]),
+        "mean_vertical_grf_n": np.array([600.0, 1200.0, np.nan]),
+        "touchdown_impact_n": np.array([3000.0, 1500.0, np.nan]),
+        "cost_of_transport": np.array([0.4, 0.6, np.nan]),
+        "leg_positive_work_j": np.array([100.0, 200.0, np.nan]),
+        "hip_positive_work_j": np.array([10.0, 30.0, np.nan]),
+    }
+    assert load_metrics(log) == {
+        "peak_grf_median": pytest.approx(4.0), "peak_grf_max": 5.0, "mean_grf_median": pytest.approx(3.0),
+        "touchdown_impact_median": pytest.approx(7.5), "cost_of_transport": pytest.approx(0.5),
+        "positive_work": pytest.approx(170.0),
+    }
+    assert all(math.isnan(v) for v in load_metrics({"forward_speed": np.ones(2)}).values())

@@ -77,11 +77,41 @@ def plot_stiffness(logs: list[RunLog], path: Path) -> None:
     fig.savefig(path, dpi=110)
 
 
+def plot_loads(logs: list[RunLog], path: Path) -> None:
+    """Loads against speed, one row per policy: peak and stance-mean vertical GRF in body weights with the
+    impulse balance's mean force ``m g T_hop / T_stance`` (the line: what any stance of that duration must
+    average), and the mechanical cost of transport."""
+    fig = Figure(figsize=(10, 3.0 * len(logs)))
+    axes = fig.subplots(len(logs), 2, squeeze=False)
+    for (grf_ax, cot_ax), log in zip(axes, logs, strict=True):
+        c = log.columns
+        speed = c["forward_speed"]
+        with np.errstate(invalid="ignore"):  # a terminating hop's NaN row is not drawn
+            weight_n = c["peak_vertical_grf_n"] / c["peak_grf_body_weights"]
+            mean_bw, balance_bw = c["mean_vertical_grf_n"] / weight_n, c["hop_duration_s"] / c["stance_time"]
+        order = np.argsort(speed)
+        grf_ax.plot(speed, c["peak_grf_body_weights"], ".", ms=3, label="peak")
+        grf_ax.plot(speed, mean_bw, ".", ms=3, label="stance mean")
+        grf_ax.plot(speed[order], balance_bw[order], "k-", lw=0.8, label="m g T_hop / T_stance")
+        grf_ax.set_ylabel("vertical GRF (BW)")
+        cot_ax.plot(speed, c["cost_of_transport"], ".", ms=3, color="tab:green")
+        cot_ax.set_ylabel("cost of transport")
+        end = f", fell ({log.termination})" if log.fell else ""
+        for ax in (grf_ax, cot_ax):
+            ax.set_title(f"{log.spec.policy}, seed {log.spec.seed}{end}", fontsize=9)
+            ax.set_xlabel("forward speed at apex (m/s)")
+            ax.grid(alpha=0.3)
+        grf_ax.legend(loc="upper left", fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+
+
 PLOTS = {
     "speed_tracking.png": plot_speed_tracking,
     "sweep_angle.png": plot_sweep_angle,
     "stance_time.png": plot_stance_time,
     "stiffness.png": plot_stiffness,
+    "loads.png": plot_loads,
 }
 
 

@@ -17,7 +17,13 @@ from pathlib import Path
 from evaluation.runs.plots import write_plots
 from evaluation.runs.run_cache import write_run_csv
 from evaluation.runs.run_spec import RunLog
-from evaluation.shared.metrics import METRIC_NAMES, MetricSettings, aggregate, episode_metrics
+from evaluation.shared.metrics import (
+    LOAD_METRIC_NAMES,
+    TRACKING_METRIC_NAMES,
+    MetricSettings,
+    aggregate,
+    episode_metrics,
+)
 from slip_common.atomic_io import atomic_directory
 
 #: How each metric is shown in the markdown table: (column header, scale, decimals).
@@ -36,6 +42,12 @@ TABLE_FORMAT: dict[str, tuple[str, float, int]] = {
     "contact_dropouts": ("contact dropouts (steps)", 1.0, 1),
     "action_clipped_hops": ("clipped actions (hops)", 1.0, 1),
     "falls": ("falls", 1.0, 2),
+    "peak_grf_median": ("peak GRF, median (BW)", 1.0, 2),
+    "peak_grf_max": ("peak GRF, max (BW)", 1.0, 2),
+    "mean_grf_median": ("stance-mean GRF, median (BW)", 1.0, 2),
+    "touchdown_impact_median": ("landing impact, median (BW)", 1.0, 2),
+    "cost_of_transport": ("cost of transport", 1.0, 3),
+    "positive_work": ("positive work (J/hop)", 1.0, 1),
 }
 
 
@@ -49,14 +61,15 @@ def compute_metrics(
     return {policy: aggregate(values) for policy, values in per_policy.items()}
 
 
-def metrics_table(metrics: dict[str, dict[str, dict[str, float]]]) -> str:
-    """Markdown table, one row per policy, ``mean ± std`` per metric."""
-    header = "| policy | " + " | ".join(TABLE_FORMAT[m][0] for m in METRIC_NAMES) + " |"
-    rule = "|---|" + "---|" * len(METRIC_NAMES)
+def metrics_table(metrics: dict[str, dict[str, dict[str, float]]],
+                  names: tuple[str, ...] = TRACKING_METRIC_NAMES) -> str:
+    """Markdown table, one row per policy, ``mean ± std`` per metric of ``names`` (the tracking metrics)."""
+    header = "| policy | " + " | ".join(TABLE_FORMAT[m][0] for m in names) + " |"
+    rule = "|---|" + "---|" * len(names)
     rows = [header, rule]
     for policy, values in metrics.items():
         cells = []
-        for name in METRIC_NAMES:
+        for name in names:
             _, scale, decimals = TABLE_FORMAT[name]
             mean, std = values[name]["mean"] * scale, values[name]["std"] * scale
             cells.append("n/a" if math.isnan(mean) else f"{mean:.{decimals}f} ± {std:.{decimals}f}")
@@ -93,6 +106,7 @@ def write_report(
         figures = "\n".join(f"![{p.stem}]({p.name})" for p in plots)
         body = (
             f"# {title}\n\n{notes}\n\n## Metrics (mean ± std over seeds)\n\n{metrics_table(metrics)}\n\n"
+            f"## Loads and energy (mean ± std over seeds)\n\n{metrics_table(metrics, LOAD_METRIC_NAMES)}\n\n"
             f"Definitions: `evaluation/shared/metrics.py`. Machine-readable: [metrics.json](metrics.json).\n\n"
             f"## Runs\n\n{runs}\n\n## Figures\n\n{figures}\n"
         )

@@ -39,6 +39,21 @@ LOG_COLUMNS: tuple[str, ...] = (
     "foot_slip",
     "reward",
     "action_clipped",
+    # loads and work (slip_env.hop_record: N, N s, J; NaN where a terminating hop did not get them)
+    "hop_duration_s",
+    "peak_vertical_grf_n",
+    "peak_grf_body_weights",
+    "mean_vertical_grf_n",
+    "touchdown_impact_n",
+    "peak_horizontal_grf_n",
+    "vertical_impulse_n_s",
+    "horizontal_impulse_n_s",
+    "leg_positive_work_j",
+    "leg_negative_work_j",
+    "hip_positive_work_j",
+    "hip_negative_work_j",
+    "damping_work_j",
+    "cost_of_transport",
 )
 
 

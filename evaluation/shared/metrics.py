@@ -13,6 +13,9 @@ A log holds one row per hop (apex to apex). The columns the metrics read:
 - ``contact_dropouts``: stance physics steps without a foot-floor contact.
 - ``action_clipped`` (0 or 1): the env clipped the hop's action to its action space (what it can and
   cannot see: the Action Space section of :class:`slip_env.hopper.SlipHopperEnv`).
+- the loads (:data:`LOAD_METRIC_NAMES`): ``peak_vertical_grf_n`` and ``peak_grf_body_weights`` (their
+  ratio is the robot's weight), ``mean_vertical_grf_n``, ``touchdown_impact_n``, ``cost_of_transport``,
+  ``leg_positive_work_j`` and ``hip_positive_work_j`` (the hop measurements of the env's Info section).
 
 Every metric is a plain function of numpy arrays, so it can be checked against hand-made logs.
 """
@@ -24,8 +27,8 @@ from collections.abc import Mapping
 
 import numpy as np
 
-#: The metric names of ``metrics.json``, in report order.
-METRIC_NAMES: tuple[str, ...] = (
+#: The tracking metrics, in report order (the report's first table).
+TRACKING_METRIC_NAMES: tuple[str, ...] = (
     "speed_rmse",
     "speed_rmse_settled",
     "steady_state_error",
@@ -41,6 +44,19 @@ METRIC_NAMES: tuple[str, ...] = (
     "action_clipped_hops",
     "falls",
 )
+#: The loads metrics (the report's loads table): peak vertical GRF in body weights (median and largest
+#: hop), the stance-averaged vertical GRF and the landing transient's peak in body weights (medians), the
+#: mechanical cost of transport and the positive actuator work per hop, J (means over hops).
+LOAD_METRIC_NAMES: tuple[str, ...] = (
+    "peak_grf_median",
+    "peak_grf_max",
+    "mean_grf_median",
+    "touchdown_impact_median",
+    "cost_of_transport",
+    "positive_work",
+)
+#: The metric names of ``metrics.json``, in report order.
+METRIC_NAMES: tuple[str, ...] = (*TRACKING_METRIC_NAMES, *LOAD_METRIC_NAMES)
 
 
 @dataclasses.dataclass(frozen=True)
@@ -186,6 +202,35 @@ def touchdown_angle_error(touchdown_angle: np.ndarray, commanded_touchdown_angle
     return (float(np.median(error)), float(np.max(error))) if error.size else (float("nan"), float("nan"))
 
 
+def load_metrics(log: Mapping[str, np.ndarray]) -> dict[str, float]:
+    """The :data:`LOAD_METRIC_NAMES` of a log's measured hops (NaN each for a log without the loads columns)."""
+    if "peak_grf_body_weights" not in log:
+        return dict.fromkeys(LOAD_METRIC_NAMES, float("nan"))
+    peak_bw = np.asarray(log["peak_grf_body_weights"], float)
+    with np.errstate(invalid="ignore"):  # a terminating hop's NaN row stays NaN and is left out below
+        # Both GRF columns of a hop are divided by the same weight: their ratio is the robot's weight, N.
+        weight_n = np.asarray(log["peak_vertical_grf_n"], float) / peak_bw
+        mean_bw = np.asarray(log["mean_vertical_grf_n"], float) / weight_n
+        impact_bw = np.asarray(log["touchdown_impact_n"], float) / weight_n
+    positive = np.asarray(log["leg_positive_work_j"], float) + np.asarray(log["hip_positive_work_j"], float)
+
+    def finite(values: np.ndarray) -> np.ndarray:
+        return values[np.isfinite(values)]
+
+    def of(reduce, values: np.ndarray) -> float:
+        values = finite(values)
+        return float(reduce(values)) if values.size else float("nan")
+
+    return {
+        "peak_grf_median": of(np.median, peak_bw),
+        "peak_grf_max": of(np.max, peak_bw),
+        "mean_grf_median": of(np.median, mean_bw),
+        "touchdown_impact_median": of(np.median, impact_bw),
+        "cost_of_transport": of(np.mean, np.asarray(log["cost_of_transport"], float)),
+        "positive_work": of(np.mean, positive),
+    }
+
+
 def episode_metrics(
     log: Mapping[str, np.ndarray], fell: bool, settings: MetricSettings | None = None
 ) -> dict[str, float]:
@@ -223,6 +268,7 @@ def episode_metrics(
         "contact_dropouts": float(np.sum(log["contact_dropouts"])) if "contact_dropouts" in log else float("nan"),
         "action_clipped_hops": clipped_hops,
         "falls": 1.0 if fell else 0.0,
+        **load_metrics(log),
     }
 
 
