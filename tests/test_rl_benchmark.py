@@ -34,7 +34,8 @@ def made() -> tuple[dict, dict]:
 def _summary(reps: int = 200) -> tuple[dict, dict]:
     rng = np.random.default_rng(7)
     tmm = {(p, s): 0.2 + 0.01 * s for p in PROFILES for s in SEEDS}
-    runs, test_rmse, test_fell = {}, {}, {}
+    runs, test_rmse, test_fell, test_cost = {}, {}, {}, {}
+    tmm_cost = {(p, s): 0.5 + 0.1 * s for p in PROFILES for s in SEEDS}
     for learner, scale in (("ppo-residual", 0.8), ("ppo-scratch", 1.3)):
         runs[learner] = []
         for seed in range(5):
@@ -45,8 +46,9 @@ def _summary(reps: int = 200) -> tuple[dict, dict]:
                 for s in SEEDS:
                     test_rmse[(run_dir, p, s)] = tmm[(p, s)] * scale * float(rng.uniform(0.8, 1.2))
                     test_fell[(run_dir, p, s)] = learner == "ppo-scratch" and seed == 0
+                    test_cost[(run_dir, p, s)] = tmm_cost[(p, s)] * (1.1 + 0.01 * seed)
     summary = summarise(("ppo-residual", "ppo-scratch"), runs, test_rmse, test_fell, tmm, (0.2, 130), PROFILES,
-                        SEEDS, budget_hops=300, reps=reps, seed=0)
+                        SEEDS, budget_hops=300, reps=reps, seed=0, test_cost=test_cost, tmm_cost=tmm_cost)
     return summary, {"tmm": tmm, "test_rmse": test_rmse, "runs": runs}
 
 
@@ -64,6 +66,11 @@ def test_ratio_iqm_ci_and_improvement_match_independent_references(made: tuple[d
             assert cell["probability_of_improvement_over_tmm"]["probability"] == pytest.approx(np.mean(ratio < 1))
     assert summary["learners"]["ppo-scratch"]["profiles"]["paper"]["falls"] == 3  # seed 0 x 3 test seeds
     assert summary["learners"]["ppo-residual"]["profiles"]["paper"]["falls"] == 0
+    # Costs 1.10, 1.11, ..., 1.14 x TMM's on every test seed: the IQM of 15 scores is the mean of the middle
+    # ones (scipy's 25 % trimmed mean).
+    cost = summary["learners"]["ppo-residual"]["profiles"]["paper"]["cost_of_transport_ratio_to_tmm"]
+    assert cost["iqm"] == pytest.approx(stats.trim_mean(np.repeat(1.1 + 0.01 * np.arange(5), 3), 0.25))
+    assert cost["ci_low"] <= cost["iqm"] <= cost["ci_high"]
     # The residual runs (x 0.8 +- 20 %) beat the scratch runs (x 1.3 +- 20 %) in every pairing.
     assert summary["residual_vs_scratch"]["ppo-residual vs ppo-scratch"]["paper"]["probability"] == 1.0
 
@@ -119,6 +126,8 @@ def test_the_report_names_the_method_the_samples_and_each_learner(made: tuple[di
     assert "rliable stratified bootstrap, 300 bootstrap samples" in text
     ratio = summary["learners"]["ppo-residual"]["profiles"]["paper"]["ratio_to_tmm"]
     assert f"| ppo-residual | paper | {ratio['iqm']:.2f} [{ratio['ci_low']:.2f}, {ratio['ci_high']:.2f}] |" in text
+    cost = summary["learners"]["ppo-residual"]["profiles"]["paper"]["cost_of_transport_ratio_to_tmm"]
+    assert f"| {cost['iqm']:.2f} [{cost['ci_low']:.2f}, {cost['ci_high']:.2f}] |" in text
     assert "| ppo-scratch | ultra |" in text
 
 

@@ -37,13 +37,15 @@ class EpisodeTask:
 @dataclasses.dataclass(frozen=True)
 class EpisodeResult:
     """The episode's speed RMSE (m/s, over the whole profile: after a fall the robot counts as standing still,
-    :func:`agents.callbacks.missed_hops_errors`, as on validation), its hops and whether it fell."""
+    :func:`agents.callbacks.missed_hops_errors`, as on validation), its hops, whether it fell, and its mean
+    mechanical cost of transport over the measured hops (:func:`evaluation.shared.metrics.load_metrics`)."""
 
     task: EpisodeTask
     fingerprint: str
     speed_rmse_m_per_s: float
     hops: int
     fell: bool
+    cost_of_transport: float
 
 
 def run_episode_task(task: EpisodeTask) -> EpisodeResult:
@@ -53,6 +55,7 @@ def run_episode_task(task: EpisodeTask) -> EpisodeResult:
     import slip_env  # noqa: F401
     from baselines.registry import make_policy
     from evaluation.shared.episode import run_episode
+    from evaluation.shared.metrics import load_metrics
     from slip_env.profiles import make_profile
 
     env = gym.make("SlipHopper-v0")
@@ -66,7 +69,8 @@ def run_episode_task(task: EpisodeTask) -> EpisodeResult:
     errors = [fallen_speed_error(f, t) for f, t in zip(columns["forward_speed"], columns["target_speed"], strict=True)]
     errors += missed_hops_errors(profile, hops)
     rmse = float(np.sqrt(np.mean(np.square(errors))))
-    return EpisodeResult(task, task.fingerprint(), rmse, hops, termination is not None)
+    cost = load_metrics(columns)["cost_of_transport"]
+    return EpisodeResult(task, task.fingerprint(), rmse, hops, termination is not None, cost)
 
 
 class EpisodeCache:
@@ -86,11 +90,12 @@ class EpisodeCache:
         if entry is None:
             return None
         return EpisodeResult(task, fingerprint, float(entry["speed_rmse_m_per_s"]), int(entry["hops"]),
-                             bool(entry["fell"]))
+                             bool(entry["fell"]), float(entry["cost_of_transport"]))
 
     def add(self, result: EpisodeResult) -> None:
         self._entries[result.fingerprint] = {
             "speed_rmse_m_per_s": result.speed_rmse_m_per_s, "hops": result.hops, "fell": result.fell,
+            "cost_of_transport": result.cost_of_transport,
             "task": dataclasses.asdict(result.task),
         }
         atomic_write_text(self.path, json.dumps(self._entries, indent=1, sort_keys=True) + "\n")

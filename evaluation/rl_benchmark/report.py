@@ -10,9 +10,11 @@ def _interval(entry: dict[str, float], key: str, digits: int = 2) -> str:
 
 
 def ratio_table(summary: dict[str, Any], profiles: list[str]) -> str:
-    """Markdown: per learner and profile, IQM [95 % CI] of the ratio to TMM, P(improvement over TMM), falls."""
-    lines = ["| learner | profile | speed RMSE / TMM's, IQM [95 % CI] | P(better than TMM) [95 % CI] | falls | runs |",
-             "| --- | --- | --- | --- | --- | --- |"]
+    """Markdown: per learner and profile, IQM [95 % CI] of the ratio to TMM, P(improvement over TMM), falls,
+    and the cost-of-transport ratio to TMM's (IQM [95 % CI])."""
+    lines = ["| learner | profile | speed RMSE / TMM's, IQM [95 % CI] | P(better than TMM) [95 % CI] | falls | runs "
+             "| cost of transport / TMM's, IQM [95 % CI] |",
+             "| --- | --- | --- | --- | --- | --- | --- |"]
     for learner, entry in summary["learners"].items():
         if not entry.get("runs"):
             lines.append(f"| {learner} | all | no finished run | | | 0 |")
@@ -20,8 +22,10 @@ def ratio_table(summary: dict[str, Any], profiles: list[str]) -> str:
         for profile in profiles:
             cell = entry["profiles"][profile]
             poi = cell["probability_of_improvement_over_tmm"]
+            cost = cell.get("cost_of_transport_ratio_to_tmm")
             lines.append(f"| {learner} | {profile} | {_interval(cell['ratio_to_tmm'], 'iqm')} | "
-                         f"{_interval(poi, 'probability')} | {cell['falls']} of {cell['episodes']} | {entry['runs']} |")
+                         f"{_interval(poi, 'probability')} | {cell['falls']} of {cell['episodes']} | {entry['runs']} "
+                         f"| {_interval(cost, 'iqm') if cost else 'n/a'} |")
     return "\n".join(lines)
 
 

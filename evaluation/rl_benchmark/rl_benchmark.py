@@ -185,7 +185,7 @@ def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Pat
         return by_task[(policy, model, profile, seed)]
 
     validation = result("tmm", None, "validation", eval_seed)
-    test_rmse, test_fell = {}, {}
+    test_rmse, test_fell, test_cost = {}, {}, {}
     for name in benchmark.learners:
         for run in trained[name]:
             for p in benchmark.profiles:
@@ -193,12 +193,16 @@ def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Pat
                     episode = result(name, run.model_path, p, s)
                     test_rmse[(run.run_dir, p, s)] = episode.speed_rmse_m_per_s
                     test_fell[(run.run_dir, p, s)] = episode.fell
+                    test_cost[(run.run_dir, p, s)] = episode.cost_of_transport
     summary = summarise(
         benchmark.learners, trained, test_rmse, test_fell,
         {(p, s): result("tmm", None, p, s).speed_rmse_m_per_s
          for p in benchmark.profiles for s in benchmark.test_seeds},
         (validation.speed_rmse_m_per_s, validation.hops), benchmark.profiles, benchmark.test_seeds,
         benchmark.total_timesteps, benchmark.bootstrap_samples, benchmark.bootstrap_seed,
+        test_cost=test_cost,
+        tmm_cost={(p, s): result("tmm", None, p, s).cost_of_transport
+                  for p in benchmark.profiles for s in benchmark.test_seeds},
     )
     summary["shipped"] = {
         name: {

@@ -2,7 +2,8 @@
 
 Per learner and test profile: the speed-RMSE ratio to TMM, one per (run, test seed) (the same seed's TMM
 episode is the reference), as IQM with its 95 % CI, the probability of improvement over TMM (a ratio
-below TMM's 1), and the falls. Per learner: the validation learning curve (speed RMSE against hops,
+below TMM's 1), the falls, and the cost-of-transport ratio to TMM's (IQM with its 95 % CI: what the
+tracking costs in actuator work per distance). Per learner: the validation learning curve (speed RMSE against hops,
 IQM with CI bands) and the hops until a run first beats TMM on validation (an evaluation with a lower
 speed RMSE than TMM's on the same episode, without a fall; a run that never does counts as its whole
 budget, and the report says how many did not).
@@ -59,9 +60,13 @@ def summarise(
     budget_hops: int,
     reps: int,
     seed: int,
+    *,
+    test_cost: Mapping[tuple[str, str, int], float] | None = None,
+    tmm_cost: Mapping[tuple[str, int], float] | None = None,
 ) -> dict[str, Any]:
     """The report's numbers. ``test_rmse[(run_dir, profile, seed)]``, ``tmm_test[(profile, seed)]``;
-    ``tmm_validation`` is TMM's (speed RMSE, hops) on the validation episode."""
+    ``tmm_validation`` is TMM's (speed RMSE, hops) on the validation episode; ``test_cost`` and ``tmm_cost``
+    (same keys) the episodes' mean costs of transport, for the cost ratio (left out when not given)."""
     tmm_val_rmse, tmm_val_hops = tmm_validation
     out: dict[str, Any] = {"learners": {}, "tmm": {
         "test_speed_rmse_m_per_s": {p: [tmm_test[(p, s)] for s in test_seeds] for p in profiles},
@@ -88,6 +93,11 @@ def summarise(
                 "episodes": int(ratio.size),
                 "per_run_ratio": ratio.tolist(),
             }
+            if test_cost is not None and tmm_cost is not None:
+                cost = np.array([[test_cost[(r.run_dir, profile, s)] for s in test_seeds] for r in trained])
+                cost_ratio = ratio_matrix(cost, [tmm_cost[(profile, s)] for s in test_seeds])
+                entry["profiles"][profile]["cost_of_transport_ratio_to_tmm"] = iqm_with_ci(cost_ratio, reps, seed)
+                entry["profiles"][profile]["per_run_cost_ratio"] = cost_ratio.tolist()
         points = min(len(r.history["timesteps"]) for r in trained)
         curves = np.array([r.history["speed_rmse"][:points] for r in trained], dtype=float)
         entry["learning_curve"] = {"timesteps": list(trained[0].history["timesteps"][:points]),

@@ -1,4 +1,4 @@
-"""What one grid cell measured (an episode's fall and tracking), as the columns a grid job's row holds.
+"""What one grid cell measured (an episode's fall, tracking and loads), as the columns a grid job's row holds.
 
 Shared by the sweep (:mod:`evaluation.sweep`) and the robustness benchmark (:mod:`evaluation.robustness`):
 one definition of a fall, hops survived and the settled speed RMSE, so their rows mean the same.
@@ -15,8 +15,10 @@ import numpy as np
 #: ``hops_survived`` the hops finished before the falling one (= ``hops`` if it never fell); speed RMSEs
 #: (m/s) against the target over every measured hop and over those after ``settle_hops``;
 #: ``stance_time_error`` the mean ``|Ts - Ts_desired| / Ts_desired``; ``sweep_angle_mean_rad`` the mean
-#: touchdown + liftoff angle; ``sweep_utilisation`` the mean sweep over ``2 theta_max``; ``wall_time_s``
-#: the cell's wall time (env, policy and episode).
+#: touchdown + liftoff angle; ``sweep_utilisation`` the mean sweep over ``2 theta_max``;
+#: ``peak_grf_median_bw`` the median hop's peak vertical ground reaction force in body weights and
+#: ``cost_of_transport`` the mean mechanical cost of transport (:func:`evaluation.shared.metrics.load_metrics`);
+#: ``wall_time_s`` the cell's wall time (env, policy and episode).
 RESULT_COLUMNS: tuple[str, ...] = (
     "hops",
     "fell",
@@ -27,6 +29,8 @@ RESULT_COLUMNS: tuple[str, ...] = (
     "stance_time_error",
     "sweep_angle_mean_rad",
     "sweep_utilisation",
+    "peak_grf_median_bw",
+    "cost_of_transport",
     "wall_time_s",
 )
 
@@ -48,6 +52,8 @@ def cell_metrics(columns: dict[str, np.ndarray], termination: str | None, settle
         "stance_time_error": metrics["stance_time_error"],
         "sweep_angle_mean_rad": float(np.mean(sweep)) if sweep.size else math.nan,
         "sweep_utilisation": metrics["sweep_utilisation"],
+        "peak_grf_median_bw": metrics["peak_grf_median"],
+        "cost_of_transport": metrics["cost_of_transport"],
     }
 
 
