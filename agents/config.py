@@ -98,6 +98,9 @@ class TrainingConfig:
     in the training and validation envs; None keeps the env's own (0.5 m/s in ``configs/hopper.yaml``).
     Why a training key: a 0.5 m/s Gaussian barely tells a 0.02 from a 0.08 m/s error, which is where
     slow robots settle; evaluations score the speed RMSE, not the reward, so they are unchanged by it.
+    ``energy_cost_weight``: the env's key of that name (its ``reward_energy`` term) in the training and
+    validation envs; None keeps the env's own (0: off), so a residual can be trained to trade tracking
+    for actuator work.
     """
 
     target_speed_range_m_per_s: tuple[Real, Real] = (1.0, 15.0)
@@ -114,6 +117,7 @@ class TrainingConfig:
     eval_seed: Integer = 10_000
     max_wall_time_s: Real = 540.0
     reward_speed_scale_m_per_s: Real | None = None
+    energy_cost_weight: Real | None = None
 
     def __post_init__(self) -> None:
         low, high = self.target_speed_range_m_per_s
@@ -130,6 +134,8 @@ class TrainingConfig:
         require(self.max_wall_time_s > 0, "max_wall_time_s must be > 0")
         require(self.reward_speed_scale_m_per_s is None or self.reward_speed_scale_m_per_s > 0,
                 "reward_speed_scale_m_per_s must be > 0 or null (the env's own)")
+        require(self.energy_cost_weight is None or self.energy_cost_weight >= 0,
+                "energy_cost_weight must be >= 0 or null (the env's own)")
 
 
 @parameters

@@ -139,6 +139,7 @@ class _BaseEnvMaker:
         self.env_id = env_id
         self.normalize_actions = config.learner.action == "scratch"
         self.reward_speed_scale_m_per_s = config.training.reward_speed_scale_m_per_s
+        self.energy_cost_weight = config.training.energy_cost_weight
 
     def __call__(self, **overrides: Any) -> gym.Env:
         import slip_env  # noqa: F401  (registers SlipHopper-v0 in worker processes)
@@ -147,6 +148,8 @@ class _BaseEnvMaker:
             overrides["normalize_actions"] = True
         if self.reward_speed_scale_m_per_s is not None:
             overrides["reward_speed_scale_m_per_s"] = self.reward_speed_scale_m_per_s
+        if self.energy_cost_weight is not None:
+            overrides["energy_cost_weight"] = self.energy_cost_weight
         return gym.make(self.env_id, **overrides)
 
 
