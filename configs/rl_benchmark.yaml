@@ -14,6 +14,7 @@ rl_benchmark:
   ray_address: null
   workers: 1                   # training runs at a time (each uses ppo.n_envs = 2 env processes), or Ray CPUs
   place_shipped: true          # evaluate the shipped ppo_residual.zip (hash-checked) on the same test episodes
+  oracle_action_sets: [around-tmm, full]   # predictive-sampling on the same test episodes; the first is the headroom's reference
 
 # --quick: a first try in minutes (the same code path, a small budget).
 quick:
@@ -23,3 +24,4 @@ quick:
   eval_every_steps: 256
   test_seeds: [0]
   bootstrap_samples: 1000
+  oracle_action_sets: []       # the oracle's episodes take minutes each

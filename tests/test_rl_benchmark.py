@@ -167,3 +167,27 @@ def test_the_shipped_model_is_placed_by_counting_the_runs_with_a_lower_mean_rati
     assert "## The shipped ppo-residual model in the spread" in text
     assert "(seed 1000, 23298 training hops)" in text
     assert f"| {PROFILES[0]} | 0.62 | 1 of 4 | 0.25, 0.62, 0.62, 1.00 |" in text
+
+
+def test_headroom_to_the_oracle_by_hand(made: tuple[dict, dict]) -> None:
+    """``(RMSE - oracle) / (TMM - oracle)``: with the oracle at half TMM's RMSE, a run at 0.8 x TMM has 0.6."""
+    from evaluation.rl_benchmark.summary import headroom_matrix, oracle_summary
+
+    assert headroom_matrix(np.array([[0.16, 0.4]]), [0.2, 0.4], [0.1, 0.2])[0].tolist() == pytest.approx([0.6, 1.0])
+    with pytest.raises(ValueError, match="not below TMM"):
+        headroom_matrix(np.array([[0.16]]), [0.2], [0.2])
+    _, data = made
+    oracle = {(a, p, s): (0.5 * data["tmm"][(p, s)], a == "full") for a in ("around-tmm", "full")
+              for p in PROFILES for s in SEEDS}
+    result = oracle_summary(data["runs"], data["test_rmse"], data["tmm"], oracle, ("around-tmm", "full"),
+                            PROFILES, SEEDS, 200, 0)
+    assert result["action_sets"]["full"]["paper"]["falls"] == 3
+    assert result["action_sets"]["around-tmm"]["paper"]["ratio_to_tmm_mean"] == pytest.approx(0.5)
+    expected = np.array([[(data["test_rmse"][(r.run_dir, "paper", s)] - 0.5 * data["tmm"][("paper", s)])
+                          / (0.5 * data["tmm"][("paper", s)]) for s in SEEDS] for r in data["runs"]["ppo-residual"]])
+    headroom = result["headroom"]["ppo-residual"]["paper"]
+    assert headroom["iqm"] == pytest.approx(stats.trim_mean(expected.ravel(), 0.25))
+    text = markdown_report(_report_summary(made, oracle=result), list(PROFILES))
+    assert "## Headroom to the predictive-sampling oracle" in text
+    assert f"| ppo-residual | {headroom['iqm']:.2f} [{headroom['ci_low']:.2f}, {headroom['ci_high']:.2f}] |" in text
+    assert "| full | 0.50 (3 falls) | 0.50 (3 falls) |" in text

@@ -43,6 +43,11 @@ class BenchmarkConfig:
     #: Evaluate each learner's shipped model (``ppo-residual``: ``agents/pretrained/ppo_residual.zip``, checked
     #: by its hash) on the same test episodes and say where it sits in that learner's spread.
     place_shipped: Flag = True
+    #: The ``predictive-sampling`` oracle's candidate sets run on the same test episodes (one-hop horizon);
+    #: the first is the reference of every policy's headroom. Empty: no oracle.
+    oracle_action_sets: tuple[Text, ...] = ("around-tmm",)
+    #: Analytic policies run on the same test episodes for the headroom table (TMM is always run).
+    analytic_policies: tuple[Text, ...] = ("hmm", "numerical", "table")
 
     def __post_init__(self) -> None:
         require(len(self.learners) >= 1, "learners must name at least one learner")
@@ -58,6 +63,17 @@ class BenchmarkConfig:
         require(self.bootstrap_samples >= 100, "bootstrap_samples must be >= 100")
         require(self.backend in BACKENDS, f"backend must be one of {', '.join(BACKENDS)}")
         require(self.workers >= 1, "workers must be >= 1")
+        from baselines.policies import POLICIES
+        from baselines.predictive_sampling import ACTION_SETS
+
+        require(all(p in POLICIES and p != "tmm" for p in self.analytic_policies),
+                f"analytic_policies must be among {', '.join(p for p in POLICIES if p != 'tmm')} (TMM always "
+                f"runs), got {list(self.analytic_policies)}")
+
+        unknown_sets = [a for a in self.oracle_action_sets if a not in ACTION_SETS]
+        require(not unknown_sets and len(set(self.oracle_action_sets)) == len(self.oracle_action_sets),
+                f"oracle_action_sets must be distinct names among {', '.join(ACTION_SETS)}, "
+                f"got {list(self.oracle_action_sets)}")
 
 
 def load_benchmark_config(path: str | Path, quick: bool = False) -> BenchmarkConfig:

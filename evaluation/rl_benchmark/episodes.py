@@ -21,16 +21,19 @@ from slip_common.atomic_io import atomic_write_text
 
 @dataclasses.dataclass(frozen=True)
 class EpisodeTask:
-    """``policy`` (a registry name) with ``model_path`` (None for TMM) on ``profile`` from ``reset(seed)``."""
+    """``policy`` (a registry name) with ``model_path`` (None for TMM) on ``profile`` from ``reset(seed)``;
+    ``action_set`` the ``predictive-sampling`` oracle's candidate set (None for every other policy)."""
 
     policy: str
     model_path: str | None
     profile: str
     seed: int
+    action_set: str | None = None
 
     def fingerprint(self) -> str:
-        """SHA-256 of everything the episode depends on: policy, model file, code, profile, seed."""
-        parts = {**fingerprint_parts(self.policy, None, self.model_path), "profile": self.profile, "seed": self.seed}
+        """SHA-256 of everything the episode depends on: policy, model file, code, profile, seed, action set."""
+        parts = {**fingerprint_parts(self.policy, None, self.model_path), "profile": self.profile, "seed": self.seed,
+                 "action_set": self.action_set}
         return hashlib.sha256(json.dumps(parts, sort_keys=True, default=repr).encode()).hexdigest()
 
 
@@ -61,7 +64,8 @@ def run_episode_task(task: EpisodeTask) -> EpisodeResult:
     env = gym.make("SlipHopper-v0")
     profile = make_profile(task.profile)
     try:
-        policy = make_policy(task.policy, env, model_path=task.model_path)
+        options = {"action_set": task.action_set} if task.action_set is not None else {}
+        policy = make_policy(task.policy, env, model_path=task.model_path, **options)
         columns, termination = run_episode(env, policy, profile, task.seed)
     finally:
         env.close()

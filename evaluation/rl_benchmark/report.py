@@ -69,6 +69,25 @@ def markdown_report(summary: dict[str, Any], profiles: list[str]) -> str:
             runs = ", ".join(f"{r:.2f}" for r in sorted(cell["run_means"]))
             parts.append(f"| {profile} | {cell['ratio_mean']:.2f} | {cell['runs_better']} of {cell['runs']} | {runs} |")
         parts.append("")
+    oracle = summary.get("oracle")
+    if oracle:
+        parts += ["## Headroom to the predictive-sampling oracle", "",
+                  "The oracle tries a grid of candidate actions on a copy of the simulator at every apex and keeps "
+                  "the best by the env's reward over one hop (`baselines/predictive_sampling.py`): a ceiling for a "
+                  "greedy per-hop policy with a perfect model, not a controller a robot could run. Its speed RMSE "
+                  "as a ratio to TMM's (mean over the test seeds) and its falls:", "",
+                  "| candidates | " + " | ".join(profiles) + " |", "| --- |" + " --- |" * len(profiles)]
+        for action_set, by_profile in oracle["action_sets"].items():
+            parts.append(f"| {action_set} | " + " | ".join(
+                f"{by_profile[p]['ratio_to_tmm_mean']:.2f} ({by_profile[p]['falls']} falls)" for p in profiles) + " |")
+        parts += ["", f"Headroom `(RMSE - RMSE_oracle) / (RMSE_TMM - RMSE_oracle)` against `{oracle['reference']}` "
+                  "(1 = TMM, 0 = the oracle), IQM [95 % CI] over runs x test seeds:", "",
+                  "| policy | " + " | ".join(profiles) + " |", "| --- |" + " --- |" * len(profiles)]
+        for learner, by_profile in oracle["headroom"].items():
+            cells = [_interval(by_profile[p], "iqm") if by_profile[p].get("iqm") is not None else "n/a (oracle not "
+                     "below TMM)" for p in profiles]
+            parts.append(f"| {learner} | " + " | ".join(cells) + " |")
+        parts.append("")
     parts += ["## Hops to first beat TMM on validation", "",
               f"TMM's validation speed RMSE: {summary['tmm']['validation_speed_rmse_m_per_s']:.3f} m/s. An evaluation "
               "beats it with a lower speed RMSE on the same episode and no fall; a run that never does counts as "

@@ -34,7 +34,7 @@ from evaluation.rl_benchmark.episodes import EpisodeCache, EpisodeResult, Episod
 from evaluation.rl_benchmark.plots import plot_learning_curves, plot_ratios
 from evaluation.rl_benchmark.report import markdown_report
 from evaluation.rl_benchmark.statistics import METHOD
-from evaluation.rl_benchmark.summary import TrainedRun, ratio_matrix, shipped_placement, summarise
+from evaluation.rl_benchmark.summary import TrainedRun, oracle_summary, ratio_matrix, shipped_placement, summarise
 from slip_common.atomic_io import (
     REPORT_MARKER,
     OutputError,
@@ -48,6 +48,8 @@ from slip_common.config import ConfigError, default_config_path
 from slip_common.task_backends import make_backend
 
 DEFAULT_CONFIG = default_config_path("rl_benchmark.yaml")
+#: The registry name of the oracle the headroom is measured against (:mod:`baselines.predictive_sampling`).
+ORACLE = "predictive-sampling"
 #: The marker kind of the training folder beside ``--out``.
 TRAINING_KIND = "rl-benchmark-training"
 
@@ -168,6 +170,11 @@ def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Pat
 
     tasks = [EpisodeTask("tmm", None, p, s) for p in benchmark.profiles for s in benchmark.test_seeds]
     tasks.append(EpisodeTask("tmm", None, "validation", eval_seed))
+    tasks += [EpisodeTask(ORACLE, None, p, s, action_set=a) for a in benchmark.oracle_action_sets
+              for p in benchmark.profiles for s in benchmark.test_seeds]
+    if benchmark.oracle_action_sets:
+        tasks += [EpisodeTask(name, None, p, s) for name in benchmark.analytic_policies
+                  for p in benchmark.profiles for s in benchmark.test_seeds]
     for name in benchmark.learners:
         tasks += [EpisodeTask(name, run.model_path, p, s) for run in trained[name]
                   for p in benchmark.profiles for s in benchmark.test_seeds]
@@ -181,8 +188,8 @@ def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Pat
     evaluation_s = time.perf_counter() - started
     by_task = {dataclasses.astuple(t): results[t.fingerprint()] for t in tasks}  # fingerprints: cached digests
 
-    def result(policy: str, model: str | None, profile: str, seed: int) -> EpisodeResult:
-        return by_task[(policy, model, profile, seed)]
+    def result(policy: str, model: str | None, profile: str, seed: int, action_set: str | None = None) -> EpisodeResult:
+        return by_task[(policy, model, profile, seed, action_set)]
 
     validation = result("tmm", None, "validation", eval_seed)
     test_rmse, test_fell, test_cost = {}, {}, {}
@@ -204,6 +211,21 @@ def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Pat
         tmm_cost={(p, s): result("tmm", None, p, s).cost_of_transport
                   for p in benchmark.profiles for s in benchmark.test_seeds},
     )
+    if benchmark.oracle_action_sets:
+        oracle_test = {(a, p, s): (result(ORACLE, None, p, s, a).speed_rmse_m_per_s, result(ORACLE, None, p, s, a).fell)
+                       for a in benchmark.oracle_action_sets for p in benchmark.profiles for s in benchmark.test_seeds}
+        tmm_test = {(p, s): result("tmm", None, p, s).speed_rmse_m_per_s
+                    for p in benchmark.profiles for s in benchmark.test_seeds}
+        # The analytic policies and the shipped models as one-run entries beside the learners' runs.
+        single = {**{name: name for name in ("tmm", *benchmark.analytic_policies)},
+                  **{f"{name} (shipped)": name for name in shipped}}
+        single_runs = {label: [TrainedRun(name, 0, f"single:{label}", "", {})] for label, name in single.items()}
+        single_rmse = {(f"single:{label}", p, s): result(name, None, p, s).speed_rmse_m_per_s
+                       for label, name in single.items() for p in benchmark.profiles for s in benchmark.test_seeds}
+        summary["oracle"] = oracle_summary(
+            {**single_runs, **trained}, {**test_rmse, **single_rmse}, tmm_test, oracle_test,
+            benchmark.oracle_action_sets, benchmark.profiles, benchmark.test_seeds,
+            benchmark.bootstrap_samples, benchmark.bootstrap_seed)
     summary["shipped"] = {
         name: {
             "model": str(shipped_model_path(name)),

@@ -117,6 +117,56 @@ def summarise(
     return out
 
 
+def headroom_matrix(run_rmse: np.ndarray, tmm_rmse: np.ndarray, oracle_rmse: np.ndarray) -> np.ndarray:
+    """``(RMSE_policy - RMSE_oracle) / (RMSE_TMM - RMSE_oracle)`` per (run, test seed): 1 = no better than TMM,
+    0 = as good as the oracle, < 0 better than it. ``run_rmse`` ``(runs, seeds)``, the others ``(seeds,)``.
+
+    Raises ValueError when the oracle is not below TMM on a seed (no headroom to measure against)."""
+    tmm, oracle = np.asarray(tmm_rmse, float), np.asarray(oracle_rmse, float)
+    if not np.all(oracle < tmm):
+        raise ValueError(f"the oracle's speed RMSE {oracle.tolist()} is not below TMM's {tmm.tolist()} on every seed")
+    return (np.asarray(run_rmse, float) - oracle[None, :]) / (tmm - oracle)[None, :]
+
+
+def oracle_summary(
+    learners: Mapping[str, list[TrainedRun]],
+    test_rmse: Mapping[tuple[str, str, int], float],
+    tmm_test: Mapping[tuple[str, int], float],
+    oracle_test: Mapping[tuple[str, str, int], tuple[float, bool]],
+    action_sets: Sequence[str],
+    profiles: Sequence[str],
+    test_seeds: Sequence[int],
+    reps: int,
+    seed: int,
+) -> dict[str, Any]:
+    """The oracle's speed RMSE and falls per action set and profile, its RMSE ratio to TMM (mean over the test
+    seeds), and every learner's headroom to the first set (IQM with its 95 % CI over runs x test seeds; None
+    with the reason where the oracle is not below TMM). ``oracle_test[(set, profile, seed)]`` = (RMSE, fell)."""
+    out: dict[str, Any] = {"action_sets": {}, "reference": action_sets[0], "headroom": {}}
+    for action_set in action_sets:
+        out["action_sets"][action_set] = {p: {
+            "speed_rmse_m_per_s": [oracle_test[(action_set, p, s)][0] for s in test_seeds],
+            "falls": int(sum(oracle_test[(action_set, p, s)][1] for s in test_seeds)),
+            "ratio_to_tmm_mean": float(np.mean([oracle_test[(action_set, p, s)][0] / tmm_test[(p, s)]
+                                                for s in test_seeds])),
+        } for p in profiles}
+    reference = action_sets[0]
+    for learner, trained in learners.items():
+        if not trained:
+            continue
+        out["headroom"][learner] = {}
+        for p in profiles:
+            rmse = np.array([[test_rmse[(r.run_dir, p, s)] for s in test_seeds] for r in trained])
+            try:
+                matrix = headroom_matrix(rmse, [tmm_test[(p, s)] for s in test_seeds],
+                                         [oracle_test[(reference, p, s)][0] for s in test_seeds])
+            except ValueError as exc:
+                out["headroom"][learner][p] = {"iqm": None, "reason": str(exc)}
+                continue
+            out["headroom"][learner][p] = {**iqm_with_ci(matrix, reps, seed), "per_run": matrix.tolist()}
+    return out
+
+
 def shipped_placement(run_ratios: np.ndarray, shipped_ratios: np.ndarray) -> dict[str, Any]:
     """Where a shipped model sits among a learner's runs on one profile.
 
