@@ -8,6 +8,7 @@ import pytest
 from evaluation.shared.metrics import (
     METRIC_NAMES,
     aggregate,
+    body_weight_n,
     episode_metrics,
     load_metrics,
     mean_abs_asymmetry,
@@ -171,3 +172,7 @@ def test_load_metrics_by_hand() -> None:
         "positive_work": pytest.approx(170.0),
     }
     assert all(math.isnan(v) for v in load_metrics({"forward_speed": np.ones(2)}).values())
+    # A bounce shorter than the landing transient has no peak after it (0 N): the weight comes from the others.
+    bounce = {key: np.append(values, 0.0 if key.startswith("peak_") else 500.0) for key, values in log.items()}
+    assert body_weight_n(bounce) == pytest.approx(300.0)
+    assert load_metrics(bounce)["mean_grf_median"] == pytest.approx(2.0)  # the median of 2, 4 and 500 / 300 BW

@@ -10,6 +10,7 @@ from matplotlib.axes import Axes
 from matplotlib.figure import Figure
 
 from evaluation.runs.run_spec import RunLog
+from evaluation.shared.metrics import body_weight_n
 
 
 def _per_hop_panels(
@@ -86,9 +87,8 @@ def plot_loads(logs: list[RunLog], path: Path) -> None:
     for (grf_ax, cot_ax), log in zip(axes, logs, strict=True):
         c = log.columns
         speed = c["forward_speed"]
-        with np.errstate(invalid="ignore"):  # a terminating hop's NaN row is not drawn
-            weight_n = c["peak_vertical_grf_n"] / c["peak_grf_body_weights"]
-            mean_bw, balance_bw = c["mean_vertical_grf_n"] / weight_n, c["hop_duration_s"] / c["stance_time"]
+        mean_bw = c["mean_vertical_grf_n"] / body_weight_n(c)
+        balance_bw = c["hop_duration_s"] / c["stance_time"]
         order = np.argsort(speed)
         grf_ax.plot(speed, c["peak_grf_body_weights"], ".", ms=3, label="peak")
         grf_ax.plot(speed, mean_bw, ".", ms=3, label="stance mean")

@@ -202,16 +202,23 @@ def touchdown_angle_error(touchdown_angle: np.ndarray, commanded_touchdown_angle
     return (float(np.median(error)), float(np.max(error))) if error.size else (float("nan"), float("nan"))
 
 
+def body_weight_n(log: Mapping[str, np.ndarray]) -> float:
+    """The robot's weight (N) a log's GRF columns were divided by: ``peak_vertical_grf_n / peak_grf_body_weights``
+    of its hops with a measured, non-zero peak (NaN if none; a stance shorter than the landing transient has a
+    zero peak after it)."""
+    peak_n, peak_bw = np.asarray(log["peak_vertical_grf_n"], float), np.asarray(log["peak_grf_body_weights"], float)
+    usable = np.isfinite(peak_bw) & (peak_bw > 0)
+    return float(np.median(peak_n[usable] / peak_bw[usable])) if usable.any() else float("nan")
+
+
 def load_metrics(log: Mapping[str, np.ndarray]) -> dict[str, float]:
     """The :data:`LOAD_METRIC_NAMES` of a log's measured hops (NaN each for a log without the loads columns)."""
     if "peak_grf_body_weights" not in log:
         return dict.fromkeys(LOAD_METRIC_NAMES, float("nan"))
     peak_bw = np.asarray(log["peak_grf_body_weights"], float)
-    with np.errstate(invalid="ignore"):  # a terminating hop's NaN row stays NaN and is left out below
-        # Both GRF columns of a hop are divided by the same weight: their ratio is the robot's weight, N.
-        weight_n = np.asarray(log["peak_vertical_grf_n"], float) / peak_bw
-        mean_bw = np.asarray(log["mean_vertical_grf_n"], float) / weight_n
-        impact_bw = np.asarray(log["touchdown_impact_n"], float) / weight_n
+    weight_n = body_weight_n(log)
+    mean_bw = np.asarray(log["mean_vertical_grf_n"], float) / weight_n
+    impact_bw = np.asarray(log["touchdown_impact_n"], float) / weight_n
     positive = np.asarray(log["leg_positive_work_j"], float) + np.asarray(log["hip_positive_work_j"], float)
 
     def finite(values: np.ndarray) -> np.ndarray:
