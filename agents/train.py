@@ -114,6 +114,7 @@ def train(
     progress: bool = True,
     verbose: int = 0,
     force: bool = False,
+    extra_callbacks: tuple = (),
 ) -> Path:
     """Train (or resume) and return the path of the final model zip.
 
@@ -125,6 +126,8 @@ def train(
         resume: a checkpoint zip of a previous run to continue (see the module doc).
         progress: show SB3's progress bar. verbose: SB3 verbosity.
         force: allow writing into another previous training run's folder.
+        extra_callbacks: SB3 callbacks run after the run's own (e.g. a profiler: benchmarks/bench_training.py);
+            they must not change what is trained.
     """
     import torch
     from stable_baselines3.common.callbacks import CallbackList
@@ -184,6 +187,7 @@ def train(
         ),
         StopOnWallTime(config.training.max_wall_time_s),
         StopOnEnvError(),
+        *extra_callbacks,
     ])
     try:
         if resume is not None:
