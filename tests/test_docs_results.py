@@ -55,6 +55,21 @@ def test_a_hand_edited_readme_block_is_caught(tmp_path):
     assert render_results.differing(root) == [readme]
 
 
+def test_the_readme_loads_block_is_the_page_s_table_and_verdicts(tmp_path):
+    """The README's loads block holds the loads page's ultra table and verdicts; a hand edit there is caught."""
+    root = _copy_of_the_tree(tmp_path)
+    data = render_results.load(root / "docs" / "results" / "data")["loads"]
+    readme = root / "README.md"
+    text = readme.read_text(encoding="utf-8")
+    begin, end = render_results.block_markers("loads")
+    block = text.split(begin, 1)[1].split(end, 1)[0]
+    assert render_results.markdown_table(data["tables"]["ultra"]) in block
+    assert all(verdict in block for verdict in data["verdicts"])
+    tmm_row = "| " + " | ".join(data["tables"]["ultra"]["rows"][0]) + " |"
+    readme.write_text(text.replace(tmm_row, tmm_row.replace("11.81", "10.81")), encoding="utf-8")
+    assert render_results.differing(root) == [readme]
+
+
 def test_every_results_page_has_one_provenance_stamp():
     for page in sorted((ROOT / "docs" / "results").glob("*.md")):
         if page.name == "index.md":
