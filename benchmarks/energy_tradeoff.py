@@ -3,7 +3,8 @@
 Each ``LABEL=FOLDER`` is one evaluation report (``metrics.json``) of one trained model, e.g. one training seed
 of one ``energy_cost_weight``; the reports of a label are that label's seeds. Prints, per label, the mean and
 the spread (population std, min-max) over its models of the speed RMSE, the cost of transport, the positive
-work per hop and the median peak GRF, each the model's mean over the report's test seeds.
+work per hop and the median peak GRF, each the model's mean over the report's test seeds, and from its per-hop
+logs the mean hop duration and the positive work per second.
 
     slip-bench train --seeds 3 --out runs/energy-0.1 training.energy_cost_weight=0.1 \\
         training.eval_every_steps=2048 training.checkpoint_every_steps=2048
@@ -15,13 +16,27 @@ work per hop and the median peak GRF, each the model's mean over the report's te
 from __future__ import annotations
 
 import argparse
+import csv
 import json
 from pathlib import Path
 
 import numpy as np
 
 FIGURES = (("speed_rmse", "speed RMSE (m/s)", 3), ("cost_of_transport", "cost of transport", 3),
-           ("positive_work", "positive work (J/hop)", 1), ("peak_grf_median", "peak GRF, median (BW)", 2))
+           ("positive_work", "positive work (J/hop)", 1), ("peak_grf_median", "peak GRF, median (BW)", 2),
+           ("hop_duration", "hop duration (s)", 4), ("power", "positive work per second (W)", 0))
+
+
+def hop_figures(folder: Path, policy: str) -> tuple[float, float]:
+    """(mean hop duration s, positive work per second W) over the measured hops of ``policy``'s logs."""
+    durations, work = [], []
+    for path in sorted((folder / "logs").glob(f"*__{policy}__*.csv")):
+        with path.open() as handle:
+            for row in csv.DictReader(line for line in handle if not line.startswith("#")):
+                if row["hop_duration_s"] != "nan":
+                    durations.append(float(row["hop_duration_s"]))
+                    work.append(float(row["leg_positive_work_j"]) + float(row["hip_positive_work_j"]))
+    return float(np.mean(durations)), float(np.sum(work) / np.sum(durations))
 
 
 def main() -> None:
@@ -37,13 +52,15 @@ def main() -> None:
         metrics = json.loads((Path(folder) / "metrics.json").read_text())
         if args.policy not in metrics:
             raise SystemExit(f"{folder}/metrics.json has no {args.policy!r}")
-        groups.setdefault(label, []).append(metrics[args.policy])
+        duration, power = hop_figures(Path(folder), args.policy)
+        groups.setdefault(label, []).append({**{key: metrics[args.policy][key]["mean"] for key, _, _ in FIGURES[:4]},
+                                             "hop_duration": duration, "power": power})
     print("| label | models | " + " | ".join(name for _, name, _ in FIGURES) + " |")
     print("|---|---|" + "---|" * len(FIGURES))
     for label, runs in groups.items():
         cells = []
         for key, _, digits in FIGURES:
-            values = np.array([run[key]["mean"] for run in runs])
+            values = np.array([run[key] for run in runs])
             cells.append(f"{values.mean():.{digits}f} ± {values.std():.{digits}f} "
                          f"({values.min():.{digits}f}-{values.max():.{digits}f})")
         print(f"| {label} | {len(runs)} | " + " | ".join(cells) + " |")
