@@ -7,6 +7,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from checker_messages import checker_messages, deliberate_fragments
+from falling import step_until_it_falls
 from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
@@ -202,12 +203,7 @@ def test_each_reward_term_is_its_hand_value() -> None:
             assert info[name] == pytest.approx(value, rel=1e-9, abs=1e-12), name
         assert reward == pytest.approx(sum(hand.values()), rel=1e-9)
     # A fall earns the penalty alone.
-    env.reset(seed=0, options={"target_speed": 2.0})
-    for _ in range(50):
-        _, reward, terminated, _, info = env.step(np.array([1e3, 0.0], dtype=np.float32))
-        if terminated:
-            break
-    assert terminated
+    reward, info = step_until_it_falls(env)
     assert {k: v for k, v in info.items() if k.startswith("reward_")} == {
         "reward_speed": 0.0, "reward_sweep": 0.0, "reward_height": 0.0, "reward_alive": 0.0,
         "reward_termination": -10.0, "reward_energy": 0.0,

@@ -14,6 +14,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
+from falling import step_until_it_falls
 
 from baselines.registry import make_policy
 from slip_env.hopper import SlipHopperEnv
@@ -182,13 +183,7 @@ def test_stance_forces_match_a_step_by_step_trace_of_mujocos_contact_forces() ->
 def test_a_terminating_hop_reports_nan_loads() -> None:
     """A hop that ends the episode before its liftoff has no stance loads; one that ends before the apex has
     no work or cost of transport (NaN, as the docstring says)."""
-    env = SlipHopperEnv()
-    env.reset(seed=0, options={"target_speed": 2.0})
-    for _ in range(50):
-        _, _, terminated, _, info = env.step(np.array([1e3, 0.0], dtype=np.float32))
-        if terminated:
-            break
-    assert terminated
+    _, info = step_until_it_falls(SlipHopperEnv())
     for key in WORK_KEYS:
         assert math.isnan(info[key]), key
     if math.isnan(info["stance_time"]):
