@@ -191,3 +191,13 @@ def test_headroom_to_the_oracle_by_hand(made: tuple[dict, dict]) -> None:
     assert "## Headroom to the predictive-sampling oracle" in text
     assert f"| ppo-residual | {headroom['iqm']:.2f} [{headroom['ci_low']:.2f}, {headroom['ci_high']:.2f}] |" in text
     assert "| full | 0.50 (3 falls) | 0.50 (3 falls) |" in text
+
+
+def test_the_shipped_config_runs_the_oracle_and_quick_does_not(configs_dir: Path, tmp_path: Path) -> None:
+    default = load_benchmark_config(configs_dir / "rl_benchmark.yaml")
+    assert default.oracle_action_sets == ("around-tmm", "full") and default.total_timesteps == 23040
+    assert load_benchmark_config(configs_dir / "rl_benchmark.yaml", quick=True).oracle_action_sets == ()
+    bad = tmp_path / "bad.yaml"
+    bad.write_text("rl_benchmark:\n  oracle_action_sets: [everything]\n")
+    with pytest.raises(ConfigError, match="oracle_action_sets"):
+        load_benchmark_config(bad)

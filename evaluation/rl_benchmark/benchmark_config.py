@@ -44,8 +44,9 @@ class BenchmarkConfig:
     #: by its hash) on the same test episodes and say where it sits in that learner's spread.
     place_shipped: Flag = True
     #: The ``predictive-sampling`` oracle's candidate sets run on the same test episodes (one-hop horizon);
-    #: the first is the reference of every policy's headroom. Empty: no oracle.
-    oracle_action_sets: tuple[Text, ...] = ("around-tmm",)
+    #: the first is the reference of every policy's headroom. Empty (the default; ``configs/rl_benchmark.yaml``
+    #: names both sets): no oracle, since its episodes take minutes each.
+    oracle_action_sets: tuple[Text, ...] = ()
     #: Analytic policies run on the same test episodes for the headroom table (TMM is always run).
     analytic_policies: tuple[Text, ...] = ("hmm", "numerical", "table")
 
