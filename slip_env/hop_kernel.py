@@ -279,7 +279,6 @@ def flight_advance(p, lp, c, h, v: MujocoViews) -> bool:
         if h.termination == NO_TERMINATION and (has_unstable_warning(v) or not state_is_finite(v)):
             h.termination = UNSTABLE
         if h.termination == NO_TERMINATION:
-            h.hop_duration_s = h.time_s - h.start_time_s
             record_hop_work(p, lp, h, v)
         return True
     if h.termination == NO_TERMINATION and h.period_due:

@@ -101,7 +101,8 @@ def record_stance_loads(lp, h) -> None:
 
 @njit(cache=True)
 def record_hop_work(p, lp, h, v: MujocoViews) -> None:
-    """At the apex that ends the hop: its work terms and mechanical cost of transport."""
+    """At the apex that ends the hop: its duration, travel, work terms and mechanical cost of transport."""
+    h.hop_duration_s = h.time_s - h.start_time_s
     h.leg_positive_work_j = h.running_leg_positive_work_j
     h.leg_negative_work_j = h.running_leg_negative_work_j
     h.hip_positive_work_j = h.running_hip_positive_work_j

@@ -192,6 +192,8 @@ def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Pat
         return by_task[(policy, model, profile, seed, action_set)]
 
     validation = result("tmm", None, "validation", eval_seed)
+    tmm_episodes = {(p, s): result("tmm", None, p, s) for p in benchmark.profiles for s in benchmark.test_seeds}
+    tmm_test = {key: episode.speed_rmse_m_per_s for key, episode in tmm_episodes.items()}
     test_rmse, test_fell, test_cost = {}, {}, {}
     for name in benchmark.learners:
         for run in trained[name]:
@@ -202,20 +204,16 @@ def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Pat
                     test_fell[(run.run_dir, p, s)] = episode.fell
                     test_cost[(run.run_dir, p, s)] = episode.cost_of_transport
     summary = summarise(
-        benchmark.learners, trained, test_rmse, test_fell,
-        {(p, s): result("tmm", None, p, s).speed_rmse_m_per_s
-         for p in benchmark.profiles for s in benchmark.test_seeds},
+        benchmark.learners, trained, test_rmse, test_fell, tmm_test,
         (validation.speed_rmse_m_per_s, validation.hops), benchmark.profiles, benchmark.test_seeds,
         benchmark.total_timesteps, benchmark.bootstrap_samples, benchmark.bootstrap_seed,
         test_cost=test_cost,
-        tmm_cost={(p, s): result("tmm", None, p, s).cost_of_transport
-                  for p in benchmark.profiles for s in benchmark.test_seeds},
+        tmm_cost={key: episode.cost_of_transport for key, episode in tmm_episodes.items()},
     )
     if benchmark.oracle_action_sets:
-        oracle_test = {(a, p, s): (result(ORACLE, None, p, s, a).speed_rmse_m_per_s, result(ORACLE, None, p, s, a).fell)
-                       for a in benchmark.oracle_action_sets for p in benchmark.profiles for s in benchmark.test_seeds}
-        tmm_test = {(p, s): result("tmm", None, p, s).speed_rmse_m_per_s
-                    for p in benchmark.profiles for s in benchmark.test_seeds}
+        oracle_episodes = {(a, p, s): result(ORACLE, None, p, s, a) for a in benchmark.oracle_action_sets
+                           for p in benchmark.profiles for s in benchmark.test_seeds}
+        oracle_test = {key: (episode.speed_rmse_m_per_s, episode.fell) for key, episode in oracle_episodes.items()}
         # The analytic policies and the shipped models as one-run entries beside the learners' runs.
         single = {**{name: name for name in ("tmm", *benchmark.analytic_policies)},
                   **{f"{name} (shipped)": name for name in shipped}}
@@ -234,7 +232,7 @@ def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Pat
             "profiles": {p: shipped_placement(
                 summary["learners"][name]["profiles"][p]["per_run_ratio"],
                 ratio_matrix([[result(name, None, p, s).speed_rmse_m_per_s for s in benchmark.test_seeds]],
-                             [result("tmm", None, p, s).speed_rmse_m_per_s for s in benchmark.test_seeds])[0])
+                             [tmm_test[(p, s)] for s in benchmark.test_seeds])[0])
                 for p in benchmark.profiles},
         }
         for name in shipped

@@ -221,11 +221,8 @@ def load_metrics(log: Mapping[str, np.ndarray]) -> dict[str, float]:
     impact_bw = np.asarray(log["touchdown_impact_n"], float) / weight_n
     positive = np.asarray(log["leg_positive_work_j"], float) + np.asarray(log["hip_positive_work_j"], float)
 
-    def finite(values: np.ndarray) -> np.ndarray:
-        return values[np.isfinite(values)]
-
     def of(reduce, values: np.ndarray) -> float:
-        values = finite(values)
+        values = values[np.isfinite(values)]
         return float(reduce(values)) if values.size else float("nan")
 
     return {
