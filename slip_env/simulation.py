@@ -83,8 +83,6 @@ class HopSimulator:
         self.controller_params = law.controller_params(controller, hopper, self.ids)
         #: What the controller remembers (:data:`slip_env.controller.CONTROLLER_STATE`), one row.
         self.controller_state = law.new_controller_state()
-        #: The whole robot's weight, N (total mass x g): the unit of ``peak_grf_body_weights``.
-        self.weight_n = float(mujoco.mj_getTotalmass(self.model)) * hopper.gravity_m_per_s2
         self.loop_params = self._loop_params()
         self.hop_state = np.zeros(1, HOP_STATE)
         self.liftoff_state = np.zeros(1, law.LIFTOFF_STATE)
@@ -113,6 +111,13 @@ class HopSimulator:
             "apex_time_cap_s": cfg.apex_time_cap_s,
         }
         return np.array([tuple(values[name] for name in LOOP_PARAMS.names)], dtype=LOOP_PARAMS)
+
+    @property
+    def weight_n(self) -> float:
+        """The whole robot's weight now, N (the model's total mass x |gravity|): the unit of
+        ``peak_grf_body_weights``. Read from the model, so a training env that rescales the masses
+        (``training.randomize_mass_fraction``) is measured in its own body weights."""
+        return float(mujoco.mj_getTotalmass(self.model)) * abs(float(self.model.opt.gravity[2]))
 
     # --- state --------------------------------------------------------------------------------
     def reset_to_apex(
@@ -229,6 +234,7 @@ class HopSimulator:
         :meth:`set_ground_height` put it.
         """
         m, hop = self.model, self.hop_state
+        self.loop_params[0]["weight_n"] = self.weight_n
         frames = frame_period_s if on_frame is not None else None
         hop_kernel.start_hop(
             hop,

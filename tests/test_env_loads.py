@@ -210,3 +210,17 @@ def test_energy_cost_reward_term() -> None:
         assert default_info["reward_energy"] == 0.0
         assert default_reward == pytest.approx(reward - info["reward_energy"], rel=1e-12)
         assert default_info["forward_speed"] == info["forward_speed"]
+
+
+def test_body_weights_follow_the_model_s_masses() -> None:
+    """A model whose masses were rescaled after it was built (as ``training.randomize_mass_fraction`` does) is
+    measured in its own body weights, and its energy term in its own ``m g L0``."""
+    env = SlipHopperEnv(energy_cost_weight=1.0)
+    env.sim.model.body_mass[:] *= 1.2
+    env.reset(seed=1, options={"target_speed": 4.0})
+    _, _, terminated, _, info = env.step(np.array([2.6e4, math.radians(18.0)], dtype=np.float32))
+    assert not terminated
+    weight = 1.2 * WEIGHT_N
+    assert info["peak_grf_body_weights"] == pytest.approx(info["peak_vertical_grf_n"] / weight, rel=1e-12)
+    positive = info["leg_positive_work_j"] + info["hip_positive_work_j"]
+    assert info["reward_energy"] == pytest.approx(-positive / (weight * LEG_REST_LENGTH_M), rel=1e-12)
