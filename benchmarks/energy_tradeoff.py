@@ -16,11 +16,13 @@ logs the mean hop duration and the positive work per second.
 from __future__ import annotations
 
 import argparse
-import csv
 import json
 from pathlib import Path
 
 import numpy as np
+
+from evaluation.runs.run_cache import read_run_csv
+from evaluation.runs.run_spec import RunSpec
 
 FIGURES = (("speed_rmse", "speed RMSE (m/s)", 3), ("cost_of_transport", "cost of transport", 3),
            ("positive_work", "positive work (J/hop)", 1), ("peak_grf_median", "peak GRF, median (BW)", 2),
@@ -31,12 +33,13 @@ def hop_figures(folder: Path, policy: str) -> tuple[float, float]:
     """(mean hop duration s, positive work per second W) over the measured hops of ``policy``'s logs."""
     durations, work = [], []
     for path in sorted((folder / "logs").glob(f"*__{policy}__*.csv")):
-        with path.open() as handle:
-            for row in csv.DictReader(line for line in handle if not line.startswith("#")):
-                if row["hop_duration_s"] != "nan":
-                    durations.append(float(row["hop_duration_s"]))
-                    work.append(float(row["leg_positive_work_j"]) + float(row["hip_positive_work_j"]))
-    return float(np.mean(durations)), float(np.sum(work) / np.sum(durations))
+        profile, _, seed = path.stem.split("__")
+        columns = read_run_csv(RunSpec(policy, profile, int(seed.removeprefix("seed"))), path).columns
+        measured = np.isfinite(columns["hop_duration_s"])
+        durations.append(columns["hop_duration_s"][measured])
+        work.append((columns["leg_positive_work_j"] + columns["hip_positive_work_j"])[measured])
+    duration, positive = np.concatenate(durations), np.concatenate(work)
+    return float(np.mean(duration)), float(np.sum(positive) / np.sum(duration))
 
 
 def main() -> None:

@@ -12,28 +12,29 @@ the peak vertical GRF (BW) and of the cost of transport, and the speed RMSE, eac
 from __future__ import annotations
 
 import argparse
-import csv
 from pathlib import Path
 
 import numpy as np
 from scipy import stats
 
+from evaluation.runs.run_cache import read_run_csv
+from evaluation.runs.run_spec import RunSpec
 from evaluation.shared.metrics import body_weight_n
 
 BANDS_M_PER_S = ((1.0, 5.0), (6.0, 9.0), (10.0, 15.0))
 
 
 def read_logs(folder: Path) -> dict[str, dict[str, np.ndarray]]:
-    """Per policy, the measured hops of every seed's log in ``folder/logs`` as float columns."""
-    by_policy: dict[str, list[dict[str, str]]] = {}
+    """Per policy, the measured hops of every seed's log in ``folder/logs`` (``PROFILE__POLICY__seedN.csv``,
+    read by the evaluation's own reader) as float columns."""
+    by_policy: dict[str, list[dict[str, np.ndarray]]] = {}
     for path in sorted((folder / "logs").glob("*.csv")):
-        policy = path.stem.split("__")[1]
-        with path.open() as handle:
-            rows = [row for row in csv.DictReader(line for line in handle if not line.startswith("#"))]
-        by_policy.setdefault(policy, []).extend(rows)
+        profile, policy, seed = path.stem.split("__")
+        log = read_run_csv(RunSpec(policy, profile, int(seed.removeprefix("seed"))), path)
+        by_policy.setdefault(policy, []).append(log.columns)
     logs = {}
-    for policy, rows in by_policy.items():
-        columns = {key: np.array([float(row[key]) for row in rows]) for key in rows[0]}
+    for policy, runs in by_policy.items():
+        columns = {key: np.concatenate([run[key] for run in runs]) for key in runs[0]}
         # A hop with a peak after the landing transient (a stance shorter than it has none), measured to the apex.
         measured = np.isfinite(columns["cost_of_transport"]) & (columns["peak_grf_body_weights"] > 0)
         logs[policy] = {key: values[measured] for key, values in columns.items()}

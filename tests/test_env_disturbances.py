@@ -12,6 +12,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
+from golden_reference import golden_module
 
 from slip_common.config import ConfigError
 from slip_env.disturbances import (
@@ -24,14 +25,8 @@ from slip_env.disturbances import (
 from slip_env.hopper import SlipHopperEnv
 from slip_model import observation as obs_layout
 
-ALL_ON = {
-    "terrain_step_std_m": 0.02,
-    "push_impulse_n_s": 10.0,
-    "push_probability": 0.5,
-    "observation_noise_std": 0.02,
-    "stiffness_error_std": 0.1,
-    "touchdown_angle_error_std_deg": 1.0,
-}
+#: Every disturbance on: the disturbed golden hops' setting (benchmarks/golden_hops.py).
+ALL_ON = golden_module().ALL_DISTURBANCES
 #: A fixed action (stiffness N/m, touchdown angle rad): the tests compare hops of the same command.
 ACTION = np.array([2.0e4, 0.3], dtype=np.float32)
 
