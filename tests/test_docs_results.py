@@ -85,31 +85,62 @@ def test_the_committed_env_page_is_the_docstring_s(tmp_path):
     assert gen_env_page.main(["--check"]) == 0
 
 
-def test_a_report_s_table_enters_the_data_with_a_fresh_provenance_stamp(tmp_path):
-    """The import path: the table of a job's report with the page table's columns replaces its rows, the
-    provenance is stamped, and the re-rendered page shows the new figure."""
+def test_a_job_s_tables_enter_the_data_with_a_fresh_provenance_stamp(tmp_path):
+    """The import path: each sourced table of a page takes the rows of the job's table that has its columns
+    (cut to them, in the page's order), the provenance is stamped, and the re-rendered page shows the new
+    figure; an unsourced table is left as it is."""
     root = _copy_of_the_tree(tmp_path)
-    data = render_results.load(root / "docs" / "results" / "data")["rl_benchmark"]
-    table = data["tables"]["report"]
-    rows = [list(row) for row in table["rows"]]
-    rows[0][2] = "0.80 [0.77, 0.84]"
-    report = tmp_path / "report.md"
-    report.write_text("# RL benchmark\n\nSome text.\n\n" + render_results.markdown_table(
-        {"columns": table["columns"], "rows": rows}) + "\n\nMore text.\n", encoding="utf-8")
-    render_results.import_table("rl_benchmark", "report", report, "slip-bench rl-benchmark", "35 min",
-                                root=root, commit="abc1234")
-    imported = render_results.load(root / "docs" / "results" / "data")["rl_benchmark"]
-    assert imported["tables"]["report"]["rows"] == rows
-    assert imported["provenance"]["commit"] == "abc1234" and imported["provenance"]["wall_time"] == "35 min"
-    page = root / "docs" / "results" / "rl_benchmark.md"
+    data = render_results.load(root / "docs" / "results" / "data")["tracking"]
+    job = tmp_path / "job"
+    expected = {}
+    for profile in ("paper", "ultra", "braking"):
+        table = data["tables"][profile]
+        assert table["source"] == {"file": f"evaluation-{profile}/report.md"}
+        # The job's table has one more column, in front, and its columns in another order.
+        columns = ["extra"] + table["columns"][::-1]
+        rows = [[f"x{i}"] + list(row)[::-1] for i, row in enumerate(table["rows"])]
+        rows[0][-2] = f"0.{len(profile)}99 ± 0.001"  # policy is last, speed RMSE before it
+        expected[profile] = [list(row[1:])[::-1] for row in rows]
+        (job / f"evaluation-{profile}").mkdir(parents=True)
+        (job / f"evaluation-{profile}" / "report.md").write_text(
+            "# Evaluation\n\nSome text.\n\n" + render_results.markdown_table({"columns": columns, "rows": rows})
+            + "\n\nMore text.\n", encoding="utf-8")
+    imported_keys = render_results.import_job("tracking", job, "slip-bench run", "35 s", root=root, commit="abc1234")
+    assert imported_keys == ["paper", "ultra", "braking"]
+    imported = render_results.load(root / "docs" / "results" / "data")["tracking"]
+    for profile, rows in expected.items():
+        assert imported["tables"][profile]["rows"] == rows
+    assert imported["provenance"]["commit"] == "abc1234" and imported["provenance"]["wall_time"] == "35 s"
+    page = root / "docs" / "results" / "tracking.md"
     assert render_results.differing(root) == [page]  # the headline (the README row) did not change
     page.write_text(render_results.render_all(root)[page], encoding="utf-8")
-    assert "0.80 [0.77, 0.84]" in page.read_text(encoding="utf-8") and "`abc1234`" in page.read_text(encoding="utf-8")
+    text = page.read_text(encoding="utf-8")
+    assert "| tmm | 0.599 ± 0.001 |" in text and "`abc1234`" in text
 
 
-def test_a_report_without_the_page_s_columns_is_refused(tmp_path):
+def test_a_table_without_a_source_is_left_as_it_is(tmp_path):
     root = _copy_of_the_tree(tmp_path)
-    report = tmp_path / "report.md"
-    report.write_text("| a | b |\n|---|---|\n| 1 | 2 |\n", encoding="utf-8")
+    before = render_results.load(root / "docs" / "results" / "data")["robustness"]["tables"]
+    assert "source" not in before["curbs_before"]
+    summary = tmp_path / "job" / "summary.md"
+    summary.parent.mkdir()
+    summary.write_text("\n\n".join(render_results.markdown_table(before[key]) for key in ("fall_rate", "largest_curb")),
+                       encoding="utf-8")
+    assert render_results.import_job("robustness", summary.parent, "x", "1 s", root=root, commit="abc1234") == [
+        "fall_rate", "largest_curb"]
+    after = render_results.load(root / "docs" / "results" / "data")["robustness"]["tables"]
+    assert after == before
+
+
+def test_a_job_without_the_page_s_columns_is_refused_and_nothing_is_written(tmp_path):
+    root = _copy_of_the_tree(tmp_path)
+    path = root / "docs" / "results" / "data" / "tracking.json"
+    before = path.read_text(encoding="utf-8")
+    job = tmp_path / "job"
+    for profile in ("paper", "ultra"):  # braking's report is missing
+        (job / f"evaluation-{profile}").mkdir(parents=True)
+        (job / f"evaluation-{profile}" / "report.md").write_text("| policy | b |\n|---|---|\n| 1 | 2 |\n",
+                                                               encoding="utf-8")
     with pytest.raises(SystemExit, match="no table with the columns"):
-        render_results.import_table("rl_benchmark", "report", report, "x", "1 s", root=root, commit="abc1234")
+        render_results.import_job("tracking", job, "x", "1 s", root=root, commit="abc1234")
+    assert path.read_text(encoding="utf-8") == before

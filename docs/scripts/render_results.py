@@ -18,16 +18,19 @@ verdicts. ``tests/test_docs_results.py`` re-renders everything and fails if a co
     python docs/scripts/render_results.py           # write the pages and the README block
     python docs/scripts/render_results.py --check   # exit 1 and name each file that differs
 
-A job's new measurement enters the data from the report it wrote, not by hand:
+A job's new measurement enters the data from the files it wrote, not by hand. Each table whose data has a
+``source`` (``{"file": PATH, "nth": N}``: the ``N``-th table, 0 by default, of ``PATH`` inside the job's
+output folder that has every column of the table; the page keeps those columns, in its order) is
+re-read by one command per page::
 
-    python docs/scripts/render_results.py import rl_benchmark report reports/rl-benchmark/report.md \
-        --command "slip-bench rl-benchmark" --wall-time "36 min"
+    python docs/scripts/render_results.py import tracking runs/main-run --command "slip-bench run" \
+        --wall-time "234 s"
 
-takes the table of ``report.md`` whose columns are those of ``tables["report"]`` in
-``docs/results/data/rl_benchmark.json``, replaces that table's rows, stamps the page's provenance (this
-checkout's commit, today's date, the MuJoCo and Python versions, the CPU count, the command and its wall
-time) and re-renders. A report without a table of those columns is an error: the page's columns change
-only by editing its data and template.
+replaces the rows of every sourced table of ``docs/results/data/tracking.json``, stamps the page's
+provenance (this checkout's commit or ``--commit``, today's date, the MuJoCo and Python versions, the CPU
+count, the command and its wall time) and re-renders. A source file without a table of those columns is an
+error: the page's columns change only by editing its data and template. A table without a ``source`` (a
+figure measured before a change, kept for comparison) is left as it is.
 """
 
 from __future__ import annotations
@@ -172,17 +175,22 @@ def markdown_tables(text: str) -> list[dict]:
     return out
 
 
-def import_table(page: str, key: str, report: Path, command: str, wall_time: str, root: Path = ROOT,
-                 commit: str | None = None) -> None:
-    """Replace ``tables[key]``'s rows of ``page``'s data by those of the table in ``report`` with the same
-    columns, and stamp the page's provenance (see the module docstring)."""
-    path = root / "docs" / "results" / "data" / f"{page}.json"
-    data = json.loads(path.read_text(encoding="utf-8"))
-    columns = data["tables"][key]["columns"]
-    found = [table for table in markdown_tables(report.read_text(encoding="utf-8")) if table["columns"] == columns]
-    if not found:
-        raise SystemExit(f"{report}: no table with the columns of {page}.json's {key!r}: {columns}")
-    data["tables"][key]["rows"] = found[0]["rows"]
+def _table_from(report: Path, columns: list[str], nth: int) -> list[list[str]]:
+    """The rows, cut to ``columns`` (in that order), of the ``nth`` table of ``report`` that has every one of
+    ``columns``: a page may show fewer columns than the report, never a cell the report does not hold."""
+    if not report.is_file():
+        raise SystemExit(f"{report}: no such file (the source of a table with columns {columns})")
+    found = [table for table in markdown_tables(report.read_text(encoding="utf-8"))
+             if set(columns) <= set(table["columns"])]
+    if len(found) <= nth:
+        raise SystemExit(f"{report}: no table with the columns {columns} (wanted table {nth} of those, found "
+                         f"{len(found)})")
+    index = [found[nth]["columns"].index(column) for column in columns]
+    return [[row[i] for i in index] for row in found[nth]["rows"]]
+
+
+def stamp(command: str, wall_time: str, root: Path = ROOT, commit: str | None = None) -> dict:
+    """A provenance stamp: ``commit`` (this checkout's HEAD by default), today, MuJoCo, Python, cores."""
     if commit is None:
         commit = subprocess.run(["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True,
                                 text=True, check=True).stdout.strip()
@@ -192,7 +200,7 @@ def import_table(page: str, key: str, report: Path, command: str, wall_time: str
         mujoco_version = mujoco.__version__
     except ImportError:
         mujoco_version = "not installed"
-    data["provenance"] = {
+    return {
         "commit": commit,
         "date": datetime.date.today().isoformat(),
         "mujoco": mujoco_version,
@@ -201,20 +209,41 @@ def import_table(page: str, key: str, report: Path, command: str, wall_time: str
         "command": command,
         "wall_time": wall_time,
     }
+
+
+def import_job(page: str, job_dir: Path, command: str, wall_time: str, root: Path = ROOT,
+               commit: str | None = None) -> list[str]:
+    """Replace the rows of every table of ``page``'s data that has a ``source`` by the rows read from
+    ``job_dir``, stamp the page's provenance (see the module docstring); returns the imported tables' keys.
+
+    Nothing is written unless every source is found."""
+    path = root / "docs" / "results" / "data" / f"{page}.json"
+    if not path.is_file():
+        raise SystemExit(f"page {page!r}: no {path.relative_to(root)}; pages: "
+                         f"{', '.join(sorted(p.stem for p in path.parent.glob('*.json')))}")
+    data = json.loads(path.read_text(encoding="utf-8"))
+    sourced = {key: table for key, table in data["tables"].items() if "source" in table}
+    if not sourced:
+        raise SystemExit(f"page {page!r}: no table of {path.name} names a source")
+    for table in sourced.values():
+        source = table["source"]
+        table["rows"] = _table_from(job_dir / source["file"], table["columns"], int(source.get("nth", 0)))
+    data["provenance"] = stamp(command, wall_time, root, commit)
     path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+    return list(sourced)
 
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
     if argv[:1] == ["import"]:
-        importer = argparse.ArgumentParser(prog="render_results.py import", description=import_table.__doc__)
-        importer.add_argument("page")
-        importer.add_argument("key")
-        importer.add_argument("report", type=Path)
-        importer.add_argument("--command", required=True, help="the command that wrote the report")
+        importer = argparse.ArgumentParser(prog="render_results.py import", description=import_job.__doc__)
+        importer.add_argument("page", help="a page of docs/results/data (e.g. tracking)")
+        importer.add_argument("job_dir", type=Path, help="the job's output folder (its --out)")
+        importer.add_argument("--command", required=True, help="the command that wrote it")
         importer.add_argument("--wall-time", required=True, help="its wall time, e.g. '36 min'")
+        importer.add_argument("--commit", default=None, help="the commit it ran at (default: this checkout's)")
         args = importer.parse_args(argv[1:])
-        import_table(args.page, args.key, args.report, args.command, args.wall_time)
+        import_job(args.page, args.job_dir, args.command, args.wall_time, commit=args.commit)
         argv = []
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="report the files that differ instead of writing")
