@@ -1,4 +1,4 @@
-"""Accuracy per unit of compute of candidate integrators and stance steps (issue 9's study).
+"""Accuracy per unit of compute of candidate integrators and stance steps.
 
 For each candidate (integrator, stance step, contact time constant = 2 x step, MuJoCo's floor),
 prints the physics check of ``tests/test_env_physics.py`` (worst stance-time error and liftoff-angle

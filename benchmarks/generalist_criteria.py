@@ -1,4 +1,4 @@
-"""Issue 23's sweep criteria for a generalist residual, from sweep CSVs: in every cell TMM holds, does the
+"""The sweep criteria of a generalist residual, from sweep CSVs: in every cell TMM holds, does the
 generalist hold too, with a settled speed RMSE at most TMM's + 0.02 m/s, and is its mean settled RMSE over
 those cells at most 0.6 x TMM's?
 

@@ -1,5 +1,5 @@
 # A validation sweep for generalist residuals (slip-bench sweep --config configs/generalist_validation_sweep.yaml
-# --model ZIP --out DIR, then python benchmarks/generalist_criteria.py DIR/sweep.csv): issue 23's criteria on
+# --model ZIP --out DIR, then python benchmarks/generalist_criteria.py DIR/sweep.csv): the generalist's criteria on
 # robots and speeds that are not the shipped sweep's cells, to compare training configs and seeds without
 # looking at the test. Every robot is off the shipped grid (which varies the leg at 30 kg and the mass at
 # 0.6 m); the speeds are the training range's low end and half-way speeds no test profile holds.

@@ -4,7 +4,7 @@ Run: ``MUJOCO_GL=egl python examples/cleanrl_ppo_residual.py --total-timesteps 2
 ``global_step=<hops>, episodic_return=<sum of rewards>, episodic_length=<hops>`` for every finished episode
 and one throughput line per update; everything runs on the CPU.
 
-Why it exists (issue 24): CleanRL's ``ppo_continuous_action.py`` was written for Gymnasium 0.29. On 1.x its
+Why it exists: CleanRL's ``ppo_continuous_action.py`` was written for Gymnasium 0.29. On 1.x its
 vector env reports finished episodes as ``infos["episode"]`` with an ``infos["_episode"]`` mask, not in
 ``infos["final_info"]`` (the script prints no return), and resets a finished sub-env on the *next* step
 (the script stores that reset step as a transition). This file does both the 1.x way:

@@ -1,7 +1,7 @@
 """Behaviour regression: a few hops per policy must match the committed reference (see the tolerances below).
 
 The reference ``tests/data/golden_hops.json`` was recorded by ``benchmarks/golden_hops.py`` before the
-layering refactor (issue 11), with the simulator build pinned in ``constraints-cpu.txt``. On that
+layering refactor into packages, with the simulator build pinned in ``constraints-cpu.txt``. On that
 build the analytic cases reproduce bit for bit; the comparison allows a relative 1e-9 (analytic) and
 1e-5 (PPO: torch's float32 kernels differ by an ulp between CPUs), so any change of behaviour still
 fails while another CPU's rounding does not. Physics step counts and terminations compare exactly.

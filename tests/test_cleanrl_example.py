@@ -1,4 +1,4 @@
-"""``examples/cleanrl_ppo_residual.py`` (issue 24): its Gymnasium 1.x vector stack reports every finished
+"""``examples/cleanrl_ppo_residual.py``: its Gymnasium 1.x vector stack reports every finished
 episode's return and hop count in ``infos["episode"]`` / ``infos["_episode"]``, checked against rewards
 and hops counted here; the same check fails on stacks that lose the statistics; the script trains and
 prints them."""

@@ -1,5 +1,5 @@
 """``render_mode="human"`` on a machine without a window: a named one-line error from the constructor,
-where GLFW would abort the whole process (issue 24). The environment variables are set per test, so the
+where GLFW would abort the whole process. The environment variables are set per test, so the
 outcome does not depend on the machine the tests run on."""
 
 from __future__ import annotations

@@ -1,4 +1,4 @@
-"""The robot-aware residual (issue 23): a family of robots in training, TMM told the robot it drives, the robot in
+"""The robot-aware residual: a family of robots in training, TMM told the robot it drives, the robot in
 the observation, model selection on validation robots off the sweep's grid, and the ``ppo-generalist`` policy."""
 
 import dataclasses

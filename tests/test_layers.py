@@ -1,4 +1,4 @@
-"""The package layering of issue 11: imports flow one way and the lower layers stay light."""
+"""The package layering: imports flow one way and the lower layers stay light."""
 
 from __future__ import annotations
 
@@ -134,7 +134,7 @@ def test_the_cycle_finder_finds_a_direct_circle_and_one_around_a_loop() -> None:
 
 
 def test_no_circle_of_files_anywhere_in_the_house() -> None:
-    """No module imports another that imports it back, directly or around a loop (issue 20)."""
+    """No module imports another that imports it back, directly or around a loop."""
     graph = grimp.build_graph(*PACKAGES, cache_dir=None)
     assert "evaluation.sweep.sweep_report" in graph.modules  # the graph holds the whole tree
     assert import_cycles(graph) == []
