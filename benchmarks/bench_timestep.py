@@ -5,7 +5,7 @@ prints the physics check of ``tests/test_env_physics.py`` (worst stance-time err
 error against the exact SLIP integrator over its 1-15 m/s x 10-35 deg grid; limits 1 % and 0.5 deg)
 and the env under TMM at ``--speed`` m/s (hops/s, physics steps per hop, landed-angle error and
 contact dropouts over ``--hops`` hops). Candidates run back to back in one process, so the hops/s
-column compares like with like.
+column compares like with like. The output is a Markdown table::
 
     python benchmarks/bench_timestep.py [--speed 15] [--hops 8]
 """
@@ -65,8 +65,12 @@ def main() -> None:
     parser.add_argument("--hops", type=int, default=8)
     args = parser.parse_args()
     cases = physics_check_cases()
-    print(f"physics check over {len(cases)} cases; env: TMM at {args.speed:g} m/s, {args.hops} hops")
-    print("integrator    step(s)  stance-time err  liftoff err  check  hops/s  steps/hop  landed err  dropouts  end")
+    shipped = (HopperConfig().integrator, HopperConfig().timestep_s)
+    print(f"Physics check over {len(cases)} cases (limits 1 % and 0.5 deg); env: TMM at {args.speed:g} m/s for "
+          f"{args.hops} hops, candidates back to back in one process.\n")
+    print(f"| integrator | stance step | stance-time err | liftoff-angle err | check (1 %, 0.5 deg) | hops/s at "
+          f"{args.speed:g} m/s | physics steps per hop | landed-angle err, max | contact dropouts | end |")
+    print("|---|---|---|---|---|---|---|---|---|---|")
     for integrator, step in CANDIDATES:
         overrides = {"integrator": integrator, "timestep_s": step, "contact_timeconst_s": 2 * step}
         hopper = dataclasses.replace(HopperConfig(), **overrides)
@@ -74,13 +78,12 @@ def main() -> None:
         for speed, angle_deg in cases:
             time_error, angle_error_deg = check_against_exact(speed, angle_deg, hopper)
             worst_time, worst_angle = max(worst_time, time_error), max(worst_angle, angle_error_deg)
-        verdict = "pass" if worst_time <= 0.01 and worst_angle <= 0.5 else "FAIL"
+        verdict = "pass" if worst_time <= 0.01 and worst_angle <= 0.5 else "fail"
         rate, steps, landed, dropouts, end = env_figures(overrides, args.speed, args.hops)
-        print(
-            f"{integrator:12s} {step:8.0e}  {100 * worst_time:13.2f} %  {worst_angle:8.2f} deg  {verdict:5s}"
-            f" {rate:7.1f}  {steps:9.0f}  {landed:7.2f} deg  {dropouts:8d}  {end or 'ok'}"
-        )
-
+        landed_text = f"{landed:.2f} deg" if math.isfinite(landed) else "n/a"
+        name = f"{integrator} (shipped)" if (integrator, step) == shipped else integrator
+        print(f"| {name} | {step * 1e6:g} us | {100 * worst_time:.2f} % | {worst_angle:.2f} deg | {verdict} | "
+              f"{rate:.1f} | {steps:.0f} | {landed_text} | {dropouts} | {end or 'ok'} |", flush=True)
 
 if __name__ == "__main__":
     main()
