@@ -70,6 +70,16 @@ def test_the_readme_loads_block_is_the_page_s_table_and_verdicts(tmp_path):
     assert render_results.differing(root) == [readme]
 
 
+def test_the_readme_rl_block_holds_the_ratio_oracle_and_headroom_tables_in_order():
+    data = render_results.load(ROOT / "docs" / "results" / "data")["rl_benchmark"]
+    begin, end = render_results.block_markers("rl_benchmark")
+    block = (ROOT / "README.md").read_text(encoding="utf-8").split(begin, 1)[1].split(end, 1)[0]
+    tables = [render_results.markdown_table(data["tables"][key]) for key in ("report", "oracle", "headroom")]
+    positions = [block.index(table) for table in tables]
+    assert positions == sorted(positions)
+    assert "| ppo-residual (shipped) |" in block and "| around-tmm |" in block
+
+
 def test_every_results_page_has_one_provenance_stamp():
     for page in sorted((ROOT / "docs" / "results").glob("*.md")):
         if page.name == "index.md":

@@ -11,9 +11,9 @@ Each page ``docs/results/NAME.md`` is its template ``docs/results/templates/NAME
 
 The README block between ``<!-- results-at-a-glance:begin -->`` and ``<!-- results-at-a-glance:end -->``
 (and ``docs/results/index.md``'s ``{{at_a_glance}}``) is one row per page that has a ``headline``, in the
-order of ``AT_A_GLANCE``. A page whose data has ``readme: {"table": KEY}`` also fills the README block between
-``<!-- results-block:NAME:begin ... -->`` and ``<!-- results-block:NAME:end -->`` with that table and its
-verdicts. ``tests/test_docs_results.py`` re-renders everything and fails if a committed file differs::
+order of ``AT_A_GLANCE``. A page whose data has ``readme: {"tables": [KEY, ...]}`` also fills the README
+block between ``<!-- results-block:NAME:begin ... -->`` and ``<!-- results-block:NAME:end -->`` with those
+tables and its verdicts. ``tests/test_docs_results.py`` re-renders everything and fails if a committed file differs::
 
     python docs/scripts/render_results.py           # write the pages and the README block
     python docs/scripts/render_results.py --check   # exit 1 and name each file that differs
@@ -128,7 +128,8 @@ def render_readme(readme: str, data: dict[str, dict]) -> str:
             raise ValueError(f"{README.name} has no results block for {name} ({begin})")
         head, rest = readme.split(begin, 1)
         _, tail = rest.split(end, 1)
-        block = markdown_table(page["tables"][page["readme"]["table"]]) + "\n\n" + verdict_list(page)
+        tables = [page["tables"][key] for key in page["readme"]["tables"]]
+        block = "\n\n".join([markdown_table(table) for table in tables] + [verdict_list(page)])
         readme = head + begin + "\n" + block + "\n" + end + tail
     return readme
 
