@@ -33,8 +33,7 @@ def hop_figures(folder: Path, policy: str) -> tuple[float, float]:
     """(mean hop duration s, positive work per second W) over the measured hops of ``policy``'s logs."""
     durations, work = [], []
     for path in sorted((folder / "logs").glob(f"*__{policy}__*.csv")):
-        profile, _, seed = path.stem.split("__")
-        columns = read_run_csv(RunSpec(policy, profile, int(seed.removeprefix("seed"))), path).columns
+        columns = read_run_csv(RunSpec.from_key(path.stem), path).columns
         measured = np.isfinite(columns["hop_duration_s"])
         durations.append(columns["hop_duration_s"][measured])
         work.append((columns["leg_positive_work_j"] + columns["hip_positive_work_j"])[measured])

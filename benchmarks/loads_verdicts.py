@@ -29,9 +29,8 @@ def read_logs(folder: Path) -> dict[str, dict[str, np.ndarray]]:
     read by the evaluation's own reader) as float columns."""
     by_policy: dict[str, list[dict[str, np.ndarray]]] = {}
     for path in sorted((folder / "logs").glob("*.csv")):
-        profile, policy, seed = path.stem.split("__")
-        log = read_run_csv(RunSpec(policy, profile, int(seed.removeprefix("seed"))), path)
-        by_policy.setdefault(policy, []).append(log.columns)
+        log = read_run_csv(RunSpec.from_key(path.stem), path)
+        by_policy.setdefault(log.spec.policy, []).append(log.columns)
     logs = {}
     for policy, runs in by_policy.items():
         columns = {key: np.concatenate([run[key] for run in runs]) for key in runs[0]}

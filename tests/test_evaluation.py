@@ -11,7 +11,7 @@ import pytest
 import slip_env  # noqa: F401
 from baselines.policies import POLICIES
 from baselines.registry import make_policy
-from evaluation.runs.run_spec import RunLog, make_specs
+from evaluation.runs.run_spec import RunLog, RunSpec, make_specs
 from evaluation.runs.runner import run_all
 from evaluation.shared.episode import LOG_COLUMNS, run_episode
 from evaluation.shared.metrics import METRIC_NAMES
@@ -161,3 +161,13 @@ def test_clipped_actions_of_a_run_are_counted_in_its_metrics() -> None:
     np.testing.assert_array_equal(columns["action_clipped"], [0.0, 1.0, 0.0])
     assert columns["stiffness"][1] == pytest.approx(env.unwrapped.config.env.stiffness_max_n_per_m)
     assert episode_metrics(columns, termination is not None)["action_clipped_hops"] == 1.0
+
+
+def test_a_run_key_gives_back_its_spec_and_a_malformed_one_is_named():
+    spec = RunSpec("ppo-residual", "ultra", 12)
+    assert spec.key == "ultra__ppo-residual__seed12"
+    back = RunSpec.from_key(spec.key)
+    assert (back.policy, back.profile, back.seed) == ("ppo-residual", "ultra", 12)
+    for bad in ("ultra__tmm", "ultra__tmm__12", "ultra__tmm__seedx", "a__b__c__seed1"):
+        with pytest.raises(ValueError, match="run key"):
+            RunSpec.from_key(bad)

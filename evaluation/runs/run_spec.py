@@ -39,6 +39,16 @@ class RunSpec:
         """The run's file name stem; unique within one evaluation (not a cache key: see ``fingerprint``)."""
         return f"{self.profile}__{self.policy}__seed{self.seed}"
 
+    @classmethod
+    def from_key(cls, key: str) -> RunSpec:
+        """The spec (policy, profile, seed; defaults otherwise) whose :attr:`key` is ``key``, e.g. a log's file
+        name stem. Raises ``ValueError`` naming ``key`` if it is not ``PROFILE__POLICY__seedN``."""
+        parts = key.split("__")
+        if len(parts) != 3 or not parts[2].startswith("seed") or not parts[2][4:].isdigit():
+            raise ValueError(f"run key {key!r} is not PROFILE__POLICY__seedN")
+        profile, policy, seed = parts
+        return cls(policy, profile, int(seed[4:]))
+
 
 class StaleRunError(ValueError):
     """A cached run log was made by another configuration (its fingerprint differs)."""
