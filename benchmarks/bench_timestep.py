@@ -65,7 +65,8 @@ def main() -> None:
     parser.add_argument("--hops", type=int, default=8)
     args = parser.parse_args()
     cases = physics_check_cases()
-    shipped = (HopperConfig().integrator, HopperConfig().timestep_s)
+    defaults = HopperConfig()
+    shipped = (defaults.integrator, defaults.timestep_s)
     print(f"Physics check over {len(cases)} cases (limits 1 % and 0.5 deg); env: TMM at {args.speed:g} m/s for "
           f"{args.hops} hops, candidates back to back in one process.\n")
     print(f"| integrator | stance step | stance-time err | liftoff-angle err | check (1 %, 0.5 deg) | hops/s at "
@@ -73,7 +74,7 @@ def main() -> None:
     print("|---|---|---|---|---|---|---|---|---|---|")
     for integrator, step in CANDIDATES:
         overrides = {"integrator": integrator, "timestep_s": step, "contact_timeconst_s": 2 * step}
-        hopper = dataclasses.replace(HopperConfig(), **overrides)
+        hopper = dataclasses.replace(defaults, **overrides)
         worst_time = worst_angle = 0.0
         for speed, angle_deg in cases:
             time_error, angle_error_deg = check_against_exact(speed, angle_deg, hopper)
