@@ -91,6 +91,7 @@ CONTROLLER_BOUNDS: Bounds = {
     "landing_late_speed_ratio": (0.0, 1.0, False),
     "landing_release_height_m": (0.0, 0.01, False),
     "retraction_late_speed_ratio": (0.0, 2.0, False),
+    "traction_margin_rad": (0.0, 0.6, False),
     "ground_estimate_deadband_m": (0.0, 0.1, False),
     "thrust_height_gain": (0.0, 100.0, False),
     "thrust_max_n": (0.0, 1e5, True),
@@ -274,6 +275,7 @@ class ControllerConfig:
     landing_release_height_m: Real = 1e-4
     landing_speed_ratio: Real = 1.0
     retraction_late_speed_ratio: Real = 0.0
+    traction_margin_rad: Real = 0.2
     ground_estimate_deadband_m: Real = 3e-3
     thrust_height_gain: Real = 1.0
     thrust_max_n: Real = 3000.0
@@ -290,6 +292,7 @@ class ControllerConfig:
                 "landing_late_speed_ratio",
                 "landing_release_height_m",
                 "retraction_late_speed_ratio",
+                "traction_margin_rad",
                 "ground_estimate_deadband_m",
             ):
                 require(value >= 0, f"{f.name} must be >= 0, got {value}")

@@ -73,6 +73,7 @@ CONTROLLER_PARAMS = np.dtype(
         ("landing_release_height_m", "f8"),
         ("landing_speed_ratio", "f8"),
         ("retraction_late_speed_ratio", "f8"),
+        ("traction_margin_rad", "f8"),
         ("ground_estimate_deadband_m", "f8"),
         ("thrust_height_gain", "f8"),
         ("thrust_max_n", "f8"),
@@ -165,6 +166,7 @@ def controller_params(config: ControllerConfig, hopper: HopperConfig, ids: Hoppe
         "landing_release_height_m",
         "landing_speed_ratio",
         "retraction_late_speed_ratio",
+        "traction_margin_rad",
         "ground_estimate_deadband_m",
         "thrust_height_gain",
         "thrust_max_n",
@@ -543,6 +545,27 @@ def friction_torque_limit_n_m(p, c, v: MujocoViews, leg_angle_rad: float) -> flo
 
 
 @njit(cache=True)
+def traction_torque_n_m(p, c, v: MujocoViews, leg_angle_rad: float) -> float:
+    """Stance hip torque (N m) that turns the ground force back inside the friction cone.
+
+    For a leg leaning ``|theta|`` at or beyond the friction angle (an early touchdown on a bump lands
+    flatter than planned) the spring's own force would drag the foot along the floor. A hip torque
+    ``tau`` adds ``tau / l`` across the leg, and the ground force leans ``theta + atan(tau / (F l))``
+    off the vertical; this is the torque that leans it ``traction_margin_rad`` inside the cone (the sign
+    opposite to ``theta``). Where the leg leans less than the friction angle it never acts, so the hops
+    of a landing at the commanded angle are those of the attitude law alone. Why the margin is
+    0.2 rad: docs/notebook.md.
+    """
+    compression = v.qpos[p.qpos_leg]
+    leg_force = c.stiffness_n_per_m * compression + (c.thrust_force_n if c.thrust_on else 0.0)
+    if leg_force <= 0.0:
+        return 0.0
+    turn = abs(leg_angle_rad) - p.friction_angle_rad + p.traction_margin_rad
+    magnitude = math.tan(turn) * leg_force * (p.leg_rest_length_m - compression)
+    return -magnitude if leg_angle_rad > 0.0 else magnitude
+
+
+@njit(cache=True)
 def update(p, c, v: MujocoViews, phase: int, time_s: float) -> None:
     """Write the hip torque for ``phase`` (and the stance thrust or brake), release the leg
     retraction when due: the law of every control period. ``time_s``: the clock (MuJoCo's), s."""
@@ -563,6 +586,9 @@ def update(p, c, v: MujocoViews, phase: int, time_s: float) -> None:
             p.pitch_kd_n_m_s_per_rad * p.inverse_body_inertia_per_kg_m2 * momentum
         )
         limit = py_min(p.pitch_torque_max_n_m, friction_torque_limit_n_m(p, c, v, leg_angle))
+        if abs(leg_angle) >= p.friction_angle_rad:
+            torque = traction_torque_n_m(p, c, v, leg_angle)
+            limit = p.pitch_torque_max_n_m
     else:
         leg_angle = pitch + qpos[p.qpos_hip]
         leg_rate = pitch_rate + qvel[p.dof_hip]
