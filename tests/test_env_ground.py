@@ -116,3 +116,43 @@ def test_a_footfall_moves_the_estimate_only_past_the_deadband() -> None:
                                   (-0.0071, -0.0071), (0.05, 0.05)]:
         law.on_footfall(params, state, foot_height)
         assert state["ground_estimate_m"] == expected, foot_height
+
+
+@pytest.mark.slow
+def test_an_early_touchdown_beyond_the_friction_angle_keeps_its_foot() -> None:
+    """A 10 cm bump under landing 4 at 6 m/s: the numerical policy's leg, still waiting ahead of the commanded
+    angle, lands 38 deg from the vertical, past the friction cone's 36.9 deg (mu = 0.75). Without the stance
+    traction torque the spring's own force slid the foot 57 mm and the hop ended in a foot slip (at d100037:
+    ``git worktree add /tmp/old d100037`` and this test's run there); with it the foot holds and the run goes on."""
+    infos = _run("numerical", 6.0, 8, ground=[0.0, 0.0, 0.0, 0.10, 0.0])
+    on_bump = infos[3]
+    assert on_bump["touchdown_angle"] > math.atan(0.75) + math.radians(1.0)
+    assert on_bump["foot_slip"] < 0.03
+    assert len(infos) == 8 and all(info["termination"] is None for info in infos)
+
+
+def test_the_traction_torque_turns_the_ground_force_to_its_margin_inside_the_cone() -> None:
+    """Hand calculation, a leg leaning 41 deg (foot ahead) with 1,200 N in its spring: the hip adds
+    ``tau / l`` across the leg, so the torque that leans the ground force ``traction_margin_rad`` inside the
+    cone is ``F l tan(41 deg - atan(mu) + margin)``, positive (forward at the foot) for a foot ahead, negative
+    for a foot behind; a leg inside the cone gets at most the attitude law's friction-limited torque."""
+    from slip_env import controller as law
+
+    env = gym.make("SlipHopper-v0", traction_margin_rad=0.2)
+    env.reset(seed=0)
+    sim = env.unwrapped.sim
+    params, state, views = sim.controller_params[0], sim.controller_state[0], sim._views
+    stiffness, compression = 40_000.0, 0.03
+    state["stiffness_n_per_m"], state["thrust_on"] = stiffness, False
+    views.qpos[params["qpos_leg"]] = compression
+    views.qpos[params["qpos_pitch"]] = 0.0
+    lever = params["leg_rest_length_m"] - compression
+    for leg_angle_deg in (-41.0, 41.0):
+        views.qpos[params["qpos_hip"]] = math.radians(leg_angle_deg)
+        law.update(params, state, views, law.COMPRESSION, 0.0)
+        expected = stiffness * compression * lever * math.tan(math.radians(41.0) - math.atan(0.75) + 0.2)
+        assert views.ctrl[params["hip_actuator"]] == pytest.approx(-math.copysign(expected, leg_angle_deg), rel=1e-12)
+    views.qpos[params["qpos_hip"]] = math.radians(-36.0)
+    law.update(params, state, views, law.COMPRESSION, 0.0)
+    inside_limit = 0.8 * math.tan(math.atan(0.75) - math.radians(36.0)) * stiffness * compression * lever
+    assert abs(views.ctrl[params["hip_actuator"]]) <= inside_limit * (1 + 1e-12)
