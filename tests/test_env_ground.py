@@ -135,7 +135,8 @@ def test_the_traction_torque_turns_the_ground_force_to_its_margin_inside_the_con
     """Hand calculation, a leg leaning 41 deg (foot ahead) with 1,200 N in its spring: the hip adds
     ``tau / l`` across the leg, so the torque that leans the ground force ``traction_margin_rad`` inside the
     cone is ``F l tan(41 deg - atan(mu) + margin)``, positive (forward at the foot) for a foot ahead, negative
-    for a foot behind; a leg inside the cone gets at most the attitude law's friction-limited torque."""
+    for a foot behind, in the compression; in the rebound, and for a leg inside the cone, the hip gives at
+    most the attitude law's friction-limited torque."""
     from slip_env import controller as law
 
     env = gym.make("SlipHopper-v0", traction_margin_rad=0.2)
@@ -152,6 +153,9 @@ def test_the_traction_torque_turns_the_ground_force_to_its_margin_inside_the_con
         law.update(params, state, views, law.COMPRESSION, 0.0)
         expected = stiffness * compression * lever * math.tan(math.radians(41.0) - math.atan(0.75) + 0.2)
         assert views.ctrl[params["hip_actuator"]] == pytest.approx(-math.copysign(expected, leg_angle_deg), rel=1e-12)
+    # The push-off is the attitude law's: a leg behind beyond the cone gets its friction limit, zero.
+    law.update(params, state, views, law.REBOUND, 0.0)
+    assert views.ctrl[params["hip_actuator"]] == 0.0
     views.qpos[params["qpos_hip"]] = math.radians(-36.0)
     law.update(params, state, views, law.COMPRESSION, 0.0)
     inside_limit = 0.8 * math.tan(math.atan(0.75) - math.radians(36.0)) * stiffness * compression * lever
