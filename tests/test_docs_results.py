@@ -154,3 +154,28 @@ def test_a_job_without_the_page_s_columns_is_refused_and_nothing_is_written(tmp_
     with pytest.raises(SystemExit, match="no table with the columns"):
         render_results.import_job("tracking", job, "x", "1 s", root=root, commit="abc1234")
     assert path.read_text(encoding="utf-8") == before
+
+
+def test_a_joined_table_pairs_two_tables_row_by_row_and_copies_neither():
+    """A before -> after table: each cell is the first table's and the second's, matched by the key column;
+    a key the second table lacks has no row, and a column missing from either table is an error."""
+    tables = {
+        "before": {"columns": ["policy", "3 m/s"], "rows": [["tmm", "6 / 9"], ["hmm", "3 / 12"], ["old", "1 / 1"]]},
+        "after": {"columns": ["policy", "3 m/s", "6 m/s"], "rows": [["hmm", "15 / 15", "x"], ["tmm", "15 / 12", "y"]]},
+        "change": {"columns": ["policy", "3 m/s"],
+                   "joined": {"tables": ["before", "after"], "by": "policy", "with": " -> "}},
+        "broken": {"columns": ["policy", "6 m/s"],
+                   "joined": {"tables": ["before", "after"], "by": "policy", "with": " -> "}},
+    }
+    assert render_results.resolve(tables, "change")["rows"] == [["tmm", "6 / 9 -> 15 / 12"], ["hmm", "3 / 12 -> 15 / 15"]]
+    with pytest.raises(ValueError, match="6 m/s"):
+        render_results.resolve(tables, "broken")
+
+
+def test_the_readme_robustness_block_is_the_curbs_before_and_after():
+    data = render_results.load(ROOT / "docs" / "results" / "data")["robustness"]
+    begin, end = render_results.block_markers("robustness")
+    block = (ROOT / "README.md").read_text(encoding="utf-8").split(begin, 1)[1].split(end, 1)[0]
+    after = {row[0]: row for row in data["tables"]["largest_curb"]["rows"]}
+    for row in data["tables"]["curbs_before"]["rows"]:
+        assert f"| {row[0]} | {row[1]} -> {after[row[0]][1]} |" in block

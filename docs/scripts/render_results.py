@@ -6,7 +6,10 @@ Each page ``docs/results/NAME.md`` is its template ``docs/results/templates/NAME
 - ``{{provenance}}``: the page's one provenance stamp (commit, date, MuJoCo and Python versions, cores,
   the command and its wall time);
 - ``{{headline}}``: the page's headline sentence (the same text is the page's row of the README block);
-- ``{{table:KEY}}``: the table ``tables[KEY]`` (``columns`` and ``rows``) as a Markdown table;
+- ``{{table:KEY}}``: the table ``tables[KEY]`` (``columns`` and ``rows``) as a Markdown table; a table
+  with ``joined: {"tables": [A, B], "by": COLUMN, "with": " -> "}`` instead of rows is computed: one row per
+  row of ``A`` whose ``COLUMN`` cell ``B`` also has, each other cell ``A``'s and ``B``'s joined (a before /
+  after table that copies neither);
 - ``{{verdicts}}``: the page's ``verdicts`` (sentences, each with its command) as a bullet list.
 
 The README block between ``<!-- results-at-a-glance:begin -->`` and ``<!-- results-at-a-glance:end -->``
@@ -76,6 +79,30 @@ def markdown_table(table: dict) -> str:
     return "\n".join(lines)
 
 
+def resolve(tables: dict, key: str) -> dict:
+    """``tables[key]`` with its rows: its own, or those its ``joined`` entry computes (see the module docstring)."""
+    table = tables[key]
+    if "joined" not in table:
+        return table
+    spec = table["joined"]
+    first, second = (resolve(tables, name) for name in spec["tables"])
+    by, glue = spec["by"], spec["with"]
+    for source in (first, second):
+        if set(table["columns"]) - set(source["columns"]):
+            raise ValueError(f"table {key!r}: {sorted(set(table['columns']) - set(source['columns']))} not columns of "
+                             f"every joined table")
+    second_rows = {row[second["columns"].index(by)]: row for row in second["rows"]}
+    rows = []
+    for row in first["rows"]:
+        other = second_rows.get(row[first["columns"].index(by)])
+        if other is None:
+            continue
+        rows.append([row[first["columns"].index(c)] if c == by else
+                     f"{row[first['columns'].index(c)]}{glue}{other[second['columns'].index(c)]}"
+                     for c in table["columns"]])
+    return {"columns": table["columns"], "rows": rows}
+
+
 def provenance(stamp: dict) -> str:
     return (
         f"*Provenance: commit `{stamp['commit']}` ({stamp['date']}), MuJoCo {stamp['mujoco']}, Python "
@@ -105,7 +132,7 @@ def render_page(template: str, data: dict, everything: dict[str, dict]) -> str:
             return at_a_glance(everything, "")
         if key == "verdicts":
             return verdict_list(data)
-        return markdown_table(data["tables"][key.split(":", 1)[1]])
+        return markdown_table(resolve(data["tables"], key.split(":", 1)[1]))
 
     body = _MARKER.sub(fill, template)
     return (
@@ -128,8 +155,9 @@ def render_readme(readme: str, data: dict[str, dict]) -> str:
             raise ValueError(f"{README.name} has no results block for {name} ({begin})")
         head, rest = readme.split(begin, 1)
         _, tail = rest.split(end, 1)
-        tables = [page["tables"][key] for key in page["readme"]["tables"]]
-        block = "\n\n".join([markdown_table(table) for table in tables] + [verdict_list(page)])
+        tables = [resolve(page["tables"], key) for key in page["readme"]["tables"]]
+        block = "\n\n".join([markdown_table(table) for table in tables] + ([verdict_list(page)] if page.get("verdicts")
+                                                                          else []))
         readme = head + begin + "\n" + block + "\n" + end + tail
     return readme
 
