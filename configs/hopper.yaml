@@ -47,6 +47,9 @@ controller:
   landing_speed_ratio: 1.0         # ... the leg shortening at this fraction of the hip's approach speed
   landing_late_speed_ratio: 0.9    # ... and past the predicted instant at this fraction, so that it comes down;
   landing_release_height_m: 1.0e-4 # the servo lets the shank go this close to the floor
+  retraction_late_speed_ratio: 0.0 # past a predicted touchdown that has not come, the leg rotates at this x the foot-stilling rate
+  ground_estimate_deadband_m: 3.0e-3 # the floor estimate moves only by more than this (flat ground: exactly 0)
+  traction_margin_rad: 0.2         # a compressing leg beyond the friction cone: the ground force leaned this far inside it
   thrust_height_gain: 1.0
   thrust_max_n: 3000.0
 
