@@ -12,6 +12,9 @@ Prints, as medians over ``--repeats`` interleaved repeats (the machines are shar
 * with ``--compare-tree PATH`` (another checkout, e.g. ``git worktree add /tmp/old 071e7e7``): the
   hops/s of both trees timed alternately, each in a fresh process, and their ratio.
 
+The output is one Markdown table (figure, value), which ``docs/scripts/render_results.py import
+performance DIR`` reads from ``DIR/bench_env.md``.
+
     python benchmarks/bench_env.py [--speed 5] [--hops 30] [--repeats 3] [--benchmark-step-s 5]
                                    [--compare-tree PATH]
 """
@@ -155,37 +158,37 @@ def main() -> None:
     hopper_per_s = statistics.median(hopper_runs)
     contact_per_s, flight_per_s = statistics.median(contact_runs), statistics.median(flight_runs)
     steps_per_hop = statistics.median(s / h for h, s in slip_runs)
-    print(f"mujoco {mujoco.__version__}, gymnasium {gym.__version__}; medians of {args.repeats} interleaved repeats")
-    print(
-        f"SlipHopper-v0 (TMM, {args.speed:g} m/s): {hops_per_s:8.1f} hops/s  {physics_per_s:9.0f} physics steps/s"
-        f"  (~{steps_per_hop:.0f} steps/hop, {1e6 / physics_per_s:.2f} us per physics step)"
-    )
-    print(
-        f"raw mj_step(m, d, nstep), stance step: in contact {1e6 / contact_per_s:.2f} us/step, "
-        f"in flight {1e6 / flight_per_s:.2f} us/step"
-    )
-    print(
-        f"env time per physics step : raw in contact = {contact_per_s / physics_per_s:.2f}; "
-        f": raw in flight = {flight_per_s / physics_per_s:.2f}"
-    )
-    print(f"Hopper-v5 (random actions):     {hopper_per_s:8.0f} env steps/s")
-    print(f"ratio SlipHopper hops/s : Hopper-v5 steps/s = {hops_per_s / hopper_per_s:.4f}")
     slip_step = benchmark_step(SlipHopperEnv(), target_duration=args.benchmark_step_s, seed=0)
     hopper_step = benchmark_step(gym.make("Hopper-v5"), target_duration=args.benchmark_step_s, seed=0)
-    print(
-        f"gymnasium benchmark_step (random actions): SlipHopper-v0 {slip_step:.1f} steps/s, "
-        f"Hopper-v5 {hopper_step:.0f} steps/s, ratio {slip_step / hopper_step:.4f}"
-    )
+    rows = [
+        (f"SlipHopper-v0 hops/s (TMM, {args.speed:g} m/s)", f"{hops_per_s:.1f}"),
+        ("physics steps per hop", f"{steps_per_hop:.0f}"),
+        ("env time per physics step", f"{1e6 / physics_per_s:.2f} us"),
+        ("raw mj_step, stance step, in contact", f"{1e6 / contact_per_s:.2f} us"),
+        ("raw mj_step, stance step, in flight", f"{1e6 / flight_per_s:.2f} us"),
+        ("env time per physics step : raw in contact", f"{contact_per_s / physics_per_s:.2f}"),
+        ("Hopper-v5 env steps/s (random actions)", f"{hopper_per_s:.0f}"),
+        ("SlipHopper-v0 hops/s : Hopper-v5 steps/s", f"{hops_per_s / hopper_per_s:.4f}"),
+        ("benchmark_step, SlipHopper-v0 steps/s (random actions)", f"{slip_step:.1f}"),
+        ("benchmark_step, Hopper-v5 steps/s", f"{hopper_step:.0f}"),
+    ]
     if args.compare_tree is not None:
         this_runs, other_runs = [], []
         for _ in range(args.repeats):  # alternately, each in a fresh process
             this_runs.append(hops_in_fresh_process(THIS_TREE, args.speed, args.hops))
             other_runs.append(hops_in_fresh_process(args.compare_tree.resolve(), args.speed, args.hops))
         this_hops, other_hops = statistics.median(this_runs), statistics.median(other_runs)
-        print(
-            f"this tree {this_hops:.1f} hops/s vs {args.compare_tree} {other_hops:.1f} hops/s "
-            f"(medians of {args.repeats}, alternately): {this_hops / other_hops:.2f} x"
-        )
+        rows += [
+            ("this tree, hops/s in a fresh process", f"{this_hops:.1f}"),
+            (f"{args.compare_tree.name}, hops/s in a fresh process", f"{other_hops:.1f}"),
+            (f"this tree : {args.compare_tree.name}", f"{this_hops / other_hops:.2f}"),
+        ]
+    print(f"mujoco {mujoco.__version__}, gymnasium {gym.__version__}; medians of {args.repeats} interleaved "
+          f"repeats{' (the trees alternately, each in a fresh process)' if args.compare_tree else ''}.\n")
+    print("| figure | value |")
+    print("|---|---|")
+    for figure, value in rows:
+        print(f"| {figure} | {value} |")
 
 
 if __name__ == "__main__":
