@@ -50,8 +50,9 @@ def test_a_hand_edited_readme_block_is_caught(tmp_path):
     root = _copy_of_the_tree(tmp_path)
     readme = root / "README.md"
     text = readme.read_text(encoding="utf-8")
-    assert "46.3 hops/s" in text
-    readme.write_text(text.replace("46.3 hops/s", "50 hops/s"), encoding="utf-8")
+    headline = render_results.load(root / "docs" / "results" / "data")["performance"]["headline"]
+    assert headline in text
+    readme.write_text(text.replace(headline, headline.replace("hops/s", "hops per second", 1)), encoding="utf-8")
     assert render_results.differing(root) == [readme]
 
 
@@ -167,7 +168,8 @@ def test_a_joined_table_pairs_two_tables_row_by_row_and_copies_neither():
         "broken": {"columns": ["policy", "6 m/s"],
                    "joined": {"tables": ["before", "after"], "by": "policy", "with": " -> "}},
     }
-    assert render_results.resolve(tables, "change")["rows"] == [["tmm", "6 / 9 -> 15 / 12"], ["hmm", "3 / 12 -> 15 / 15"]]
+    rows = render_results.resolve(tables, "change")["rows"]
+    assert rows == [["tmm", "6 / 9 -> 15 / 12"], ["hmm", "3 / 12 -> 15 / 15"]]
     with pytest.raises(ValueError, match="6 m/s"):
         render_results.resolve(tables, "broken")
 
