@@ -552,10 +552,11 @@ def traction_torque_n_m(p, c, v: MujocoViews, leg_angle_rad: float) -> float:
     lands flatter than planned) the spring's own force would drag the foot along the floor. A hip torque
     ``tau`` adds ``tau / l`` across the leg, and the ground force leans ``theta + atan(tau / (F l))``
     off the vertical; this is the torque that leans it ``traction_margin_rad`` inside the cone (the sign
-    opposite to ``theta``). It acts in the compression only, and never on a leg inside the cone, so the
-    hops of a landing at the commanded angle are those of the attitude law alone; a push-off beyond the
-    cone is left to that law, whose torque pitches the body less. Why the margin is 0.2 rad:
-    docs/notebook.md.
+    opposite to ``theta``). :func:`update` calls it only in the compression of a leg whose foot is ahead
+    of the hip, never for a leg inside the cone, so the hops of a landing at the commanded angle are those
+    of the attitude law alone. A push-off beyond the cone, and a landing with the foot behind the hip (a
+    robot already falling over), are left to that law: turned there, the force pitched the body over or
+    slid the foot. Why the margin is 0.2 rad: docs/notebook.md.
     """
     compression = v.qpos[p.qpos_leg]
     leg_force = c.stiffness_n_per_m * compression + (c.thrust_force_n if c.thrust_on else 0.0)
@@ -587,7 +588,7 @@ def update(p, c, v: MujocoViews, phase: int, time_s: float) -> None:
             p.pitch_kd_n_m_s_per_rad * p.inverse_body_inertia_per_kg_m2 * momentum
         )
         limit = py_min(p.pitch_torque_max_n_m, friction_torque_limit_n_m(p, c, v, leg_angle))
-        if phase == COMPRESSION and abs(leg_angle) >= p.friction_angle_rad:
+        if phase == COMPRESSION and -leg_angle >= p.friction_angle_rad:
             torque = traction_torque_n_m(p, c, v, leg_angle)
             limit = p.pitch_torque_max_n_m
     else:

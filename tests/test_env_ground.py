@@ -134,9 +134,9 @@ def test_an_early_touchdown_beyond_the_friction_angle_keeps_its_foot() -> None:
 def test_the_traction_torque_turns_the_ground_force_to_its_margin_inside_the_cone() -> None:
     """Hand calculation, a leg leaning 41 deg (foot ahead) with 1,200 N in its spring: the hip adds
     ``tau / l`` across the leg, so the torque that leans the ground force ``traction_margin_rad`` inside the
-    cone is ``F l tan(41 deg - atan(mu) + margin)``, positive (forward at the foot) for a foot ahead, negative
-    for a foot behind, in the compression; in the rebound, and for a leg inside the cone, the hip gives at
-    most the attitude law's friction-limited torque."""
+    cone is ``F l tan(41 deg - atan(mu) + margin)``, positive (forward at the foot) for a foot ahead, and the
+    hip gives it in the compression; in the rebound, for a foot behind the hip and for a leg inside the cone
+    it gives at most the attitude law's friction-limited torque."""
     from slip_env import controller as law
 
     env = gym.make("SlipHopper-v0", traction_margin_rad=0.2)
@@ -148,14 +148,18 @@ def test_the_traction_torque_turns_the_ground_force_to_its_margin_inside_the_con
     views.qpos[params["qpos_leg"]] = compression
     views.qpos[params["qpos_pitch"]] = 0.0
     lever = params["leg_rest_length_m"] - compression
-    for leg_angle_deg in (-41.0, 41.0):
-        views.qpos[params["qpos_hip"]] = math.radians(leg_angle_deg)
-        law.update(params, state, views, law.COMPRESSION, 0.0)
-        expected = stiffness * compression * lever * math.tan(math.radians(41.0) - math.atan(0.75) + 0.2)
-        assert views.ctrl[params["hip_actuator"]] == pytest.approx(-math.copysign(expected, leg_angle_deg), rel=1e-12)
-    # The push-off is the attitude law's: a leg behind beyond the cone gets its friction limit, zero.
+    views.qpos[params["qpos_hip"]] = math.radians(-41.0)
+    law.update(params, state, views, law.COMPRESSION, 0.0)
+    expected = stiffness * compression * lever * math.tan(math.radians(41.0) - math.atan(0.75) + 0.2)
+    assert views.ctrl[params["hip_actuator"]] == pytest.approx(expected, rel=1e-12)
+    # The same leg at push-off, and a foot that lands behind the hip, are the attitude law's: a leg beyond
+    # the cone gets its friction limit, zero; the law itself turns the force of a foot behind the other way.
     law.update(params, state, views, law.REBOUND, 0.0)
     assert views.ctrl[params["hip_actuator"]] == 0.0
+    views.qpos[params["qpos_hip"]] = math.radians(41.0)
+    law.update(params, state, views, law.COMPRESSION, 0.0)
+    assert views.ctrl[params["hip_actuator"]] == 0.0
+    assert law.traction_torque_n_m(params, state, views, math.radians(41.0)) == pytest.approx(-expected, rel=1e-12)
     views.qpos[params["qpos_hip"]] = math.radians(-36.0)
     law.update(params, state, views, law.COMPRESSION, 0.0)
     inside_limit = 0.8 * math.tan(math.atan(0.75) - math.radians(36.0)) * stiffness * compression * lever
