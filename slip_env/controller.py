@@ -537,7 +537,7 @@ def friction_torque_limit_n_m(p, c, v: MujocoViews, leg_angle_rad: float) -> flo
     ``tau <= 0.8 tan(atan(mu) - |theta|) F l``.
     """
     compression = v.qpos[p.qpos_leg]
-    leg_force = c.stiffness_n_per_m * compression + (c.thrust_force_n if c.thrust_on else 0.0)
+    leg_force = leg_force_n(p, c, v)
     spare_angle = p.friction_angle_rad - abs(leg_angle_rad)
     if leg_force <= 0.0 or spare_angle <= 0.0:
         return 0.0
@@ -559,7 +559,7 @@ def traction_torque_n_m(p, c, v: MujocoViews, leg_angle_rad: float) -> float:
     slid the foot. Why the margin is 0.2 rad: docs/notebook.md.
     """
     compression = v.qpos[p.qpos_leg]
-    leg_force = c.stiffness_n_per_m * compression + (c.thrust_force_n if c.thrust_on else 0.0)
+    leg_force = leg_force_n(p, c, v)
     if leg_force <= 0.0:
         return 0.0
     turn = abs(leg_angle_rad) - p.friction_angle_rad + p.traction_margin_rad
