@@ -5,7 +5,8 @@
 Runs until N hops have been simulated. Every operation's outcome is counted as: ok, a named error (a
 ``ValueError`` whose message names the input), an *unnamed* error (another ``ValueError``), an
 uncaught exception (anything else), a non-finite observation, or a hang (an operation over
-``--hang-s`` wall seconds; one over 10x that is interrupted). A clean run has 0 of the last four;
+``--hang-s`` wall seconds; one over 10x that is interrupted; the hop loop is compiled by one untimed hop
+first). A clean run has 0 of the last four;
 the exit status is 1 otherwise. The run is seeded, so a failure replays with the same ``--seed``.
 """
 
@@ -163,6 +164,20 @@ def classify(exc: BaseException) -> str:
     return "uncaught"
 
 
+def warm_up() -> float:
+    """Run one hop of the default env before the fuzz, untimed; returns its wall seconds.
+
+    Why: the first hop of a process compiles the hop loop (numba, about 25 s without its on-disk cache),
+    which the hang check would otherwise count against the first operation the fuzz draws.
+    """
+    started = time.perf_counter()
+    env = gym.make("SlipHopper-v0")
+    env.reset(seed=0)
+    env.step((env.action_space.low + env.action_space.high) / 2)
+    env.close()
+    return time.perf_counter() - started
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("hops", type=int, help="stop after this many simulated hops")
@@ -177,6 +192,7 @@ def main(argv: list[str] | None = None) -> int:
     made: tuple[str, dict[str, Any]] | None = None
     needs_reset = True
     hops, hop_time, slowest = 0, 0.0, 0.0
+    warm_up_s = warm_up()
     started = time.perf_counter()
 
     def record(kind: str, what: str, detail: str) -> None:
@@ -242,7 +258,7 @@ def main(argv: list[str] | None = None) -> int:
         totals[key.split(":")[1]] += value
     print(f"fuzz_env: {hops} hops, {sum(counts.values())} operations, seed {args.seed}, {wall:.1f} s wall")
     print(f"  per hop: {1e3 * hop_time / max(hops, 1):.1f} ms (100000 hops ~ {1e5 * wall / max(hops, 1) / 60:.0f} min)")
-    print(f"  slowest operation: {slowest:.2f} s")
+    print(f"  slowest operation: {slowest:.2f} s (after an untimed warm-up hop of {warm_up_s:.1f} s)")
     for key in sorted(counts):
         print(f"  {key:<20} {counts[key]}")
     for kind in ("uncaught", "unnamed", "nonfinite", "hang"):
