@@ -44,6 +44,7 @@ ROOT = Path(__file__).resolve().parents[1]
 VALIDATION_SWEEP = ROOT / "configs" / "generalist_validation_sweep.yaml"
 TITLE = "# Generalist seeds against TMM"
 PROFILES = ("paper", "ultra", "braking")
+EVALUATION_SEEDS = 3
 COLUMNS = [
     "speed reward, seed",
     "best on validation (hops)",
@@ -52,7 +53,7 @@ COLUMNS = [
     "shipped sweep: falls in TMM's held cells",
     "cells over TMM + 0.02 m/s",
     "mean settled RMSE vs TMM",
-    "paper / ultra / braking speed RMSE vs TMM (seeds 0-2)",
+    "paper / ultra / braking speed RMSE vs TMM (seeds 0-2), falls",
 ]
 
 
@@ -105,13 +106,14 @@ def seed_figures(seed_dir: Path, out: Path) -> dict:
                                    ["sweep", "--config", str(VALIDATION_SWEEP), "--model", str(model)]) / "sweep.csv")
     shipped = criteria(run_part(out / "sweep", "summary.md",
                                 ["sweep", "sweep.policies=[tmm,ppo-generalist]", "--model", str(model)]) / "sweep.csv")
-    ratios = []
+    ratios, falls = [], 0
     for profile in PROFILES:
         folder = run_part(out / f"evaluation-{profile}", "report.md",
-                          ["evaluate", "--profile", profile, "--policies", "tmm,ppo-generalist", "--seeds", "3",
-                           "--model", str(model)])
+                          ["evaluate", "--profile", profile, "--policies", "tmm,ppo-generalist",
+                           "--seeds", str(EVALUATION_SEEDS), "--model", str(model)])
         metrics = json.loads((folder / "metrics.json").read_text())
         ratios.append(metrics["ppo-generalist"]["speed_rmse"]["mean"] / metrics["tmm"]["speed_rmse"]["mean"])
+        falls += round(metrics["ppo-generalist"]["falls"]["mean"] * EVALUATION_SEEDS)
     return {
         "seed": int(config["ppo"]["seed"]),
         "speed_reward_m_per_s": float(config["training"]["reward_speed_scale_m_per_s"]),
@@ -119,6 +121,7 @@ def seed_figures(seed_dir: Path, out: Path) -> dict:
         "validation": validation,
         "shipped_sweep": shipped,
         "profile_ratios": ratios,
+        "profile_falls": falls,
         "model": model,
     }
 
@@ -144,7 +147,8 @@ def table_row(figures: dict, chosen: bool, shipped: bool) -> list[str]:
         f"{len(sweep['fell'])} of {sweep['held_by_tmm']}",
         over_text,
         f"{sweep['mean_generalist']:.3f} vs {sweep['mean_tmm']:.3f} m/s = {ratio:.2f} x",
-        " / ".join(f"{r:.2f}" for r in figures["profile_ratios"]),
+        " / ".join(f"{r:.2f}" for r in figures["profile_ratios"])
+        + f", falls {figures['profile_falls']} of {len(PROFILES) * EVALUATION_SEEDS}",
     ]
 
 

@@ -48,10 +48,10 @@ def test_criteria_of_a_hand_made_sweep(tmp_path: Path) -> None:
     assert seeds.choice_key({"validation": figures}) == (2, pytest.approx(0.18))
 
     cells = seeds.table_row({"seed": 1002, "speed_reward_m_per_s": 0.25, "best_hops": 87552, "validation": figures,
-                             "shipped_sweep": figures, "profile_ratios": [0.61, 0.584, 0.3249]},
+                             "shipped_sweep": figures, "profile_ratios": [0.61, 0.584, 0.3249], "profile_falls": 1},
                             chosen=True, shipped=False)
     assert cells == ["0.25 m/s, 1002", "87,552", "2 of 3, 0.90 x", "yes", "1 of 3", "1 (5 m/s, 0.6 m, 30 kg)",
-                     "0.180 vs 0.200 m/s = 0.90 x", "0.61 / 0.58 / 0.32"]
+                     "0.180 vs 0.200 m/s = 0.90 x", "0.61 / 0.58 / 0.32, falls 1 of 9"]
     assert len(cells) == len(seeds.COLUMNS)
 
 
