@@ -21,7 +21,7 @@ MEAN_RATIO = 0.6
 CELL = ("speed_m_per_s", "leg_rest_length_m", "mass_kg", "seed")
 
 
-def _rows(path: Path, policy: str) -> dict[tuple[str, ...], dict[str, str]]:
+def policy_rows(path: Path, policy: str) -> dict[tuple[str, ...], dict[str, str]]:
     """``policy``'s rows of a sweep CSV by cell (the sweep's own parser: a file of another tool is an error)."""
     return {tuple(r[k] for k in CELL): r for r in parse_csv(path.read_text()) if r["policy"] == policy}
 
@@ -49,12 +49,12 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("csvs", type=Path, nargs="+")
     args = parser.parse_args(argv)
-    tmm = next((rows for rows in (_rows(p, "tmm") for p in args.csvs) if rows), None)
+    tmm = next((rows for rows in (policy_rows(p, "tmm") for p in args.csvs) if rows), None)
     if tmm is None:
         raise ValueError("no CSV has tmm rows")
     passed = True
     for path in args.csvs:
-        generalist = _rows(path, "ppo-generalist")
+        generalist = policy_rows(path, "ppo-generalist")
         if not generalist:
             continue
         figures = check(tmm, generalist)

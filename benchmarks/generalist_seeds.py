@@ -33,12 +33,11 @@ import torch
 import yaml
 
 from agents.residual_policy import check_shipped_model, shipped_model_path
-from evaluation.sweep.sweep_rows import parse_csv
 from slip_bench.cli import main as slip_bench
 from slip_common.atomic_io import atomic_write_text
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from generalist_criteria import CELL, MARGIN_M_PER_S, check  # noqa: E402  (a sibling script, no package)
+from generalist_criteria import MARGIN_M_PER_S, check, policy_rows  # noqa: E402  (a sibling script, no package)
 
 ROOT = Path(__file__).resolve().parents[1]
 VALIDATION_SWEEP = ROOT / "configs" / "generalist_validation_sweep.yaml"
@@ -68,14 +67,9 @@ def run_part(out: Path, report: str, command: list[str]) -> Path:
     return out
 
 
-def sweep_rows(path: Path, policy: str) -> dict[tuple[str, ...], dict[str, str]]:
-    """``policy``'s rows of a ``sweep.csv`` by cell."""
-    return {tuple(r[k] for k in CELL): r for r in parse_csv(path.read_text()) if r["policy"] == policy}
-
-
 def criteria(sweep_csv: Path) -> dict:
     """:func:`generalist_criteria.check` of a sweep's ppo-generalist rows against its tmm rows."""
-    return check(sweep_rows(sweep_csv, "tmm"), sweep_rows(sweep_csv, "ppo-generalist"))
+    return check(policy_rows(sweep_csv, "tmm"), policy_rows(sweep_csv, "ppo-generalist"))
 
 
 def cell_text(cell: tuple[str, ...]) -> str:
@@ -141,7 +135,7 @@ def table_row(figures: dict, chosen: bool, shipped: bool) -> list[str]:
     return [
         label,
         f"{figures['best_hops']:,}",
-        f"{len(validation['over_margin']) + len(validation['fell'])} of {validation['held_by_tmm']}, "
+        f"{choice_key(figures)[0]} of {validation['held_by_tmm']}, "
         f"{validation['mean_generalist'] / validation['mean_tmm']:.2f} x",
         "yes" if chosen else "no",
         f"{len(sweep['fell'])} of {sweep['held_by_tmm']}",

@@ -2,21 +2,16 @@
 
 from __future__ import annotations
 
-import importlib.util
 import json
-from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-ROOT = Path(__file__).resolve().parent.parent
+from benchmark_scripts import ROOT, benchmark_module
 
 
 def golden_module() -> ModuleType:
-    """``benchmarks/golden_hops.py`` as a module (the benchmarks folder is no package)."""
-    spec = importlib.util.spec_from_file_location("golden_hops", ROOT / "benchmarks" / "golden_hops.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    """``benchmarks/golden_hops.py`` as a module."""
+    return benchmark_module("golden_hops")
 
 
 def committed_reference(name: str) -> dict[str, Any]:

@@ -4,23 +4,18 @@ jobs' own, tested with them)."""
 
 from __future__ import annotations
 
-import importlib.util
 import json
 from pathlib import Path
 from types import ModuleType
 
 import pytest
+from benchmark_scripts import benchmark_module
 
 from evaluation.sweep.sweep_rows import SWEEP_COLUMNS, format_csv
 
-ROOT = Path(__file__).resolve().parent.parent
-
 
 def seeds_module() -> ModuleType:
-    spec = importlib.util.spec_from_file_location("generalist_seeds", ROOT / "benchmarks" / "generalist_seeds.py")
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
+    return benchmark_module("generalist_seeds")
 
 
 def row(policy: str, speed: float, fell: bool, settled_rmse: float, mass: float = 30.0) -> dict[str, str]:
