@@ -52,6 +52,7 @@ controller:
   traction_margin_rad: 0.2         # a compressing leg beyond the friction cone: the ground force leaned this far inside it
   thrust_height_gain: 1.0
   thrust_max_n: 3000.0
+  ground_preview: false            # privileged reference only: plan each landing on the true floor (see ControllerConfig)
 
 env:
   stiffness_min_n_per_m: 1000.0
@@ -89,3 +90,4 @@ disturbances:
   observation_noise_std: 0.0           # relative noise on the measured apex observation elements
   stiffness_error_std: 0.0             # realised spring = command * (1 + std * z)
   touchdown_angle_error_std_deg: 0.0   # landed angle = command + offset (deg std)
+  field_preset: none                   # a named mix of the keys above (slip_env.disturbances.FIELD_PRESETS): field-mild, field-harsh

@@ -36,7 +36,7 @@ from slip_common.config import (
     require,
 )
 from slip_env.disturbances import DisturbanceConfig
-from slip_model.params import Integer, Real, StrategyConfig, Text, parameters
+from slip_model.params import Flag, Integer, Real, StrategyConfig, Text, parameters
 
 #: The env's default YAML file (present in a source checkout): overrides of the Python defaults.
 DEFAULT_CONFIG_PATH = CONFIG_DIR / "hopper.yaml"
@@ -254,6 +254,11 @@ class ControllerConfig:
 
     Hip gains act on the absolute leg angle (body pitch + hip angle) in flight and on body pitch in
     stance; the leg servo acts on the prismatic joint in flight only.
+
+    ``ground_preview`` (default False) is privileged, for reference measurements only: the controller
+    plans each landing on the true floor of that landing (MuJoCo's), where a robot plans on its own
+    floor estimate (the last footfall). It measures what the blind landing costs: the same robot,
+    stiffness models and policy, sighted. The policy's observation is unchanged.
     """
 
     control_period_s: Real = 1e-3
@@ -279,11 +284,14 @@ class ControllerConfig:
     ground_estimate_deadband_m: Real = 3e-3
     thrust_height_gain: Real = 1.0
     thrust_max_n: Real = 3000.0
+    ground_preview: Flag = False
 
     def __post_init__(self) -> None:
         check_range(self, CONTROLLER_BOUNDS)
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
+            if f.name == "ground_preview":
+                continue
             if f.name in (
                 "thrust_height_gain",
                 "retraction_speed_ratio",

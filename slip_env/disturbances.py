@@ -41,6 +41,32 @@ DISTURBANCE_BOUNDS: Bounds = {
     "touchdown_angle_error_std_deg": (0.0, 10.0, False),
 }
 
+#: Named mixes of the disturbances (``field_preset``), the ground and the robot a runner meets at once:
+#: ``field-mild`` (2 cm bumps, 3 % sensing noise, 10 % spring error, 1 deg aim error, 20 N s pushes on one
+#: hop in five) and ``field-harsh`` (twice the bumps, the aim error and the pushes, more noise and spring
+#: error). Why named: a runner meets several of them at once, and one keyword makes such a run the same in
+#: every command (the env, the robustness job, a training config).
+FIELD_PRESETS: dict[str, dict[str, float]] = {
+    "field-mild": {
+        "terrain_step_std_m": 0.02,
+        "observation_noise_std": 0.03,
+        "stiffness_error_std": 0.10,
+        "touchdown_angle_error_std_deg": 1.0,
+        "push_impulse_n_s": 20.0,
+        "push_probability": 0.2,
+    },
+    "field-harsh": {
+        "terrain_step_std_m": 0.04,
+        "observation_noise_std": 0.05,
+        "stiffness_error_std": 0.20,
+        "touchdown_angle_error_std_deg": 2.0,
+        "push_impulse_n_s": 40.0,
+        "push_probability": 0.3,
+    },
+}
+#: ``field_preset`` when no mix is selected.
+NO_PRESET = "none"
+
 #: The ground models of ``terrain_model``: a fresh height about the nominal floor under every landing
 #: (``independent``), or a height that differs from the previous landing's by the draw (``random_walk``).
 TERRAIN_MODELS: tuple[str, ...] = ("independent", "random_walk")
@@ -83,6 +109,10 @@ class DisturbanceConfig:
     * ``touchdown_angle_error_std_deg``: the leg is aimed at the commanded touchdown angle plus a
       random offset (deg, normal with this std, clipped to +-3 sigma); ``info["touchdown_angle_error_rad"]``.
 
+    * ``field_preset``: one of :data:`FIELD_PRESETS` (or ``"none"``, the default) sets the keys above to that
+      mix; a key given a non-zero value of its own keeps it (``field_preset="field-mild",
+      terrain_step_std_m=0.04`` is the mild mix on rougher ground).
+
     A negative, NaN or too large value, a probability outside [0, 1] or a non-number raises
     :class:`slip_common.config.ConfigError` (a ``ValueError``) naming the keyword.
     """
@@ -94,8 +124,18 @@ class DisturbanceConfig:
     observation_noise_std: Real = 0.0
     stiffness_error_std: Real = 0.0
     touchdown_angle_error_std_deg: Real = 0.0
+    field_preset: Text = NO_PRESET
 
     def __post_init__(self) -> None:
+        if self.field_preset != NO_PRESET:
+            if self.field_preset not in FIELD_PRESETS:
+                raise ConfigError(
+                    f"field_preset must be one of {[NO_PRESET, *FIELD_PRESETS]}, got {self.field_preset!r}"
+                )
+            for name, value in FIELD_PRESETS[self.field_preset].items():
+                if getattr(self, name) == 0.0:
+                    # A frozen dataclass: the preset fills the keys left off, once, as the config is built.
+                    object.__setattr__(self, name, value)
         check_range(self, DISTURBANCE_BOUNDS)
         if self.terrain_model not in TERRAIN_MODELS:
             raise ConfigError(f"terrain_model must be one of {list(TERRAIN_MODELS)}, got {self.terrain_model!r}")

@@ -270,7 +270,11 @@ class SlipHopperEnv(gym.Env):
     :class:`~slip_env.config.ControllerConfig`, :class:`~slip_env.config.EnvConfig` (e.g. ``max_hops``,
     ``apex_height_target_m``, ``stiffness_max_n_per_m``), or ``strategy`` (a mapping or a
     :class:`~slip_model.params.StrategyConfig`; its default is ``configs/paper.yaml``'s); an unknown
-    key or a bad value raises :class:`slip_common.config.ConfigError` naming it.
+    key or a bad value raises :class:`slip_common.config.ConfigError` naming it. Two keywords select a
+    whole set-up: ``field_preset`` (``"field-mild"`` or ``"field-harsh"``, a named mix of the
+    disturbances: :data:`slip_env.disturbances.FIELD_PRESETS`) and ``ground_preview=True``, a privileged
+    reference for measurements only, whose controller plans each landing on the true floor
+    (:class:`~slip_env.config.ControllerConfig`).
 
     ## Snapshots
     ``env.unwrapped.get_state()`` returns an opaque, picklable snapshot (:class:`EnvSnapshot`) of
@@ -287,8 +291,8 @@ class SlipHopperEnv(gym.Env):
     other arguments, raises ``ValueError`` naming ``state``.
 
     ## Version History
-    - v0: initial version; ``normalize_actions`` and ``render_mode="rgb_array_list"`` added without
-      changing the defaults.
+    - v0: initial version; ``normalize_actions``, ``render_mode="rgb_array_list"``, ``field_preset`` and
+      ``ground_preview`` added without changing the defaults.
     """
 
     metadata = {"render_modes": list(RENDER_MODES), "render_fps": 30}

@@ -77,6 +77,8 @@ class HopSimulator:
         self.stance_timestep_s = hopper.timestep_s
         self.flight_timestep_s = hopper.flight_timestep_s
         self.steps_per_period = max(1, round(controller.control_period_s / hopper.flight_timestep_s))
+        #: Plan each landing on the true floor (``ControllerConfig.ground_preview``, a privileged reference).
+        self.ground_preview = bool(controller.ground_preview)
         self.period_s = self.steps_per_period * hopper.flight_timestep_s
         self.physics_steps = 0
         #: The controller's gains and robot (:data:`slip_env.controller.CONTROLLER_PARAMS`), one row.
@@ -235,6 +237,8 @@ class HopSimulator:
         """
         m, hop = self.model, self.hop_state
         self.loop_params[0]["weight_n"] = self.weight_n
+        if self.ground_preview:
+            self.controller_state[0]["ground_estimate_m"] = self.ground_height_m
         frames = frame_period_s if on_frame is not None else None
         hop_kernel.start_hop(
             hop,

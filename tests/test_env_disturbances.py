@@ -271,3 +271,19 @@ def test_disturbed_episodes_are_deterministic_by_seed() -> None:
     assert start_9 == start_10  # the same start state ...
     # ... and different disturbances from the first hop on (drawn from the seed, not from the start state).
     assert rows_9[0][:5] != rows_10[0][:5] and rows_9[0][3] != rows_10[0][3]
+
+
+def test_a_field_preset_sets_its_mix_and_a_key_of_its_own_wins() -> None:
+    mild = SlipHopperEnv(field_preset="field-mild").config.disturbances
+    assert (mild.terrain_step_std_m, mild.observation_noise_std, mild.stiffness_error_std) == (0.02, 0.03, 0.1)
+    assert (mild.touchdown_angle_error_std_deg, mild.push_impulse_n_s, mild.push_probability) == (1.0, 20.0, 0.2)
+    rough = SlipHopperEnv(field_preset="field-mild", terrain_step_std_m=0.04).config.disturbances
+    assert rough.terrain_step_std_m == 0.04 and rough.push_impulse_n_s == 20.0
+    harsh = SlipHopperEnv(**{"disturbances.field_preset": "field-harsh"}).config.disturbances
+    assert harsh.terrain_step_std_m == 0.04 and harsh.push_probability == 0.3
+    assert not SlipHopperEnv().config.disturbances.any_on
+
+
+def test_an_unknown_field_preset_is_refused_by_name() -> None:
+    with pytest.raises(ValueError, match=r"field_preset must be one of \['none', 'field-mild', 'field-harsh'\]"):
+        SlipHopperEnv(field_preset="field-rough")

@@ -164,3 +164,25 @@ def test_the_traction_torque_turns_the_ground_force_to_its_margin_inside_the_con
     law.update(params, state, views, law.COMPRESSION, 0.0)
     inside_limit = 0.8 * math.tan(math.atan(0.75) - math.radians(36.0)) * stiffness * compression * lever
     assert abs(views.ctrl[params["hip_actuator"]]) <= inside_limit * (1 + 1e-12)
+
+
+def test_the_sighted_reference_lands_on_time_where_the_blind_landing_does_not() -> None:
+    """``ground_preview``: each landing planned on its true floor. On the same scripted steps of 4 cm up and
+    down at 9 m/s the sighted touchdowns come within the flat floor's 0.5 ms of the planned instant (the
+    contact precedes the centre-of-mass prediction by 0.2-0.45 ms there); the blind ones miss by the time a
+    4 cm step takes at the descent's ~1.9 m/s, about 20 ms, and the policy's observation is the same."""
+    ground = [0.0, 0.04, 0.0, -0.04, 0.0, 0.04]
+    blind = _run("tmm", 9.0, 6, ground=ground)
+    sighted = _run("tmm", 9.0, 6, ground=ground, ground_preview=True)
+    assert len(blind) == len(sighted) == 6
+    assert all(abs(info["touchdown_timing_error_s"]) < 5e-4 for info in sighted)
+    blind_errors = [abs(info["touchdown_timing_error_s"]) for info in blind[1:4]]
+    assert min(blind_errors) > 1e-2
+    assert blind[0]["touchdown_timing_error_s"] == sighted[0]["touchdown_timing_error_s"]
+
+
+def test_the_sighted_reference_is_off_by_default_and_a_flag() -> None:
+    env = gym.make("SlipHopper-v0")
+    assert env.unwrapped.config.controller.ground_preview is False
+    with pytest.raises(ValueError, match="ground_preview"):
+        gym.make("SlipHopper-v0", ground_preview=1.0)
