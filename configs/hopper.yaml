@@ -52,6 +52,8 @@ controller:
   traction_margin_rad: 0.2         # a compressing leg beyond the friction cone: the ground force leaned this far inside it
   thrust_height_gain: 1.0
   thrust_max_n: 3000.0
+  apex_law: energy                  # energy: the whole-body energy balance of the push; predicted: the push whose predicted liftoff reaches the apex (see ControllerConfig)
+  thrust_pull_max_fraction: 0.5    # apex_law predicted: the rebound may hold back at most this fraction of the spring
   ground_preview: false            # privileged reference only: plan each landing on the true floor (see ControllerConfig)
 
 env:

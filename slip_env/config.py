@@ -71,6 +71,10 @@ HOPPER_BOUNDS: Bounds = {
     "friction_impratio": (0.1, 100.0, False),
 }
 
+#: The stance laws of the apex height (``ControllerConfig.apex_law``): ``"energy"``, the whole-body energy
+#: balance of the push; ``"predicted"``, the push (or hold-back) whose predicted liftoff gives the target apex.
+APEX_LAWS: tuple[str, ...] = ("energy", "predicted")
+
 CONTROLLER_BOUNDS: Bounds = {
     "control_period_s": (1e-5, 0.05, False),
     "swing_kp_n_m_per_rad": (0.0, 1e6, True),
@@ -95,6 +99,7 @@ CONTROLLER_BOUNDS: Bounds = {
     "ground_estimate_deadband_m": (0.0, 0.1, False),
     "thrust_height_gain": (0.0, 100.0, False),
     "thrust_max_n": (0.0, 1e5, True),
+    "thrust_pull_max_fraction": (0.0, 0.95, False),
 }
 
 ENV_BOUNDS: Bounds = {
@@ -284,16 +289,20 @@ class ControllerConfig:
     ground_estimate_deadband_m: Real = 3e-3
     thrust_height_gain: Real = 1.0
     thrust_max_n: Real = 3000.0
+    apex_law: Text = "energy"
+    thrust_pull_max_fraction: Real = 0.5
     ground_preview: Flag = False
 
     def __post_init__(self) -> None:
         check_range(self, CONTROLLER_BOUNDS)
+        require(self.apex_law in APEX_LAWS, f"apex_law must be one of {list(APEX_LAWS)}, got {self.apex_law!r}")
         for f in dataclasses.fields(self):
             value = getattr(self, f.name)
-            if f.name == "ground_preview":
+            if f.name in ("ground_preview", "apex_law"):
                 continue
             if f.name in (
                 "thrust_height_gain",
+                "thrust_pull_max_fraction",
                 "retraction_speed_ratio",
                 "retraction_offset_max_rad",
                 "landing_speed_ratio",

@@ -36,6 +36,18 @@ LOADED_COMPRESSION_M = 1e-3
 LIFTOFF_COMPRESSION_FRACTION = 0.25
 #: The foot must stay off the floor this long for a contact loss to count as a liftoff, s.
 LIFTOFF_DEBOUNCE_S = 5e-4
+#: ``apex_law: predicted``: the fraction of the energy the push missed at a liftoff that the next stances
+#: add to their target (an integral on the miss: it takes the steady error out of the apex height).
+LIFTOFF_SHORTFALL_GAIN = 0.5
+#: ... and the bound of that sum and of the misses it takes in, in the robot's weight x leg length (46 J for
+#: the 31.5 kg robot on a 0.6 m leg): a stance that could not reach its target says nothing of the bias.
+LIFTOFF_SHORTFALL_MAX_WEIGHT_LEGS = 0.25
+#: Step (s) and largest number of steps of the stance prediction (:func:`predicted_vertical_energy_j`).
+PREDICTION_STEP_S = 2.5e-4
+PREDICTION_STEPS_MAX = 400
+#: The push is solved to this energy (J), in at most this many predictions beyond the two bounds.
+PUSH_SOLVER_TOLERANCE_J = 0.1
+PUSH_SOLVER_STEPS_MAX = 8
 
 
 class Phase(enum.IntEnum):
@@ -77,6 +89,8 @@ CONTROLLER_PARAMS = np.dtype(
         ("ground_estimate_deadband_m", "f8"),
         ("thrust_height_gain", "f8"),
         ("thrust_max_n", "f8"),
+        ("apex_law_predicted", "?"),
+        ("thrust_pull_max_fraction", "f8"),
         # the robot (HopperConfig)
         ("total_mass_kg", "f8"),
         ("total_weight_n", "f8"),
@@ -140,6 +154,9 @@ CONTROLLER_STATE = np.dtype(
         ("touchdown_ahead", "?"),
         ("late_since_s", "f8"),
         ("ground_estimate_m", "f8"),
+        ("liftoff_shortfall_j", "f8"),
+        ("last_footfall_m", "f8"),
+        ("landing_height_error_m", "f8"),
     ]
 )
 
@@ -170,8 +187,10 @@ def controller_params(config: ControllerConfig, hopper: HopperConfig, ids: Hoppe
         "ground_estimate_deadband_m",
         "thrust_height_gain",
         "thrust_max_n",
+        "thrust_pull_max_fraction",
     ):
         p[name] = getattr(config, name)
+    p["apex_law_predicted"] = config.apex_law == "predicted"
     p["landing_window_max_s"] = config.landing_window_s
     p["leg_servo_kv_n_s_per_m"] = 2.0 * config.leg_servo_damping_ratio * math.sqrt(
         config.leg_servo_kp_n_per_m * hopper.segment_mass_kg
@@ -251,6 +270,27 @@ def mechanical_energy(v: MujocoViews) -> float:
     mj_energy_pos(v.model_address, v.data_address)
     mj_energy_vel(v.model_address, v.data_address)
     return v.energy[0] + v.energy[1]
+
+
+@njit(cache=True)
+def ballistic_energy_j(p, v: MujocoViews) -> float:
+    """The energy (J) that can raise the centre of mass: gravity + joint springs + ``1/2 M |v_com|^2``.
+
+    Why not the whole kinetic energy: in stance the leg rotates back at ``u cos(theta) / l`` and the torso
+    moves faster than the centre of mass; the motion of the parts about the centre of mass (tens of J at
+    10-15 m/s) carries no height (docs/design.md, "The apex").
+    """
+    mj_energy_pos(v.model_address, v.data_address)
+    mj_subtree_vel(v.model_address, v.data_address)
+    vx, vz = v.subtree_linvel[0, 0], v.subtree_linvel[0, 2]
+    return v.energy[0] + 0.5 * p.total_mass_kg * (vx * vx + vz * vz)
+
+
+@njit(cache=True)
+def apex_law_energy_j(p, v: MujocoViews) -> float:
+    """The energy (J) the apex law books: :func:`ballistic_energy_j` (``apex_law: predicted``) or
+    :func:`mechanical_energy` (``energy``)."""
+    return ballistic_energy_j(p, v) if p.apex_law_predicted else mechanical_energy(v)
 
 
 @njit(cache=True)
@@ -349,6 +389,9 @@ def reset(p, c, v: MujocoViews) -> None:
     c.late_since_s = math.nan
     # The episode starts above the nominal floor, and the robot knows it.
     c.ground_estimate_m = 0.0
+    c.liftoff_shortfall_j = 0.0
+    c.last_footfall_m = 0.0
+    c.landing_height_error_m = 0.0
     set_leg_servo(p, c, v, 0.0, 0.0, 0.0)
     v.ctrl[p.hip_actuator] = 0.0
 
@@ -627,8 +670,9 @@ def on_apex(p, c, v: MujocoViews, stiffness_n_per_m: float, touchdown_angle_rad:
     c.swing_target_rad = -touchdown_angle_rad
     # The leg hangs retracted at the apex, its spring compressed by the servo that will let it
     # out again before touchdown: that spring energy is not the hop's to keep.
-    c.energy_apex_j = mechanical_energy(v) - leg_spring_energy_j(p, c, v)
-    c.apex_speed_m_per_s = v.qvel[p.dof_x]
+    c.energy_apex_j = apex_law_energy_j(p, v) - leg_spring_energy_j(p, c, v)
+    # The centre of mass's forward speed (valid after ballistic_energy_j) for the predicted law.
+    c.apex_speed_m_per_s = v.subtree_linvel[0, 0] if p.apex_law_predicted else v.qvel[p.dof_x]
     # Stay retracted: the servo extends the leg leg_extension_lead_s before touchdown (see update).
     set_leg_servo(p, c, v, p.leg_retraction_m, 0.0, 0.0)
     c.leg_retracted = True
@@ -650,12 +694,19 @@ def on_touchdown(p, c, v: MujocoViews, apex_height_error_m: float) -> None:
     # A SLIP leg's spring only pushes: a foot that lands with the leg still a few mm beyond rest
     # length (the landing's timing error) would be pulled off the floor by k * extension, a few
     # hundred N at the stiffest legs, so the spring holds off until the leg is back at rest length.
-    on_footfall(p, c, foot_height_m(p, v))
+    footfall_m = foot_height_m(p, v)
+    on_footfall(p, c, footfall_m)
+    c.landing_height_error_m = apex_height_error_m
+    if p.apex_law_predicted:
+        # The apex to reach is over this floor, not the last one: a landing on a floor higher by the rise
+        # needs the energy of an apex higher by as much (read from the foot, as a blind robot reads it).
+        c.landing_height_error_m += footfall_m - c.last_footfall_m
+    c.last_footfall_m = footfall_m
     c.spring_slack = v.qpos[p.qpos_leg] < 0.0
     set_leg_force(p, c, v, 0.0)
     c.thrust_force_n = 0.0
     c.thrust_on = False
-    c.brake_work_j = py_max(-p.thrust_height_gain * p.total_weight_n * apex_height_error_m, 0.0)
+    c.brake_work_j = py_max(-p.thrust_height_gain * p.total_weight_n * c.landing_height_error_m, 0.0)
     c.last_brake_compression_m = v.qpos[p.qpos_leg]
 
 
@@ -687,19 +738,125 @@ def thrust_for_now(p, c, v: MujocoViews, energy_now_j: float) -> float:
 
 
 @njit(cache=True)
-def on_max_compression(p, c, v: MujocoViews, apex_height_error_m: float) -> None:
-    """Start the thrust; ``apex_height_error_m`` = target - height of this hop's starting apex."""
-    c.energy_max_compression_j = mechanical_energy(v)
+def _slip_acceleration(p, stiffness_n_per_m: float, push_n: float, x_m: float, z_m: float) -> tuple[float, float]:
+    """Acceleration (m/s^2) of the point mass ``M`` at ``(x, z)`` from the foot, on a massless spring leg."""
+    r = math.sqrt(x_m * x_m + z_m * z_m)
+    force = py_max(stiffness_n_per_m * (p.pivot_length_m - r) + push_n, 0.0)
+    scale = force / (p.total_mass_kg * r)
+    return scale * x_m, scale * z_m - p.gravity_m_per_s2
+
+
+@njit(cache=True)
+def predicted_vertical_energy_j(p, c, v: MujocoViews, push_n: float) -> float:
+    """The vertical energy ``M g z + 1/2 M vz^2`` (J) of the centre of mass at the coming liftoff, if the leg
+    added ``push_n`` along itself from now on (valid after :func:`ballistic_energy_j`).
+
+    The rest of the stance as a spring-mass runner: RK4 from the hip's place over the foot with the centre
+    of mass's velocity, until the leg is back at rest length and lengthening. Why predicted, not balanced:
+    the spring's energy returns partly as forward speed, partly as height, in a split the leg angles still to
+    come set; after a steep landing the last centimetres speed the runner up and take it from the height.
+    """
+    qpos = v.qpos
+    angle = qpos[p.qpos_pitch] + qpos[p.qpos_hip]
+    distance = p.pivot_length_m - qpos[p.qpos_leg]
+    x, z = distance * math.sin(angle), distance * math.cos(angle)
+    vx, vz = v.subtree_linvel[0, 0], v.subtree_linvel[0, 2]
+    z_start = z
+    k, h = c.stiffness_n_per_m, PREDICTION_STEP_S
+    rest = p.pivot_length_m
+    previous_r, previous_z, previous_vz = math.sqrt(x * x + z * z), z, vz
+    for _ in range(PREDICTION_STEPS_MAX):
+        r = math.sqrt(x * x + z * z)
+        if r >= rest and vx * x + vz * z > 0.0:
+            # Back to the rest-length crossing within the last step (linear): the liftoff of the model.
+            if r > previous_r:
+                fraction = (rest - previous_r) / (r - previous_r)
+                z = previous_z + fraction * (z - previous_z)
+                vz = previous_vz + fraction * (vz - previous_vz)
+            break
+        previous_r, previous_z, previous_vz = r, z, vz
+        ax1, az1 = _slip_acceleration(p, k, push_n, x, z)
+        ax2, az2 = _slip_acceleration(p, k, push_n, x + 0.5 * h * vx, z + 0.5 * h * vz)
+        ax3, az3 = _slip_acceleration(
+            p, k, push_n, x + 0.5 * h * (vx + 0.5 * h * ax1), z + 0.5 * h * (vz + 0.5 * h * az1)
+        )
+        ax4, az4 = _slip_acceleration(p, k, push_n, x + h * (vx + 0.5 * h * ax2), z + h * (vz + 0.5 * h * az2))
+        x += h * (vx + h * (ax1 + ax2 + ax3) / 6.0)
+        z += h * (vz + h * (az1 + az2 + az3) / 6.0)
+        vx += h * (ax1 + 2.0 * ax2 + 2.0 * ax3 + ax4) / 6.0
+        vz += h * (az1 + 2.0 * az2 + 2.0 * az3 + az4) / 6.0
+    com_z = v.subtree_com[0, 2] + (z - z_start)
+    return p.total_weight_n * com_z + 0.5 * p.total_mass_kg * vz * vz
+
+
+@njit(cache=True)
+def predicted_push_n(p, c, v: MujocoViews) -> float:
+    """``apex_law: predicted``: the constant push (N, negative = holding the spring back) whose predicted
+    liftoff (:func:`predicted_vertical_energy_j`) reaches the target apex, less the losses still to come.
+
+    The hold-back takes an excess out too (a landing flatter than planned turns forward speed into height),
+    at most ``thrust_pull_max_fraction`` of the spring, so the leg keeps pressing the foot on the floor.
+    """
+    compression = v.qpos[p.qpos_leg]
+    remaining_loss_j = c.rebound_loss_j * py_max(compression, 0.0) / c.compression_at_max_m
+    target_j = c.energy_target_base_j + remaining_loss_j + c.liftoff_shortfall_j
+    low = -p.thrust_pull_max_fraction * c.stiffness_n_per_m * py_max(compression, 0.0)
+    high = p.thrust_max_n
+    energy_low = predicted_vertical_energy_j(p, c, v, low)
+    if energy_low >= target_j:
+        return low
+    energy_high = predicted_vertical_energy_j(p, c, v, high)
+    if energy_high <= target_j:
+        return high
+    # The liftoff energy grows with the push, nearly in proportion: bracketing secant steps (Illinois).
+    push, side = low, 0
+    for _ in range(PUSH_SOLVER_STEPS_MAX):
+        push = low + (target_j - energy_low) * (high - low) / (energy_high - energy_low)
+        miss_j = predicted_vertical_energy_j(p, c, v, push) - target_j
+        if abs(miss_j) <= PUSH_SOLVER_TOLERANCE_J:
+            break
+        if miss_j < 0.0:
+            low, energy_low = push, miss_j + target_j
+            if side == -1:
+                energy_high = target_j + 0.5 * (energy_high - target_j)
+            side = -1
+        else:
+            high, energy_high = push, miss_j + target_j
+            if side == 1:
+                energy_low = target_j + 0.5 * (energy_low - target_j)
+            side = 1
+    return push
+
+
+@njit(cache=True)
+def push_for_now(p, c, v: MujocoViews, energy_now_j: float) -> float:
+    """The rebound's push now (N): :func:`predicted_push_n` or :func:`thrust_for_now`, as ``apex_law`` says."""
+    return predicted_push_n(p, c, v) if p.apex_law_predicted else thrust_for_now(p, c, v, energy_now_j)
+
+
+@njit(cache=True)
+def liftoff_energy_j(p, c, v: MujocoViews) -> float:
+    """The energy (J) of the liftoff the apex law books: the spring's energy left in the leg goes into the
+    shank, not the centre of mass, so the predicted law counts it as a loss."""
+    if p.apex_law_predicted:
+        return ballistic_energy_j(p, v) - leg_spring_energy_j(p, c, v)
+    return mechanical_energy(v)
+
+
+@njit(cache=True)
+def on_max_compression(p, c, v: MujocoViews) -> None:
+    """Start the thrust, aimed at the apex height error :func:`on_touchdown` booked for this landing."""
+    c.energy_max_compression_j = apex_law_energy_j(p, v)
     c.compression_at_max_m = py_max(v.qpos[p.qpos_leg], LOADED_COMPRESSION_M)
     # The target apex energy without its forward kinetic part, which follows vx during the push.
     c.energy_target_base_j = (
         c.energy_apex_j
-        + p.thrust_height_gain * p.total_weight_n * apex_height_error_m
+        + p.thrust_height_gain * p.total_weight_n * c.landing_height_error_m
         - 0.5 * p.total_mass_kg * squared(p, c.apex_speed_m_per_s)
     )
     c.thrust_work_j = 0.0
     c.last_thrust_compression_m = c.compression_at_max_m
-    c.thrust_force_n = thrust_for_now(p, c, v, c.energy_max_compression_j)
+    c.thrust_force_n = push_for_now(p, c, v, c.energy_max_compression_j)
     set_thrust(p, c, v, True)
 
 
@@ -709,7 +866,7 @@ def update_thrust(p, c, v: MujocoViews) -> None:
     compression = v.qpos[p.qpos_leg]
     c.thrust_work_j += c.thrust_force_n * (c.last_thrust_compression_m - compression)
     c.last_thrust_compression_m = compression
-    c.thrust_force_n = thrust_for_now(p, c, v, mechanical_energy(v))
+    c.thrust_force_n = push_for_now(p, c, v, apex_law_energy_j(p, v))
     set_leg_force(p, c, v, c.thrust_force_n)
 
 
@@ -726,6 +883,14 @@ def on_liftoff(p, c, v: MujocoViews, liftoff_compression_m: float, liftoff_energ
     last_push_m = c.last_thrust_compression_m - liftoff_compression_m
     thrust_work_j = c.thrust_work_j + c.thrust_force_n * last_push_m
     c.rebound_loss_j = py_max(c.energy_max_compression_j + thrust_work_j - liftoff_energy_j, 0.0)
+    if p.apex_law_predicted:
+        # What the push still missed (the loss it books comes late, where too little compression is left).
+        target_j = c.energy_target_base_j + 0.5 * p.total_mass_kg * squared(p, v.subtree_linvel[0, 0])
+        miss_j = target_j - liftoff_energy_j
+        bound_j = LIFTOFF_SHORTFALL_MAX_WEIGHT_LEGS * p.total_weight_n * p.leg_rest_length_m
+        if abs(miss_j) <= bound_j:
+            shortfall_j = c.liftoff_shortfall_j + LIFTOFF_SHORTFALL_GAIN * miss_j
+            c.liftoff_shortfall_j = py_min(py_max(shortfall_j, -bound_j), bound_j)
     c.thrust_on = False
     c.spring_slack = False
     set_leg_servo(p, c, v, p.leg_retraction_m, 0.0, 0.0)

@@ -298,7 +298,7 @@ def on_liftoff(p, lp, c, h, detector, liftoff_qpos: np.ndarray, v: MujocoViews) 
     h.peak_leg_force_n = h.running_peak_force_n
     h.thrust_force_n = c.thrust_force_n
     h.foot_slip_m = h.running_max_slip_m
-    law.on_liftoff(p, c, v, liftoff_qpos[p.qpos_leg], law.mechanical_energy(v))
+    law.on_liftoff(p, c, v, liftoff_qpos[p.qpos_leg], law.liftoff_energy_j(p, c, v))
 
 
 # What one stance step ends in: go on stepping; back to the top of the loop (a control update is
@@ -331,7 +331,7 @@ def stance_step(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: n
     if h.phase == COMPRESSION:
         if h.running_max_compression_m > LOADED_COMPRESSION_M and law.hip_extension_rate(p, v) > 0.0:
             h.phase = REBOUND
-            law.on_max_compression(p, c, v, h.apex_height_error_m)
+            law.on_max_compression(p, c, v)
     else:
         if c.thrust_on != in_contact:
             law.set_thrust(p, c, v, in_contact)

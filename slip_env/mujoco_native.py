@@ -149,6 +149,10 @@ class MujocoViews(NamedTuple):
     sensordata: np.ndarray
     energy: np.ndarray
     subtree_angmom: np.ndarray
+    #: ``d->subtree_linvel``: row 0 (the world's subtree) is the whole hopper's centre-of-mass velocity.
+    subtree_linvel: np.ndarray
+    #: ``d->subtree_com``: row 0 is the whole hopper's centre of mass.
+    subtree_com: np.ndarray
     warning_counts: np.ndarray
     actuator_gainprm: np.ndarray
     actuator_biasprm: np.ndarray
@@ -175,6 +179,8 @@ def views_of(model: mujoco.MjModel, data: mujoco.MjData) -> MujocoViews:
         sensordata=data.sensordata,
         energy=data.energy,
         subtree_angmom=data.subtree_angmom,
+        subtree_linvel=data.subtree_linvel,
+        subtree_com=data.subtree_com,
         warning_counts=data.warning.number,
         actuator_gainprm=model.actuator_gainprm,
         actuator_biasprm=model.actuator_biasprm,
