@@ -40,6 +40,7 @@ robustness:
   scripted_hops: 6
   scripted_step_hop: 2
   workers: 2
+  mixes: {}
 """
 CELLS = 18
 
@@ -95,9 +96,9 @@ def test_the_shipped_config_gives_a_grid_of_distinct_cells() -> None:
     cells = make_cells(config)
     grid = config.robustness
     scripted = sum(len(values) for name, values in grid.magnitudes.swept() if name in SCRIPTED_GROUND)
-    random = 1 + sum(len(values) for name, values in grid.magnitudes.swept() if name not in SCRIPTED_GROUND)
+    random = 1 + sum(len(values) for name, values in grid.families() if name not in SCRIPTED_GROUND)
     per_policy_speed = random * grid.seeds + scripted * grid.scripted_seeds
-    assert len(cells) == len(grid.policies) * len(grid.speeds_m_per_s) * per_policy_speed
+    assert len(cells) == len(grid.row_policies) * len(grid.speeds_m_per_s) * per_policy_speed
     assert len({cell.fingerprint for cell in cells}) == len(cells)
     curbs = [cell for cell in cells if cell.disturbance == "curb_down_m" and cell.magnitude == 0.09]
     assert {cell.ground_heights_m for cell in curbs} == {(0.0,) * grid.scripted_step_hop + (-0.09,)}

@@ -19,9 +19,11 @@ from evaluation.robustness.robustness_config import SECTIONS, RobustnessFile, lo
 from evaluation.robustness.robustness_report import RobustnessOutcome
 from evaluation.shared.grid_cli import add_grid_job_arguments, config_from_args, finished_line
 from evaluation.shared.grid_job import GridJob
-from slip_common.config import default_config_path
+from slip_common.config import ConfigError, default_config_path
 
 DEFAULT_CONFIG = default_config_path("robustness.yaml")
+#: The statistics preset ``--full`` selects: >= 200 paired runs per policy at each verdict point.
+FULL_CONFIG = default_config_path("robustness_full.yaml")
 
 
 def _write_report(outcome: RobustnessOutcome, config: RobustnessFile, *, force: bool, command: str) -> None:
@@ -50,15 +52,22 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
         parser, job="robustness run", default_config=DEFAULT_CONFIG, default_out=Path("reports") / "robustness",
         sections=SECTIONS,
     )
+    parser.add_argument("--full", action="store_true",
+                        help=f"the statistics preset: --config {FULL_CONFIG} (>= 200 paired runs per verdict point)")
 
 
 def run(args: argparse.Namespace) -> int:
     from evaluation.robustness.robustness_report import verdict_table
     from evaluation.robustness.robustness_stats import summary
 
+    if getattr(args, "full", False):
+        if args.config is not None:
+            raise ConfigError(f"--full is --config {FULL_CONFIG}; give one of --full and --config {args.config}")
+        args.config = FULL_CONFIG
     config = config_from_args(args, DEFAULT_CONFIG, load_robustness_file, with_overrides)
     outcome = run_robustness(config, args.out, resume=args.resume, force=args.force, progress=not args.no_progress,
                              model_path=args.model)
     print(finished_line(outcome))
     print(verdict_table(summary(outcome.rows, config), config))
+    print(f"\nwall time: {outcome.elapsed_s:.1f} s")
     return 0

@@ -5,6 +5,12 @@ Each *cell* (:class:`Cell`) is one policy holding one constant target speed for 
 :mod:`slip_env.disturbances`); the undisturbed cells (disturbance ``"none"``, magnitude 0) are run once
 and are every curve's first point. A cell is deterministic from its seed and carries everything it
 needs, so it runs alike on any backend.
+
+Paired runs: at one grid point (disturbance, magnitude, speed) every row policy runs the same seeds
+with the same disturbance keywords, and the env draws a fixed set of disturbance numbers per hop from a
+generator of its own seeded by ``reset(seed)`` (:class:`slip_env.disturbances.DisturbanceDraws`), so
+hop k of seed s meets the same ground, push, spring and noise draws whichever policy hops. Why: the
+policies' falls can then be compared pair by pair (McNemar's test), not only as two independent rates.
 """
 
 from __future__ import annotations
@@ -41,20 +47,30 @@ class Cell(GridCell):
 
     disturbance: str
     magnitude: float
+    #: The row's ``policy`` column: a reference policy's row name, "" = ``policy`` itself.
+    label: str = ""
+
+    @property
+    def row_policy(self) -> str:
+        """The name the row gives this cell's policy (a reference policy's row name, else the policy)."""
+        return self.label or self.policy
 
 
 def disturbance_points(config: RobustnessFile) -> list[tuple[str, float]]:
     """``(disturbance, magnitude)`` of every grid point: the undisturbed one first, then each swept one."""
     points = [(UNDISTURBED, 0.0)]
-    for name, values in config.robustness.magnitudes.swept():
+    for name, values in config.robustness.families():
         points += [(name, float(value)) for value in values]
     return points
 
 
 def disturbance_kwargs(config: RobustnessFile, disturbance: str, magnitude: float) -> dict[str, Any]:
-    """The env keywords of one grid point: the ``env`` section plus the disturbance at its magnitude."""
+    """The env keywords of one grid point: the ``env`` section plus the disturbance at its magnitude (a mix:
+    every keyword of the mix)."""
     kwargs = config.env_overrides
-    if disturbance == RANDOM_WALK:
+    if disturbance in config.robustness.mixes:
+        kwargs.update(config.robustness.mixes[disturbance])
+    elif disturbance == RANDOM_WALK:
         kwargs["terrain_step_std_m"] = magnitude
         kwargs["terrain_model"] = "random_walk"
     elif disturbance not in (UNDISTURBED, *SCRIPTED_GROUND):
@@ -64,23 +80,35 @@ def disturbance_kwargs(config: RobustnessFile, disturbance: str, magnitude: floa
     return kwargs
 
 
+def row_policies(config: RobustnessFile) -> list[tuple[str, str, dict[str, Any]]]:
+    """``(row name, registered policy, extra env keywords)`` of every row policy, in report order:
+    ``policies`` (no extra keywords), then ``reference_policies``."""
+    grid = config.robustness
+    rows: list[tuple[str, str, dict[str, Any]]] = [(policy, policy, {}) for policy in grid.policies]
+    rows += [(name, ref.policy, dict(ref.env)) for name, ref in grid.reference_policies.items()]
+    return rows
+
+
 def make_cells(config: RobustnessFile, model_path: str | None = None) -> list[Cell]:
-    """Every cell of the grid, in report order: policy (as listed), disturbance point, speed, seed."""
+    """Every cell of the grid, in report order: row policy (as listed), disturbance point, speed, seed.
+
+    Every row policy runs the same seeds at each point (paired runs, see the module docstring); a
+    reference policy's extra env keywords are laid over the point's.
+    """
     from evaluation.shared.fingerprint import fingerprint_parts, identity_digest
     from slip_env.config import load_hopper_config
 
     grid = config.robustness
     model_path = None if model_path is None else os.path.abspath(model_path)
-    points = []
-    for disturbance, magnitude in disturbance_points(config):
-        kwargs = tuple(sorted(disturbance_kwargs(config, disturbance, magnitude).items()))
-        ground = scripted_ground(disturbance, magnitude, grid.scripted_step_hop)
-        points.append((disturbance, magnitude, kwargs, dataclasses.asdict(load_hopper_config(None, dict(kwargs))),
-                       ground))
+    points = [(disturbance, magnitude, disturbance_kwargs(config, disturbance, magnitude),
+               scripted_ground(disturbance, magnitude, grid.scripted_step_hop))
+              for disturbance, magnitude in disturbance_points(config)]
     cells = []
-    for policy in grid.policies:
+    for label, policy, extra_env in row_policies(config):
         parts = fingerprint_parts(policy, config.gains, model_path)
-        for disturbance, magnitude, kwargs, env_config, ground in points:
+        for disturbance, magnitude, point_kwargs, ground in points:
+            kwargs = tuple(sorted({**point_kwargs, **extra_env}.items()))
+            env_config = dataclasses.asdict(load_hopper_config(None, dict(kwargs)))
             scripted = ground is not None
             hops = grid.scripted_hops if scripted else grid.hops
             seeds = grid.scripted_seed_values if scripted else grid.seed_values
@@ -92,11 +120,14 @@ def make_cells(config: RobustnessFile, model_path: str | None = None) -> list[Ce
                     }
                     if ground is not None:
                         identity["ground_heights_m"] = list(ground)
+                    if label != policy:
+                        identity["row_policy"] = label
                     digest = identity_digest(identity)
                     cells.append(Cell(policy=policy, disturbance=disturbance, magnitude=magnitude,
                                       speed_m_per_s=float(speed), seed=int(seed), hops=hops,
                                       settle_hops=grid.settle_hops, env_kwargs=kwargs, gains=config.gains,
-                                      model_path=model_path, fingerprint=digest, ground_heights_m=ground))
+                                      model_path=model_path, fingerprint=digest, ground_heights_m=ground,
+                                      label="" if label == policy else label))
     return cells
 
 
@@ -105,7 +136,7 @@ def execute_cell(cell: Cell) -> Row:
     pushes = [0]
     measured = measure_cell(cell, wrap=lambda env: _PushCounter(env, pushes))
     values = {
-        "policy": cell.policy, "disturbance": cell.disturbance, "magnitude": cell.magnitude,
+        "policy": cell.row_policy, "disturbance": cell.disturbance, "magnitude": cell.magnitude,
         "speed_m_per_s": cell.speed_m_per_s, "seed": cell.seed, **measured, "pushes_applied": pushes[0],
         "fingerprint": cell.fingerprint,
     }

@@ -50,6 +50,17 @@ MAGNITUDE_HIGH: dict[str, float] = {
 STAIR_STEPS = 5
 #: The grid's name of the undisturbed cells (magnitude 0 of every disturbance, run once).
 UNDISTURBED = "none"
+#: The one magnitude of a named disturbance mix (its cells set every keyword of the mix at once).
+MIX_MAGNITUDE = 1.0
+#: The policy the paired test (McNemar) compares every other row policy with.
+PAIRED_BASELINE = "tmm"
+#: The named disturbance mixes of the defaults: field conditions, every disturbance on at once.
+DEFAULT_MIXES: dict[str, dict[str, float]] = {
+    "field-mild": {"terrain_step_std_m": 0.02, "observation_noise_std": 0.03, "stiffness_error_std": 0.10,
+                   "touchdown_angle_error_std_deg": 1.0, "push_impulse_n_s": 20.0, "push_probability": 0.2},
+    "field-harsh": {"terrain_step_std_m": 0.04, "observation_noise_std": 0.05, "stiffness_error_std": 0.2,
+                    "touchdown_angle_error_std_deg": 2.0, "push_impulse_n_s": 40.0, "push_probability": 0.3},
+}
 
 
 @parameters
@@ -77,11 +88,23 @@ class Magnitudes:
                     f"magnitudes.{name} must be strictly increasing, got {list(values)}")
             bad = [v for v in values if not 0.0 < v <= high]
             require(not bad, f"magnitudes.{name} values must be in (0, {high:g}], got {bad} (0 is always run)")
-        require(any(getattr(self, n) for n in DISTURBANCES), "magnitudes must sweep at least one disturbance")
 
     def swept(self) -> list[tuple[str, tuple[float, ...]]]:
         """``(disturbance, magnitudes)`` of every swept disturbance, in :data:`DISTURBANCES` order."""
         return [(name, tuple(getattr(self, name))) for name in DISTURBANCES if getattr(self, name)]
+
+
+@parameters
+class ReferencePolicy:
+    """A row policy beside the blind ones: the registered ``policy`` run on the env with extra ``env`` keywords.
+
+    Why: a privileged reference (e.g. a policy that sees the ground ahead) bounds what the blind policies
+    could reach, on the very same seeded disturbance sequences. ``env`` holds any ``SlipHopperEnv``
+    keywords; they are checked against the env's options when the file is loaded.
+    """
+
+    policy: Text = "tmm"
+    env: dict[Text, Any] = dataclasses.field(default_factory=dict)
 
 
 @parameters
@@ -95,15 +118,18 @@ class RobustnessConfig(GridSection):
     Ray cluster instead (``backend: ray``). The scripted-ground cells (curbs, stairs) are deterministic
     but for the start's noise: they run ``scripted_seeds`` seeds (from ``first_seed``) of
     ``scripted_hops`` hops, the floor moving under landing ``scripted_step_hop + 1``.
+    ``reference_policies``: extra row policies (:class:`ReferencePolicy`), by row name, run beside
+    ``policies``. ``mixes``: named disturbance mixes (env keyword -> value), each a family of its own
+    with the one magnitude :data:`MIX_MAGNITUDE`, run at every speed and seed.
     """
 
     policies: tuple[Text, ...] = ("tmm", "hmm", "numerical", "table", "ppo-residual")
-    speeds_m_per_s: tuple[Real, ...] = (3.0, 6.0, 9.0, 12.0)
+    speeds_m_per_s: tuple[Real, ...] = (3.0, 6.0, 9.0, 12.0, 13.0, 15.0)
     magnitudes: Magnitudes = dataclasses.field(default_factory=Magnitudes)
     push_probability: Real = 0.5
-    seeds: Integer = 6
+    seeds: Integer = 3
     first_seed: Integer = 0
-    hops: Integer = 12
+    hops: Integer = 30
     settle_hops: Integer = 4
     scripted_seeds: Integer = 1
     scripted_hops: Integer = 20
@@ -111,9 +137,21 @@ class RobustnessConfig(GridSection):
     backend: Text = "local"
     ray_address: Text | None = None
     workers: Integer = 2
+    reference_policies: dict[Text, ReferencePolicy] = dataclasses.field(default_factory=dict)
+    mixes: dict[Text, dict[Text, Real]] = dataclasses.field(
+        default_factory=lambda: {name: dict(mix) for name, mix in DEFAULT_MIXES.items()})
 
     def __post_init__(self) -> None:
         grid_config.check_policies(self.policies)
+        for name, reference in self.reference_policies.items():
+            require(name not in self.policies,
+                    f"reference_policies: {name!r} is already a name in policies; choose another row name")
+            grid_config.check_policies([reference.policy])
+        for name, mix in self.mixes.items():
+            require(name not in (*DISTURBANCES, UNDISTURBED),
+                    f"mixes: {name!r} is a disturbance's own name; choose another mix name")
+            require(bool(mix), f"mixes: {name!r} must set at least one env keyword")
+        require(bool(self.families()), "magnitudes must sweep at least one disturbance, or mixes name one")
         speeds = self.speeds_m_per_s
         require(len(speeds) >= 1 and all(b > a for a, b in itertools.pairwise(speeds)),
                 f"speeds_m_per_s must list strictly increasing speeds, got {list(speeds)}")
@@ -125,6 +163,15 @@ class RobustnessConfig(GridSection):
         require(0 <= self.scripted_step_hop < self.scripted_hops,
                 f"scripted_step_hop must be in [0, scripted_hops), got {self.scripted_step_hop}")
         grid_config.check_backend(self.backend, self.ray_address, self.workers)
+
+    @property
+    def row_policies(self) -> tuple[str, ...]:
+        """The ``policy`` column's names, in report order: ``policies``, then ``reference_policies``."""
+        return (*self.policies, *self.reference_policies)
+
+    def families(self) -> list[tuple[str, tuple[float, ...]]]:
+        """``(family, magnitudes)`` of every swept disturbance (:meth:`Magnitudes.swept`), then each mix."""
+        return [*self.magnitudes.swept(), *((name, (MIX_MAGNITUDE,)) for name in self.mixes)]
 
     @property
     def scripted_seed_values(self) -> range:
@@ -145,6 +192,13 @@ def _check_env(where: str, env: Mapping[str, Any], config: RobustnessConfig) -> 
     require(not nominal.disturbances.any_on,
             f"{where}: env: the disturbances are the grid's (robustness.magnitudes); the env section must leave "
             f"them off")
+    for name, mix in config.mixes.items():
+        mixed = grid_config.named(where, lambda mix=mix: load_hopper_config(None, {**env, **mix}),
+                                  f"robustness: mixes: {name}")
+        require(mixed.disturbances.any_on, f"{where}: robustness: mixes: {name!r} turns no disturbance on")
+    for name, reference in config.reference_policies.items():
+        grid_config.named(where, lambda ref=reference: load_hopper_config(None, {**env, **ref.env}),
+                          f"robustness: reference_policies: {name}: env")
     for key in ("hops", "scripted_hops"):
         hops = getattr(config, key)
         require(hops <= nominal.env.max_hops,

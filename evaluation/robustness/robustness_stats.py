@@ -1,7 +1,10 @@
-"""The robustness benchmark's statistics: fall rates with Wilson intervals, settled tracking, largest magnitude held.
+"""The robustness benchmark's statistics: fall rates with Wilson intervals, McNemar's test of each policy
+against :data:`~evaluation.robustness.robustness_config.PAIRED_BASELINE` on the paired runs, hops to the
+fall, settled tracking, largest magnitude held.
 
 Pure functions of the rows (:data:`evaluation.robustness.robustness_cells.ROBUSTNESS_COLUMNS`), so the
-markdown, the JSON and the figure all report the same numbers.
+markdown, the JSON and the figure all report the same numbers. The intervals and tests are SciPy's
+(:func:`scipy.stats.binomtest`): one audited implementation, not a hand-written formula.
 """
 
 from __future__ import annotations
@@ -11,27 +14,75 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
+from scipy.stats import binomtest
 
-from evaluation.robustness.robustness_config import UNDISTURBED, RobustnessFile
+from evaluation.robustness.robustness_config import PAIRED_BASELINE, UNDISTURBED, RobustnessFile
 from evaluation.shared.journal import Row
 
-#: The normal quantile of a two-sided 95 % interval.
-Z_95 = 1.959963984540054
+#: The confidence level of every interval the report gives.
+CONFIDENCE_LEVEL = 0.95
 
 
-def wilson_interval(falls: int, runs: int, z: float = Z_95) -> tuple[float, float]:
+def wilson_interval(falls: int, runs: int, confidence_level: float = CONFIDENCE_LEVEL) -> tuple[float, float]:
     """The Wilson score interval (95 % by default) of a fall rate ``falls / runs``; (0, 1) without runs.
 
-    Why Wilson: unlike the normal (Wald) interval it stays inside [0, 1] and is not empty at 0 or n falls,
-    the usual outcome of a handful of seeds.
+    SciPy's ``binomtest(falls, runs).proportion_ci(method="wilson")``, its ends clipped to hold the rate
+    (at 0 or n falls the end is the rate itself, not its rounding). Why Wilson: unlike the normal (Wald)
+    interval it stays inside [0, 1] and is not empty at 0 or n falls, the usual outcome of a few seeds.
+    Raises ValueError naming ``falls`` or ``runs`` unless ``0 <= falls <= runs``.
     """
+    if runs < 0 or not 0 <= falls <= max(runs, 0):
+        raise ValueError(f"wilson_interval: need 0 <= falls <= runs, got falls={falls}, runs={runs}")
     if runs == 0:
         return 0.0, 1.0
+    ci = binomtest(falls, runs).proportion_ci(confidence_level=confidence_level, method="wilson")
     p = falls / runs
-    centre = (p + z * z / (2 * runs)) / (1 + z * z / runs)
-    half = z * math.sqrt(p * (1 - p) / runs + z * z / (4 * runs * runs)) / (1 + z * z / runs)
-    # The interval holds the rate: at 0 or n falls its end is the rate itself, not the rounding of centre -+ half.
-    return min(max(0.0, centre - half), p), max(min(1.0, centre + half), p)
+    return min(max(0.0, float(ci.low)), p), max(min(1.0, float(ci.high)), p)
+
+
+def mcnemar_exact(b: int, c: int) -> float:
+    """The exact two-sided McNemar p-value of ``b`` and ``c`` discordant pairs: ``binomtest(b, b + c, 0.5)``.
+
+    ``b``: pairs where the policy fell and the baseline held; ``c``: the reverse. 1.0 without discordant
+    pairs (nothing tells them apart). Why exact: a few seeds give few discordant pairs, where the
+    chi-square approximation is poor. Raises ValueError naming ``b`` or ``c`` if negative.
+    """
+    if b < 0 or c < 0:
+        raise ValueError(f"mcnemar_exact: b and c must be >= 0, got b={b}, c={c}")
+    if b + c == 0:
+        return 1.0
+    return float(binomtest(b, b + c, 0.5).pvalue)
+
+
+def _pair_key(row: Row) -> tuple[str, float, float, int]:
+    return row["disturbance"], float(row["magnitude"]), float(row["speed_m_per_s"]), int(row["seed"])
+
+
+def paired_test(rows: Sequence[Row], baseline_rows: Sequence[Row]) -> dict[str, Any]:
+    """McNemar's test of ``rows`` (one policy's runs) against ``baseline_rows`` on the runs they share.
+
+    Runs pair on (disturbance, magnitude, speed, seed): the same seeded disturbance sequence. Returns
+    ``pairs`` (matched runs), ``b`` (policy fell, baseline held), ``c`` (baseline fell, policy held) and
+    ``p`` (:func:`mcnemar_exact`; NaN without pairs).
+    """
+    baseline = {_pair_key(r): r["fell"] == "1" for r in baseline_rows}
+    pairs = b = c = 0
+    for row in rows:
+        key = _pair_key(row)
+        if key not in baseline:
+            continue
+        pairs += 1
+        fell, other = row["fell"] == "1", baseline[key]
+        b += fell and not other
+        c += other and not fell
+    return {"pairs": pairs, "b": b, "c": c, "p": mcnemar_exact(b, c) if pairs else math.nan}
+
+
+def hops_to_fall(rows: Sequence[Row]) -> dict[str, Any]:
+    """Of the runs that fell: ``falls`` (their count) and ``median_hop`` (the median index of the falling
+    hop, counted from 0: the hops finished before it; NaN without falls)."""
+    hops = [int(r["hops_survived"]) for r in rows if r["fell"] == "1"]
+    return {"falls": len(hops), "median_hop": float(np.median(hops)) if hops else math.nan}
 
 
 def _rows_at(rows: Sequence[Row], policy: str, disturbance: str, magnitude: float, speed: float | None = None):
@@ -63,8 +114,22 @@ def point_stats(rows: Sequence[Row]) -> dict[str, Any]:
 def curve(rows: Sequence[Row], config: RobustnessFile, policy: str, disturbance: str,
           speed: float | None = None) -> list[dict[str, Any]]:
     """One policy's points of one disturbance (magnitude 0 first), pooled over speeds unless ``speed`` is given."""
-    magnitudes = (0.0, *dict(config.robustness.magnitudes.swept())[disturbance])
+    magnitudes = (0.0, *dict(config.robustness.families())[disturbance])
     return [{"magnitude": m, **point_stats(_rows_at(rows, policy, disturbance, m, speed))} for m in magnitudes]
+
+
+def paired_points(rows: Sequence[Row], config: RobustnessFile, policy: str, disturbance: str,
+                  speed: float | None = None) -> list[dict[str, Any]]:
+    """One policy's points of one disturbance (as :func:`curve`) with ``mcnemar`` (:func:`paired_test`
+    against :data:`PAIRED_BASELINE`'s runs; None when the baseline is not run) and ``hops_to_fall``."""
+    points = []
+    baseline_run = PAIRED_BASELINE in config.robustness.row_policies
+    for point in curve(rows, config, policy, disturbance, speed):
+        mine = _rows_at(rows, policy, disturbance, point["magnitude"], speed)
+        theirs = _rows_at(rows, PAIRED_BASELINE, disturbance, point["magnitude"], speed)
+        points.append({**point, "mcnemar": paired_test(mine, theirs) if baseline_run else None,
+                       "hops_to_fall": hops_to_fall(mine)})
+    return points
 
 
 def largest_survived(rows: Sequence[Row], config: RobustnessFile, policy: str, disturbance: str,
@@ -89,7 +154,7 @@ def best_policy(rows: Sequence[Row], config: RobustnessFile, disturbance: str) -
     other policies with the same mean fall rate: the verdict then rests on tracking alone).
     """
     scored = []
-    for policy in config.robustness.policies:
+    for policy in config.robustness.row_policies:
         points = curve(rows, config, policy, disturbance)[1:]
         rate = float(np.mean([p["fall_rate"] for p in points]))
         rmse = [p["settled_speed_rmse_held_m_per_s"] for p in points]
@@ -103,21 +168,22 @@ def best_policy(rows: Sequence[Row], config: RobustnessFile, disturbance: str) -
 def summary(rows: Sequence[Row], config: RobustnessFile) -> dict[str, Any]:
     """Everything the report states, as one JSON-ready mapping (NaN where nothing was measured)."""
     grid = config.robustness
+    policies = grid.row_policies
     disturbances = {}
-    for disturbance, _ in grid.magnitudes.swept():
+    for disturbance, _ in grid.families():
         disturbances[disturbance] = {
-            "curves": {p: curve(rows, config, p, disturbance) for p in grid.policies},
+            "curves": {p: paired_points(rows, config, p, disturbance) for p in policies},
             "curves_by_speed": {
-                p: {f"{s:g}": curve(rows, config, p, disturbance, s) for s in grid.speeds_m_per_s}
-                for p in grid.policies
+                p: {f"{s:g}": paired_points(rows, config, p, disturbance, s) for s in grid.speeds_m_per_s}
+                for p in policies
             },
             "largest_survived": {
                 p: {f"{s:g}": largest_survived(rows, config, p, disturbance, s) for s in grid.speeds_m_per_s}
-                for p in grid.policies
+                for p in policies
             },
             "best": best_policy(rows, config, disturbance),
         }
-        disturbances[disturbance]["fall_causes"] = {p: fall_causes(rows, p, disturbance) for p in grid.policies}
+        disturbances[disturbance]["fall_causes"] = {p: fall_causes(rows, p, disturbance) for p in policies}
     return {"disturbances": disturbances}
 
 
