@@ -3,6 +3,7 @@ local and Ray backends, an interrupted run that resumes to the same CSV, and the
 
 from __future__ import annotations
 
+import dataclasses
 import json
 from pathlib import Path
 
@@ -10,12 +11,32 @@ import matplotlib.image
 import pytest
 from grid_job_checks import check_an_interrupted_run_resumes, check_ray_gives_the_local_rows, table
 
-from evaluation.robustness.robustness import run_robustness, work_dir_for
-from evaluation.robustness.robustness_cells import DETERMINISTIC_COLUMNS, ROBUSTNESS_COLUMNS, make_cells
-from evaluation.robustness.robustness_config import SCRIPTED_GROUND, load_robustness_file, scripted_ground
-from evaluation.robustness.robustness_stats import curve, largest_survived, wilson_interval
+from evaluation.robustness.robustness import FULL_CONFIG, run_robustness, work_dir_for
+from evaluation.robustness.robustness_cells import (
+    DETERMINISTIC_COLUMNS,
+    ROBUSTNESS_COLUMNS,
+    disturbance_kwargs,
+    execute_cell,
+    make_cells,
+)
+from evaluation.robustness.robustness_config import (
+    DEFAULT_MIXES,
+    SCRIPTED_GROUND,
+    load_robustness_file,
+    scripted_ground,
+)
+from evaluation.robustness.robustness_report import per_speed_tables
+from evaluation.robustness.robustness_stats import (
+    curve,
+    hops_to_fall,
+    largest_survived,
+    mcnemar_exact,
+    paired_test,
+    summary,
+    wilson_interval,
+)
+from evaluation.shared.grid_cell import measure_cell
 from slip_bench.cli import main
-from slip_common.config import ConfigError
 
 #: 2 policies x 1 speed x (2 seeds x (undisturbed + 3 disturbed points) of 4 hops + 1 seed x one curb of 6 hops)
 #: = 18 cells.
@@ -68,6 +89,76 @@ def test_wilson_interval_matches_the_hand_calculation() -> None:
     assert wilson_interval(4, 4) == pytest.approx((4 / (4 + z2), 1.0), abs=1e-12)
     assert wilson_interval(5, 10) == pytest.approx((0.2366, 0.7634), abs=1e-4)
     assert wilson_interval(0, 0) == (0.0, 1.0)
+    # 2 of 8 by the formula: (p + z^2/2n -+ z sqrt(p(1-p)/n + z^2/4n^2)) / (1 + z^2/n).
+    p, n = 0.25, 8
+    centre, half = p + z2 / (2 * n), z2**0.5 * (p * (1 - p) / n + z2 / (4 * n * n)) ** 0.5
+    assert wilson_interval(2, 8) == pytest.approx(((centre - half) / (1 + z2 / n), (centre + half) / (1 + z2 / n)))
+    with pytest.raises(ValueError, match="falls=5, runs=4"):
+        wilson_interval(5, 4)
+
+
+def test_mcnemar_exact_against_the_hand_worked_binomial() -> None:
+    # b = 8, c = 1: two-sided exact p = 2 * P(X <= 1 | n = 9, 1/2) = 2 * (1 + 9) / 2^9 = 0.0390625.
+    assert mcnemar_exact(8, 1) == pytest.approx(0.0390625, abs=1e-12)
+    assert mcnemar_exact(1, 8) == pytest.approx(0.0390625, abs=1e-12)
+    assert mcnemar_exact(3, 3) == pytest.approx(1.0)
+    assert mcnemar_exact(0, 0) == 1.0  # no discordant pair: nothing tells them apart
+    with pytest.raises(ValueError, match="b=-1"):
+        mcnemar_exact(-1, 2)
+
+
+def _fall_row(policy: str, seed: int, fell: bool, hops_survived: int = 5, speed: float = 6.0,
+              disturbance: str = "terrain_step_std_m", magnitude: float = 0.02) -> dict:
+    return {"policy": policy, "disturbance": disturbance, "magnitude": repr(magnitude), "speed_m_per_s": repr(speed),
+            "seed": str(seed), "fell": "1" if fell else "0", "hops_survived": str(hops_survived),
+            "speed_rmse_settled_m_per_s": "0.1", "termination": "fell" if fell else ""}
+
+
+def test_paired_test_counts_the_discordant_pairs_on_shared_seeds() -> None:
+    # Seeds 0-9: hmm falls on 0-7, tmm on 8 only; seed 9 both held; seed 10 is hmm's alone (no pair).
+    hmm = [_fall_row("hmm", s, s < 8) for s in range(11)]
+    tmm = [_fall_row("tmm", s, s == 8) for s in range(10)]
+    test = paired_test(hmm, tmm)
+    assert (test["pairs"], test["b"], test["c"]) == (10, 8, 1)
+    assert test["p"] == pytest.approx(0.0390625)
+    # Another speed's seed 0 is another pair: the run of tmm at 9 m/s does not pair with hmm's at 6 m/s.
+    assert paired_test([_fall_row("hmm", 0, True)], [_fall_row("tmm", 0, False, speed=9.0)])["pairs"] == 0
+
+
+def test_hops_to_fall_is_the_median_over_the_runs_that_fell() -> None:
+    rows = [_fall_row("tmm", 0, True, 3), _fall_row("tmm", 1, True, 10), _fall_row("tmm", 2, False, 30),
+            _fall_row("tmm", 3, True, 6), _fall_row("tmm", 4, True, 7)]
+    assert hops_to_fall(rows) == {"falls": 4, "median_hop": 6.5}
+    empty = hops_to_fall([_fall_row("tmm", 0, False, 30)])
+    assert empty["falls"] == 0 and empty["median_hop"] != empty["median_hop"]  # NaN
+
+
+def test_per_speed_tables_from_hand_made_rows(tmp_path: Path) -> None:
+    path = tmp_path / "two_speeds.yaml"
+    path.write_text(SMALL.replace("speeds_m_per_s: [6.0]", "speeds_m_per_s: [6.0, 9.0]"))
+    config = load_robustness_file(path)
+    rows = []
+    for speed in (6.0, 9.0):
+        for seed in (0, 1):
+            rows += [_fall_row(p, seed, False, 4, speed, "none", 0.0) for p in ("tmm", "hmm")]
+    # Ground std 2 cm: at 6 m/s hmm falls on both seeds (hops 1 and 3) where tmm holds; at 9 m/s both fall on seed 0.
+    rows += [_fall_row("tmm", s, False, 4, 6.0) for s in (0, 1)] + [_fall_row("hmm", 0, True, 1, 6.0),
+                                                                    _fall_row("hmm", 1, True, 3, 6.0)]
+    rows += [_fall_row(p, 0, True, 2, 9.0) for p in ("tmm", "hmm")] + [_fall_row(p, 1, False, 4, 9.0)
+                                                                       for p in ("tmm", "hmm")]
+    text = per_speed_tables(summary(rows, config), config)
+    section = text.split("## ground height std 2 cm")[1].split("##")[0]
+    lines = [line for line in section.splitlines() if line.startswith("| ") and not line.startswith("| speed")]
+    assert lines == [
+        "| 6 | tmm | 0 / 2 | 0% [0%, 66%] | (baseline) | - |",
+        "| 6 | hmm | 2 / 2 | 100% [34%, 100%] | 0.5 (2 / 0) | 2 (2) |",
+        "| 9 | tmm | 1 / 2 | 50% [9%, 91%] | (baseline) | 2 (1) |",
+        "| 9 | hmm | 1 / 2 | 50% [9%, 91%] | 1 (0 / 0) | 2 (1) |",
+    ]
+    assert all(line.count("|") - 1 <= 9 for line in text.splitlines() if line.startswith("|"))
+    pooled = summary(rows, config)["disturbances"]["terrain_step_std_m"]["curves"]["hmm"][1]
+    assert (pooled["runs"], pooled["falls"], pooled["mcnemar"]["b"], pooled["hops_to_fall"]["median_hop"]) == (
+        4, 3, 2, 2.0)
 
 
 def _row(policy: str, disturbance: str, magnitude: float, seed: int, fell: bool, rmse: float = 0.1) -> dict:
@@ -107,6 +198,90 @@ def test_the_shipped_config_gives_a_grid_of_distinct_cells() -> None:
     assert walks and all(dict(cell.env_kwargs)["terrain_model"] == "random_walk" for cell in walks)
 
 
+def test_every_policy_at_a_point_runs_the_same_seeds_and_disturbances(small: Path) -> None:
+    """Paired runs: per (disturbance, magnitude, speed) each row policy has the same seeds and disturbance keywords."""
+    cells = make_cells(load_robustness_file(small))
+    by_policy: dict[str, set] = {}
+    for cell in cells:
+        by_policy.setdefault(cell.row_policy, set()).add(
+            (cell.disturbance, cell.magnitude, cell.speed_m_per_s, cell.seed, cell.env_kwargs, cell.ground_heights_m))
+    assert by_policy["tmm"] == by_policy["hmm"] and len(by_policy["tmm"]) == CELLS // 2
+
+
+def test_the_disturbance_draws_do_not_depend_on_the_policy(small: Path) -> None:
+    """Hop k of seed s meets the same ground and spring error under every policy (the env's own draws)."""
+    import gymnasium as gym
+
+    class Record(gym.Wrapper):
+        def __init__(self, env: gym.Env, into: list) -> None:
+            super().__init__(env)
+            self.into = into
+
+        def step(self, action):  # noqa: ANN001, ANN202
+            result = self.env.step(action)
+            info = result[4]
+            self.into.append((info["ground_height_m"], info["realised_stiffness"] / info["stiffness"]))
+            return result
+
+    cells = [cell for cell in make_cells(load_robustness_file(small))
+             if cell.disturbance == "terrain_step_std_m" and cell.seed == 0]
+    draws = {}
+    for cell in cells:
+        kwargs = (*cell.env_kwargs, ("stiffness_error_std", 0.2))
+        seen: list = []
+        measure_cell(dataclasses.replace(cell, hops=3, env_kwargs=kwargs), wrap=lambda env, s=seen: Record(env, s))
+        draws[cell.policy] = seen
+    assert set(draws) == {"tmm", "hmm"}
+    n = min(len(d) for d in draws.values())
+    assert n >= 2 and draws["tmm"][:n] == draws["hmm"][:n]
+    assert len({ground for ground, _ in draws["tmm"]}) == len(draws["tmm"])  # the ground does vary
+
+
+def test_a_reference_policy_runs_with_its_env_keywords(tmp_path: Path) -> None:
+    path = tmp_path / "reference.yaml"
+    path.write_text(SMALL + "  reference_policies:\n    tmm-tight: {policy: tmm, env: {traction_margin_rad: 0.1}}\n")
+    config = load_robustness_file(path)
+    assert config.robustness.row_policies == ("tmm", "hmm", "tmm-tight")
+    cells = make_cells(config)
+    tight = [cell for cell in cells if cell.row_policy == "tmm-tight"]
+    plain = [cell for cell in cells if cell.row_policy == "tmm"]
+    assert len(tight) == len(plain) and {cell.policy for cell in tight} == {"tmm"}
+    assert all(dict(cell.env_kwargs)["traction_margin_rad"] == 0.1 for cell in tight)
+    assert all("traction_margin_rad" not in dict(cell.env_kwargs) for cell in plain)
+    assert not {cell.fingerprint for cell in tight} & {cell.fingerprint for cell in plain}
+    # The keyword reaches the env the policy hops on, and the row carries the reference's name.
+    cell = next(c for c in tight if c.disturbance == "none")
+    cell = dataclasses.replace(cell, hops=2)
+    seen = []
+    measure_cell(cell, wrap=lambda env: seen.append(env.unwrapped.config.controller.traction_margin_rad) or env)
+    assert seen == [0.1]
+    assert execute_cell(cell)["policy"] == "tmm-tight"
+
+
+def test_a_mix_is_one_family_that_sets_all_its_keywords(tmp_path: Path) -> None:
+    path = tmp_path / "mix.yaml"
+    path.write_text(SMALL.replace("  mixes: {}\n", "") .replace("policies: [tmm, hmm]", "policies: [tmm]"))
+    config = load_robustness_file(path)
+    assert dict(config.robustness.families())["field-mild"] == (1.0,)
+    mild = DEFAULT_MIXES["field-mild"]
+    assert disturbance_kwargs(config, "field-mild", 1.0) == mild
+    cells = [cell for cell in make_cells(config) if cell.disturbance == "field-harsh"]
+    assert len(cells) == 2 and {cell.magnitude for cell in cells} == {1.0}
+    seen = []
+    measure_cell(dataclasses.replace(cells[0], hops=2), wrap=lambda env: seen.append(env.unwrapped.config) or env)
+    harsh = DEFAULT_MIXES["field-harsh"]
+    assert {key: getattr(seen[0].disturbances, key) for key in harsh} == harsh
+    assert seen[0].disturbances.terrain_model == "independent"
+
+
+def test_the_full_preset_has_200_paired_runs_per_verdict_point() -> None:
+    config = load_robustness_file(FULL_CONFIG)
+    grid = config.robustness
+    assert grid.seeds >= 200 and grid.first_seed >= 350  # disjoint from the development seeds 300-349
+    assert {13.0, 15.0} <= set(grid.speeds_m_per_s)
+    assert dict(grid.families()) == {"terrain_step_std_m": (0.02, 0.04), "random_walk_std_m": (0.02,)}
+
+
 def test_the_staircase_goes_up_five_steps_and_back_down() -> None:
     rise = 0.03
     heights = scripted_ground("stairs_m", rise, 2)
@@ -127,12 +302,19 @@ def test_the_staircase_goes_up_five_steps_and_back_down() -> None:
         ("env:\n  push_impulse_n_s: 10.0\n  push_probability: 1.0\n", "must leave them off"),
         ("env:\n  terrain_step_std_m: -1.0\n", "terrain_step_std_m must be in"),
         ("robustnes: {}\n", "robustnes"),
+        ("robustness:\n  reference_policies: {x: {policy: tmm, bogus: 1}}\n", "bogus"),
+        ("robustness:\n  reference_policies: {x: {policy: tmmm}}\n", "unknown policy name"),
+        ("robustness:\n  reference_policies: {hmm: {policy: tmm}}\n", "'hmm' is already a name in policies"),
+        ("robustness:\n  reference_policies: {x: {policy: tmm, env: {ground_previe: true}}}\n", "ground_previe"),
+        ("robustness:\n  mixes: {m: {not_a_keyword: 1.0}}\n", "not_a_keyword"),
+        ("robustness:\n  mixes: {stairs_m: {terrain_step_std_m: 0.02}}\n", "a disturbance's own name"),
+        ("robustness:\n  mixes: {m: {max_hops: 50}}\n", "turns no disturbance on"),
     ],
 )
 def test_config_errors_name_the_key(text: str, fragment: str, tmp_path: Path) -> None:
     path = tmp_path / "bad.yaml"
     path.write_text(text)
-    with pytest.raises(ConfigError, match=None) as error:
+    with pytest.raises(ValueError, match=None) as error:  # a ConfigError is a ValueError
         load_robustness_file(path)
     assert fragment in str(error.value) and str(path) in str(error.value)
 

@@ -119,8 +119,8 @@ class RobustnessConfig(GridSection):
     but for the start's noise: they run ``scripted_seeds`` seeds (from ``first_seed``) of
     ``scripted_hops`` hops, the floor moving under landing ``scripted_step_hop + 1``.
     ``reference_policies``: extra row policies (:class:`ReferencePolicy`), by row name, run beside
-    ``policies``. ``mixes``: named disturbance mixes (env keyword -> value), each a family of its own
-    with the one magnitude :data:`MIX_MAGNITUDE`, run at every speed and seed.
+    ``policies``. ``mixes``: named disturbance mixes (env keyword -> value, checked by the env), each a family
+    of its own with the one magnitude :data:`MIX_MAGNITUDE`, run at every speed and seed.
     """
 
     policies: tuple[Text, ...] = ("tmm", "hmm", "numerical", "table", "ppo-residual")
@@ -138,7 +138,7 @@ class RobustnessConfig(GridSection):
     ray_address: Text | None = None
     workers: Integer = 2
     reference_policies: dict[Text, ReferencePolicy] = dataclasses.field(default_factory=dict)
-    mixes: dict[Text, dict[Text, Real]] = dataclasses.field(
+    mixes: dict[Text, dict[Text, Any]] = dataclasses.field(
         default_factory=lambda: {name: dict(mix) for name, mix in DEFAULT_MIXES.items()})
 
     def __post_init__(self) -> None:

@@ -86,7 +86,8 @@ def paired_table(stats: dict[str, Any], disturbance: str) -> str:
     count = len(next(iter(entry["curves"].values())))
     for k in range(1, count):
         for policy, points in entry["curves"].items():
-            lines.append(f"| {_show(disturbance, points[k]['magnitude'])} | {policy} | {_paired_cells(points[k], policy)}")
+            shown = _show(disturbance, points[k]["magnitude"])
+            lines.append(f"| {shown} | {policy} | {_paired_cells(points[k], policy)}")
     return "\n".join(lines)
 
 
