@@ -282,6 +282,12 @@ def test_the_full_preset_has_200_paired_runs_per_verdict_point() -> None:
     assert dict(grid.families()) == {"terrain_step_std_m": (0.02, 0.04), "random_walk_std_m": (0.02,)}
 
 
+def test_full_and_config_are_one_or_the_other(small: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["robustness", "--full", "--config", str(small), "--out", str(tmp_path / "r"), "--no-progress"]) == 2
+    assert f"give one of --full and --config {small}" in capsys.readouterr().err
+    assert not (tmp_path / "r").exists()
+
+
 def test_the_staircase_goes_up_five_steps_and_back_down() -> None:
     rise = 0.03
     heights = scripted_ground("stairs_m", rise, 2)
@@ -347,6 +353,9 @@ def test_report_has_a_row_per_cell_tables_json_and_a_figure(small: Path, referen
     text = (reference / "summary.md").read_text()
     assert "## Verdict" in text and "Wilson" in text and "Largest ground height std survived" in text
     assert "Largest curb down survived" in text and "Falls by cause" in text
+    assert "McNemar p vs tmm" in text and "wall time" in text and summary["wall_time_s"] > 0
+    per_speed = (reference / "per_speed.md").read_text()
+    assert "## ground height std 2 cm" in per_speed and "| 6 | hmm |" in per_speed
     glance = [line for line in text.splitlines() if line.startswith("| ground height std 2 cm |")]
     assert glance == ["| ground height std 2 cm | " + " | ".join(
         f"{terrain_policy[1]['falls']} of 2" for terrain_policy in
