@@ -32,14 +32,15 @@ robustness:
   backend: local                       # local: a process pool; ray: Ray tasks (--ray-address for a cluster)
   ray_address: null
   workers: 2
-  # Extra row policies beside the blind ones: a registered policy on the env with extra keywords, e.g.
-  # {tmm-sighted: {policy: tmm, env: {ground_preview: true}}}; the same seeds as every other row.
-  reference_policies: {}
-  mixes:                               # named disturbance mixes: one family each, at magnitude 1, every keyword at once
-    field-mild: {terrain_step_std_m: 0.02, observation_noise_std: 0.03, stiffness_error_std: 0.10,
-                 touchdown_angle_error_std_deg: 1.0, push_impulse_n_s: 20.0, push_probability: 0.2}
-    field-harsh: {terrain_step_std_m: 0.04, observation_noise_std: 0.05, stiffness_error_std: 0.2,
-                  touchdown_angle_error_std_deg: 2.0, push_impulse_n_s: 40.0, push_probability: 0.3}
+  # Extra row policies beside the blind ones: a registered policy on the env with extra keywords; the same
+  # seeds as every other row. tmm-sighted plans each landing on the true floor (privileged: the reference of
+  # what the blind landing costs); tmm-predicted holds the apex with the predicted apex law.
+  reference_policies:
+    tmm-sighted: {policy: tmm, env: {ground_preview: true}}
+    tmm-predicted: {policy: tmm, env: {apex_law: predicted}}
+  mixes:                               # named disturbance mixes (the env's field presets): one family each, at magnitude 1
+    field-mild: {field_preset: field-mild}
+    field-harsh: {field_preset: field-harsh}
 
 # The analytic policies' gains (the same keys as configs/evaluation.yaml; omitted = its values).
 policy: {}

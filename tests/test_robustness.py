@@ -269,7 +269,10 @@ def test_a_mix_is_one_family_that_sets_all_its_keywords(tmp_path: Path) -> None:
     assert len(cells) == 2 and {cell.magnitude for cell in cells} == {1.0}
     seen = []
     measure_cell(dataclasses.replace(cells[0], hops=2), wrap=lambda env: seen.append(env.unwrapped.config) or env)
-    harsh = DEFAULT_MIXES["field-harsh"]
+    assert mild == {"field_preset": "field-mild"}
+    # The env's preset, every one of its keywords at once (slip_env.disturbances.FIELD_PRESETS, by hand).
+    harsh = {"terrain_step_std_m": 0.04, "observation_noise_std": 0.05, "stiffness_error_std": 0.2,
+             "touchdown_angle_error_std_deg": 2.0, "push_impulse_n_s": 40.0, "push_probability": 0.3}
     assert {key: getattr(seen[0].disturbances, key) for key in harsh} == harsh
     assert seen[0].disturbances.terrain_model == "independent"
 
@@ -279,7 +282,10 @@ def test_the_full_preset_has_200_paired_runs_per_verdict_point() -> None:
     grid = config.robustness
     assert grid.seeds >= 200 and grid.first_seed >= 350  # disjoint from the development seeds 300-349
     assert {13.0, 15.0} <= set(grid.speeds_m_per_s)
-    assert dict(grid.families()) == {"terrain_step_std_m": (0.02, 0.04), "random_walk_std_m": (0.02,)}
+    assert dict(grid.families()) == {
+        "terrain_step_std_m": (0.02, 0.04), "random_walk_std_m": (0.02,), "field-mild": (1.0,)
+    }
+    assert set(grid.reference_policies) == {"tmm-sighted", "tmm-predicted"}
 
 
 def test_full_and_config_are_one_or_the_other(small: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -18,7 +18,7 @@ from evaluation.shared import grid_config
 from evaluation.shared.grid_config import GridFile, GridSection
 from slip_common.config import require
 from slip_env.config import load_hopper_config
-from slip_env.disturbances import DISTURBANCE_BOUNDS
+from slip_env.disturbances import DISTURBANCE_BOUNDS, FIELD_PRESETS
 from slip_env.validation import MAX_SPEED_M_PER_S
 from slip_model.params import Integer, Real, Text, parameters
 
@@ -54,13 +54,8 @@ UNDISTURBED = "none"
 MIX_MAGNITUDE = 1.0
 #: The policy the paired test (McNemar) compares every other row policy with.
 PAIRED_BASELINE = "tmm"
-#: The named disturbance mixes of the defaults: field conditions, every disturbance on at once.
-DEFAULT_MIXES: dict[str, dict[str, float]] = {
-    "field-mild": {"terrain_step_std_m": 0.02, "observation_noise_std": 0.03, "stiffness_error_std": 0.10,
-                   "touchdown_angle_error_std_deg": 1.0, "push_impulse_n_s": 20.0, "push_probability": 0.2},
-    "field-harsh": {"terrain_step_std_m": 0.04, "observation_noise_std": 0.05, "stiffness_error_std": 0.2,
-                    "touchdown_angle_error_std_deg": 2.0, "push_impulse_n_s": 40.0, "push_probability": 0.3},
-}
+#: The named disturbance mixes of the defaults: the env's field presets (slip_env.disturbances.FIELD_PRESETS).
+DEFAULT_MIXES: dict[str, dict[str, str]] = {name: {"field_preset": name} for name in FIELD_PRESETS}
 
 
 @parameters
