@@ -4,6 +4,10 @@
     python benchmarks/rough_ground.py                                   # bumps of 1, 2, 4, 8 cm std
     python benchmarks/rough_ground.py --model random_walk --stds-cm 1,2,4
     python benchmarks/rough_ground.py --env-kwargs '{"retraction_late_speed_ratio": 0.25}'
+    python benchmarks/rough_ground.py --policies tmm --speeds 13 --stds-cm 2 --seeds 50 --first-seed 300 --hops 30
+
+A std of 0 runs flat ground (other disturbances through ``--env-kwargs``). Beside the falls it prints the 5th /
+50th / 95th percentile of the settled apex heights (the apexes after hop 8 of the runs that held, in m).
 
 The runs are those of the robustness benchmark's ground cells (``slip-bench robustness``: 3, 6, 9, 12 m/s,
 seeds 0-5, 12 hops), for a quick comparison of controller settings without its other families.
@@ -17,9 +21,14 @@ import json
 import multiprocessing
 import time
 
+import numpy as np
 
-def run_one(job: tuple[str, float, float, str, int, int, dict]) -> tuple[str, float, str | None]:
-    """``(policy, std m, termination or None)`` of one run."""
+#: Apexes before this hop are the run's start (left out of the settled apex percentiles).
+SETTLED_FROM_HOP = 8
+
+
+def run_one(job: tuple[str, float, float, str, int, int, dict]) -> tuple[str, float, str | None, list[float]]:
+    """``(policy, std m, termination or None, apex heights m)`` of one run."""
     policy_name, speed, std, model, seed, hops, env_kwargs = job
     import gymnasium as gym
 
@@ -31,12 +40,14 @@ def run_one(job: tuple[str, float, float, str, int, int, dict]) -> tuple[str, fl
     policy = make_policy(policy_name, env)
     observation, _ = env.reset(seed=seed, options={"speed_profile": ConstantProfile(speed, hops)})
     policy.reset()
+    apexes = []
     while True:
         action, _ = policy.predict(observation, deterministic=True)
         observation, _, terminated, truncated, info = env.step(action)
+        apexes.append(float(info["apex_height"]))
         if terminated or truncated:
             env.close()
-            return policy_name, std, info["termination"] if terminated else None
+            return policy_name, std, info["termination"] if terminated else None, apexes
 
 
 def main() -> None:
@@ -46,6 +57,7 @@ def main() -> None:
     parser.add_argument("--stds-cm", default="1,2,4,8")
     parser.add_argument("--speeds", default="3,6,9,12", help="target speeds, m/s")
     parser.add_argument("--seeds", type=int, default=6)
+    parser.add_argument("--first-seed", type=int, default=0)
     parser.add_argument("--hops", type=int, default=12)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--env-kwargs", default="{}", help='SlipHopperEnv keywords of every run, as JSON: \'{"k": v}\'')
@@ -55,7 +67,8 @@ def main() -> None:
     speeds = [float(s) for s in args.speeds.split(",")]
     env_kwargs = json.loads(args.env_kwargs)
     jobs = [(p, s, std, args.model, seed, args.hops, env_kwargs)
-            for p in policies for s in speeds for std in stds for seed in range(args.seeds)]
+            for p in policies for s in speeds for std in stds
+            for seed in range(args.first_seed, args.first_seed + args.seeds)]
     started = time.perf_counter()
     with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
         results = pool.map(run_one, jobs, chunksize=4)
@@ -65,9 +78,17 @@ def main() -> None:
     print("| policy | " + " | ".join(f"{s * 100:g} cm" for s in stds) + " |")
     print("|---|" + "---|" * len(stds))
     for policy in policies:
-        falls = [sum(1 for p, s, t in results if p == policy and s == std and t) for std in stds]
+        falls = [sum(1 for p, s, t, _ in results if p == policy and s == std and t) for std in stds]
         print(f"| {policy} | " + " | ".join(str(n) for n in falls) + " |")
-    causes = collections.Counter((s, t) for _, s, t in results if t)
+    print("settled apex (m), 5th / 50th / 95th percentile of the runs that held:")
+    for policy in policies:
+        cells = []
+        for std in stds:
+            settled = [a for p, s, t, apexes in results if p == policy and s == std and not t
+                       for a in apexes[SETTLED_FROM_HOP:]]
+            cells.append("/".join(f"{q:.2f}" for q in np.percentile(settled, [5, 50, 95])) if settled else "-")
+        print(f"| {policy} | " + " | ".join(cells) + " |")
+    causes = collections.Counter((s, t) for _, s, t, _ in results if t)
     print("falls by cause:", ", ".join(f"{s * 100:g} cm {t}: {n}" for (s, t), n in sorted(causes.items())) or "none")
     print(f"{len(jobs)} runs in {time.perf_counter() - started:.0f} s")
 
