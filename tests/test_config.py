@@ -147,6 +147,7 @@ def _loaders() -> dict[str, list[tuple[str, Callable[[Path], Any]]]]:
         "generalist_validation_sweep.yaml": sections(load_sweep_file, "sweep"),
         "robustness.yaml": sections(load_robustness_file, "robustness"),
         "robustness_full.yaml": sections(load_robustness_file, "robustness"),
+        "robustness_blind.yaml": sections(load_robustness_file, "robustness"),
         "rl_benchmark.yaml": [("rl_benchmark", load_benchmark_config),
                               ("quick", lambda path: load_benchmark_config(path, quick=True))],
     }
