@@ -254,7 +254,8 @@ def _flat(config: Any, prefix: str = "") -> dict[str, Any]:
 
 
 def resumed_config(given: ResidualTrainingConfig, recorded: ResidualTrainingConfig) -> ResidualTrainingConfig:
-    """The recorded config with the :data:`RESUMABLE_CHANGES` of ``given``; any other change is a ConfigError."""
+    """The recorded config with the :data:`~agents.callbacks.RESUMABLE_CHANGES` of ``given``; any other change
+    is a ConfigError."""
     old, new = _flat(recorded), _flat(given)
     changed = sorted(k for k in old if old[k] != new[k] and k not in RESUMABLE_CHANGES)
     if changed:

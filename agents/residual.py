@@ -189,16 +189,17 @@ def _as_config(value: Any, cls: type, key: str) -> Any:
 
 
 class TMMResidualWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
-    """``SlipHopper-v0`` with a residual action on top of TMM (:class:`ClosedFormPolicy`) (see the module docstring).
+    """``SlipHopper-v0`` with a residual action on top of TMM (:class:`~baselines.policies.ClosedFormPolicy`; see
+    the module docstring).
 
     Action space: ``Box(-1, 1, (2,), float32)``. Observation space: ``Box(-inf, inf, (13,), float32)``,
     ``(15,)`` with ``observe_robot``.
     Reward, termination and truncation are the base env's.
 
     ``env`` must take SI actions (``SlipHopper-v0`` with ``normalize_actions=False``, the default), else
-    ``ValueError``. ``config`` (:class:`ResidualConfig`) and ``gains`` (:class:`PolicyConfig`, TMM's foot
-    placement) may be given as mappings of their keys, checked by name. The constructor arguments are
-    recorded (:class:`gymnasium.utils.RecordConstructorArgs`, as plain mappings), so ``gym.make(env.spec)``
+    ``ValueError``. ``config`` (:class:`ResidualConfig`) and ``gains`` (:class:`~baselines.policies.PolicyConfig`,
+    TMM's foot placement) may be given as mappings of their keys, checked by name. The constructor arguments are
+    recorded (``gymnasium.utils.RecordConstructorArgs``, as plain mappings), so ``gym.make(env.spec)``
     rebuilds the same wrapped env.
 
     Checker warnings: ``gymnasium.utils.env_checker.check_env`` and

@@ -120,7 +120,7 @@ def train(
 
     Args:
         config: the training config; on ``resume``, it must equal the checkpoint's recorded one except
-            for :data:`RESUMABLE_CHANGES` (else ConfigError), and the recorded one is what runs.
+            for :data:`~agents.callbacks.RESUMABLE_CHANGES` (else ConfigError), and the recorded one is what runs.
         out_dir: the run folder: new, empty, the resumed checkpoint's own run folder, or with ``force``
             a previous training run's folder (anything else: OutputError, nothing touched).
         resume: a checkpoint zip of a previous run to continue (see the module doc).

@@ -217,7 +217,7 @@ class ExactPolicy(AnalyticPolicy):
     """Base of the policies that use the exact stiffness (criterion ``numerical_criterion``).
 
     Where the exact stance has no solution the policy falls back to TMM and counts the fallback in
-    :attr:`fallbacks`; subclasses implement :meth:`exact_stiffness` (NaN = no solution).
+    ``fallbacks``; subclasses implement :meth:`exact_stiffness` (NaN = no solution).
     """
 
     def reset(self) -> None:

@@ -47,7 +47,7 @@ def make_policy(
         name: a registry name.
         env: the env the policy will drive; the robot and strategy come from it, so the policy plans
             for the body it drives. Its action space must be SI (``normalize_actions=False``).
-        gains: the analytic gains (default: :class:`PolicyConfig`'s defaults).
+        gains: the analytic gains (default: :class:`~baselines.policies.PolicyConfig`'s defaults).
         model_path: for a learned policy, the model zip (default: the shipped model).
         options: an oracle's own keywords (``predictive-sampling``: ``action_set``, ``horizon_hops``,
             ``grid_points``; :class:`baselines.predictive_sampling.PredictiveSamplingPolicy`). Why only
@@ -55,8 +55,8 @@ def make_policy(
 
     Raises:
         ConfigError: ``name`` is not registered.
-        ValueError: ``env`` does not take SI actions (:func:`require_si_actions`); ``options`` given to a
-            policy that takes none, or not the oracle's; an oracle without an env.
+        ValueError: ``env`` does not take SI actions (:func:`~baselines.protocol.require_si_actions`);
+            ``options`` given to a policy that takes none, or not the oracle's; an oracle without an env.
     """
     if name in ORACLE_POLICIES:
         module_name, class_name = ORACLE_POLICIES[name].split(":")

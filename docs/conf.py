@@ -1,6 +1,6 @@
 """Sphinx configuration of the slip-hopper documentation (Sphinx + MyST-Parser + Furo).
 
-Build: ``sphinx-build -W --keep-going -b html docs docs/_build/html`` (what ``.ci/run`` runs). The env
+Build: ``sphinx-build -n -W --keep-going -b html docs docs/_build/html`` (what ``.ci/run`` runs). The env
 page, ``env.md``, is generated from the ``SlipHopperEnv`` docstring at every build
 (``docs/scripts/gen_env_page.py``, run by the ``builder-inited`` hook below).
 """
@@ -15,6 +15,8 @@ DOCS = Path(__file__).resolve().parent
 ROOT = DOCS.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(DOCS / "scripts"))
+
+from sphinx.ext import napoleon  # noqa: E402
 
 import slip_common  # noqa: E402
 
@@ -40,8 +42,21 @@ html_theme = "furo"
 html_title = f"slip-hopper {release}"
 html_static_path: list[str] = []
 
+# The build runs offline, without intersphinx: these third-party names, which autodoc writes itself (base
+# classes, type aliases, annotations), have no inventory to link to.
+nitpick_ignore = [
+    ("py:class", "collections.abc.Callable"),
+    ("py:class", "numpy.ndarray"),
+    ("py:class", "numpy.dtype"),
+    ("py:class", "numpy.float64"),
+    ("py:class", "numpy.int64"),
+    ("py:class", "pydantic.functional_validators.BeforeValidator"),
+    ("py:class", "pydantic.types.Strict"),
+]
+
 autodoc_member_order = "bysource"
-autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": False}
+# No "Bases:" line: autodoc reads a flag given here as set whatever its value, so it is left out, not False.
+autodoc_default_options = {"members": True, "undoc-members": False}
 autodoc_typehints = "none"
 autodoc_inherit_docstrings = False
 # A class's "Attributes:" section as fields, so that autodoc's own member entries are not duplicated.
@@ -74,6 +89,13 @@ def _markdown_tables_as_literal(lines: list[str]) -> list[str]:
     return out
 
 
+def _napoleon_except_on_data(app, what, name, obj, options, lines):
+    """Napoleon on every docstring but a constant's, a field's or a property's: those are prose, and napoleon
+    would read the text before a first line's colon ("Default grid: ...") as the value's type."""
+    if what not in ("data", "attribute", "property"):
+        napoleon._process_docstring(app, what, name, obj, options, lines)
+
+
 def _process_docstring(app, what, name, obj, options, lines):
     if name in _DOCSTRING_PAGES:
         lines[:] = [f"Documented on {_DOCSTRING_PAGES[name]}."]
@@ -88,5 +110,9 @@ def _generate_pages(app):
 
 
 def setup(app):
+    for listener in list(app.events.listeners["autodoc-process-docstring"]):
+        if listener.handler is napoleon._process_docstring:
+            app.disconnect(listener.id)
+            app.connect("autodoc-process-docstring", _napoleon_except_on_data, priority=listener.priority)
     app.connect("builder-inited", _generate_pages)
     app.connect("autodoc-process-docstring", _process_docstring)

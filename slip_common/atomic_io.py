@@ -11,7 +11,7 @@ Anything else at a target (a file, a symlink, a folder of the user's) is refused
 :class:`OutputError`, and even a previous report is replaced only when the caller passes ``force``.
 Staging folders carry the writer's process id, so leftovers of a killed writer are removed by the
 next write and a live writer's are left alone. Folders and files get the usual permissions (0o777 /
-0o666 less the umask), not the 0o700 / 0o600 of :mod:`tempfile`.
+0o666 less the umask), not the 0o700 / 0o600 of ``tempfile``.
 """
 
 from __future__ import annotations

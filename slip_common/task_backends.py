@@ -6,7 +6,7 @@ deterministic from its own inputs, so the backends give the same results for the
 wall times differ). On an error or Ctrl-C every task in progress is stopped at once and the exception
 propagates; the results already passed to ``finish`` are the caller's to keep.
 
-Shared by the sweep (:mod:`evaluation.sweep`, many short cells) and multi-seed training
+Shared by the sweep (``evaluation.sweep``, many short cells) and multi-seed training
 (:mod:`agents.multi_seed`, a few long runs that start processes of their own); why here: the agents
 layer sits below evaluation and may not import it.
 """
@@ -40,8 +40,8 @@ class Backend(Protocol):
 class LocalBackend:
     """``workers`` processes on this machine; 1 = in this process.
 
-    ``isolated=False``: a pool (:func:`slip_common.process_pool.run_in_pool`), for short tasks.
-    ``isolated=True``: one fresh non-daemonic process a task (:func:`slip_common.process_pool.run_in_processes`),
+    ``isolated=False``: a pool (``slip_common.process_pool.run_in_pool``), for short tasks.
+    ``isolated=True``: one fresh non-daemonic process a task (``slip_common.process_pool.run_in_processes``),
     for tasks that start processes of their own.
     """
 

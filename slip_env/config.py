@@ -46,9 +46,10 @@ INTEGRATORS = ("Euler", "implicitfast", "implicit", "RK4")
 MAX_STEPS_PER_HOP = 50_000
 FRICTION_CONES = ("elliptic", "pyramidal")
 
-# Bounds (slip_common.config): ``(low, high, low_is_open)`` per numeric key, the physical range a value may
-# take. Why: every env keyword must fail by name on a nonsense value (a 1 ns timestep never finishes a hop,
-# a 1 ug body only gives a MuJoCo compiler message), not inside MuJoCo. Units are those of the key's name.
+# Why bounds: every env keyword must fail by name on a nonsense value (a 1 ns timestep never finishes a hop,
+# a 1 ug body only gives a MuJoCo compiler message), not inside MuJoCo.
+#: The physical range of each numeric :class:`HopperConfig` key, ``(low, high, low_is_open)``
+#: (:data:`slip_common.config.Bounds`); units are those of the key's name.
 HOPPER_BOUNDS: Bounds = {
     "mass_kg": (1.0, 500.0, False),
     "body_pitch_inertia_kg_m2": (1e-3, 1e3, False),
@@ -75,6 +76,7 @@ HOPPER_BOUNDS: Bounds = {
 #: balance of the push; ``"predicted"``, the push (or hold-back) whose predicted liftoff gives the target apex.
 APEX_LAWS: tuple[str, ...] = ("energy", "predicted")
 
+#: The physical range of each numeric :class:`ControllerConfig` key, as :data:`HOPPER_BOUNDS`.
 CONTROLLER_BOUNDS: Bounds = {
     "control_period_s": (1e-5, 0.05, False),
     "swing_kp_n_m_per_rad": (0.0, 1e6, True),
@@ -102,6 +104,7 @@ CONTROLLER_BOUNDS: Bounds = {
     "thrust_pull_max_fraction": (0.0, 0.95, False),
 }
 
+#: The physical range of each numeric :class:`EnvConfig` key, as :data:`HOPPER_BOUNDS`.
 ENV_BOUNDS: Bounds = {
     "stiffness_min_n_per_m": (1.0, 1e7, False),
     "stiffness_max_n_per_m": (1.0, 1e7, False),
@@ -322,7 +325,7 @@ class EnvConfig:
     """Settings of ``SlipHopper-v0``: action bounds, targets, reward, termination, rendering.
 
     The reward weights and the sweep-use reference (``theta_max`` from
-    :class:`slip_common.config.StrategyConfig`) are described term by term in
+    :class:`slip_model.params.StrategyConfig`) are described term by term in
     :class:`slip_env.hopper.SlipHopperEnv`.
     """
 

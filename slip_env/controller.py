@@ -10,7 +10,7 @@ has the form it has (the stance attitude law, the energy-based thrust, the landi
 Each law is one compiled (numba) function of ``(params, state, views, ...)``: ``params`` a record of
 :data:`CONTROLLER_PARAMS` (gains and the robot, fixed for an env), ``state`` a record of
 :data:`CONTROLLER_STATE` (what the controller remembers within and across hops), ``views`` the
-:class:`~slip_env.mujoco_native.MujocoViews` of the model and data. The compiled hop loop
+``MujocoViews`` (``slip_env.mujoco_native``) of the model and data. The compiled hop loop
 (:mod:`slip_env.hop_kernel`) calls them at every period and event; Python calls the same functions
 where it needs a law outside a hop (the reset pose, the physics check). Records are passed by
 reference: a law's writes to ``state`` are the caller's.

@@ -1,6 +1,6 @@
 """The compiled physics loop of one hop, apex to apex: MuJoCo steps, events, measurements.
 
-:func:`hop_kernel` steps MuJoCo (its C ``mj_step``, :mod:`slip_env.mujoco_native`) and runs the
+:func:`hop_kernel` steps MuJoCo (its C ``mj_step``, ``slip_env.mujoco_native``) and runs the
 three-part controller's laws (:mod:`slip_env.controller`) without coming back to Python until the
 hop is over, a video frame is due, or the next steps need another timestep (``m.opt.timestep`` is a
 struct field the compiled code cannot reach; a hop changes it at a handful of phase boundaries).
@@ -36,9 +36,12 @@ from slip_model.numba_cache import drop_stale_cache
 #: Update interval of the soft-landing servo in the last ``landing_window_s`` before touchdown, s.
 LANDING_UPDATE_S = 1e-4
 
-# What the kernel returns: the hop is over; a frame is due (render, then call again); set
-# ``m.opt.timestep`` to the record's ``requested_timestep_s``, then call again.
-HOP_DONE, HOP_FRAME, HOP_SET_TIMESTEP = 0, 1, 2
+#: Kernel return code: the hop is over.
+HOP_DONE = 0
+#: Kernel return code: a frame is due (render, then call again).
+HOP_FRAME = 1
+#: Kernel return code: set ``m.opt.timestep`` to the record's ``requested_timestep_s``, then call again.
+HOP_SET_TIMESTEP = 2
 
 # Where the kernel goes on when called: the hop's start; the top of a control pass; the flight
 # advance already planned; the stance steps; nowhere (the hop is over, a last frame was due).

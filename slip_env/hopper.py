@@ -28,6 +28,7 @@ from slip_model.params import RobotConfig, StrategyConfig
 from slip_model.strategy import start_pose, theta_max_schedule
 
 ACTION_NAMES = ("stiffness", "touchdown_angle")
+#: The render modes the env takes (``render_mode`` is one of these or None).
 RENDER_MODES = ("human", "rgb_array", "rgb_array_list")
 #: The modes that need frames during a hop (``rgb_array`` renders only when :meth:`SlipHopperEnv.render` is called).
 IN_HOP_RENDER_MODES = ("human", "rgb_array_list")
@@ -80,7 +81,7 @@ ENV_INFO: tuple[InfoEntry, ...] = (
     InfoEntry("realised_stiffness", "N/m", "the spring MuJoCo integrated (the command times the spring error)"),
     InfoEntry("touchdown_angle_error_rad", "rad", "the aim's offset from the command (0 when off)"),
 )
-#: Every ``info`` key of a step, in order: the hop's measurements, then :data:`ENV_INFO`.
+#: Every ``info`` key of a step, in order: the hop's measurements, then :data:`~slip_env.hopper.ENV_INFO`.
 INFO_NAMES: tuple[str, ...] = (*hop_record.MEASUREMENT_NAMES, *(e.name for e in ENV_INFO))
 
 
@@ -136,12 +137,12 @@ class SlipHopperEnv(gym.Env):
     ``Box(float32, (2,))`` in SI units by default (the table below), which is what the analytic
     policies of :mod:`baselines.policies` speak. With ``normalize_actions=True`` it is
     ``Box(-1, 1, (2,), float32)`` instead, mapped affinely onto the same SI bounds (``-1`` -> the
-    minimum, ``+1`` -> the maximum, as :class:`gymnasium.wrappers.RescaleAction` would map it), for
+    minimum, ``+1`` -> the maximum, as ``gymnasium.wrappers.RescaleAction`` would map it), for
     learners whose Gaussian policy assumes a unit-scale action (PPO, A2C); ``info`` reports SI values
-    in either mode (``stiffness``, ``commanded_touchdown_angle``). :meth:`action_to_si` and
-    :meth:`action_from_si` convert. A non-finite value, a wrong shape or a non-real dtype (bool,
-    complex, string, object) raises :class:`slip_env.validation.InvalidInputError` (a ``ValueError``)
-    naming the element.
+    in either mode (``stiffness``, ``commanded_touchdown_angle``).
+    :meth:`~slip_env.hopper.SlipHopperEnv.action_to_si` and :meth:`~slip_env.hopper.SlipHopperEnv.action_from_si`
+    convert. A non-finite value, a wrong shape or a non-real dtype (bool, complex, string, object) raises
+    :class:`slip_env.validation.InvalidInputError` (a ``ValueError``) naming the element.
 
     Out-of-bounds values are clipped to the action space and ``info["action_clipped"]`` is True. It
     sees only the clipping this env does: an action already clipped upstream reaches the env in
@@ -213,7 +214,7 @@ class SlipHopperEnv(gym.Env):
 
     <hop-measurements>
 
-    and the env's own (:data:`ENV_INFO`):
+    and the env's own (:data:`~slip_env.hopper.ENV_INFO`):
 
     <env-info>
 
@@ -248,7 +249,7 @@ class SlipHopperEnv(gym.Env):
 
     ## Checker warnings
     ``gymnasium.utils.env_checker.check_env`` and ``stable_baselines3.common.env_checker.check_env``
-    pass with these warnings only, all deliberate (:data:`DELIBERATE_CHECKER_WARNINGS`): the
+    pass with these warnings only, all deliberate (:data:`~slip_env.hopper.DELIBERATE_CHECKER_WARNINGS`): the
     observation bounds are infinite ("A Box observation space minimum value is -infinity", "A Box
     observation space maximum value is infinity"), because the observations are physical quantities
     with no hard bound; and, in the default SI action mode only, the action space is not normalised
@@ -261,7 +262,7 @@ class SlipHopperEnv(gym.Env):
 
     ## Arguments
     ``SlipHopperEnv(render_mode=None, config_path=None, normalize_actions=False, **overrides)``:
-    ``render_mode`` one of :data:`RENDER_MODES` or None; ``normalize_actions`` a bool (see Action
+    ``render_mode`` one of :data:`~slip_env.hopper.RENDER_MODES` or None; ``normalize_actions`` a bool (see Action
     Space; anything else raises ``ValueError``); ``config_path`` is a YAML
     file with sections ``hopper``, ``controller``, ``env`` (default ``configs/hopper.yaml``);
     ``overrides`` are ``section.key`` keys, the command line's syntax (``**{"env.max_hops": 50}``), or
@@ -277,7 +278,7 @@ class SlipHopperEnv(gym.Env):
     (:class:`~slip_env.config.ControllerConfig`).
 
     ## Snapshots
-    ``env.unwrapped.get_state()`` returns an opaque, picklable snapshot (:class:`EnvSnapshot`) of
+    ``env.unwrapped.get_state()`` returns an opaque, picklable snapshot (:class:`~slip_env.hopper.EnvSnapshot`) of
     everything the coming hops depend on: MuJoCo's whole ``mjData`` (copied with ``mj_copyData``), the
     model fields the in-hop controller and the ground write (leg spring, actuator gains and biases, spring
     rest position, floor position, timestep), the controller's and the hop loop's records, and the

@@ -4,7 +4,7 @@ A profile is a small frozen object with ``target_speed(hop) -> float`` (``hop`` 
 the hop about to be made) and ``num_hops`` (``None`` = endless; otherwise the episode is truncated
 after that many hops). Pass one to ``env.reset(options={"speed_profile": profile})``.
 
-Every target is a finite real number of m/s in [0, :data:`MAX_SPEED_M_PER_S`]; Python and NumPy
+Every target is a finite real number of m/s in [0, :data:`~slip_env.validation.MAX_SPEED_M_PER_S`]; Python and NumPy
 reals are accepted alike, bools, strings and complex numbers never. The env wraps a profile of its
 own making in :class:`CheckedProfile`, which checks each value as it is asked for.
 """

@@ -129,7 +129,7 @@ def build_table(
         rtol: residual tolerance of each solve.
 
     Returns:
-        The path written. Why a function: the shipped table must be reproducible from the solver alone.
+        The path written (a function, so that the shipped table is reproducible from the solver alone).
     """
     from slip_model.stance_batch import numerical_stiffness_batch  # local: only the build needs the solver
 

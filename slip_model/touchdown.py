@@ -154,7 +154,7 @@ def nominal_stance_time(leg_length: ArrayLike, touchdown_angle: ArrayLike, forwa
         touchdown_angle: theta0 in rad.
         forward_speed: u in m/s.
 
-    Scalars give a float computed with :func:`math.sin`, arrays an array; the one home of this formula.
+    Scalars give a float computed with ``math.sin``, arrays an array; the one home of this formula.
     """
     if all(isinstance(v, int | float) for v in (leg_length, touchdown_angle, forward_speed)):
         return 2.0 * leg_length * math.sin(touchdown_angle) / forward_speed
