@@ -124,7 +124,8 @@ def train(
         out_dir: the run folder: new, empty, the resumed checkpoint's own run folder, or with ``force``
             a previous training run's folder (anything else: OutputError, nothing touched).
         resume: a checkpoint zip of a previous run to continue (see the module doc).
-        progress: show SB3's progress bar. verbose: SB3 verbosity.
+        progress: show SB3's progress bar.
+        verbose: SB3 verbosity.
         force: allow writing into another previous training run's folder.
         extra_callbacks: SB3 callbacks run after the run's own (e.g. a profiler: benchmarks/bench_training.py);
             they must not change what is trained.

@@ -48,13 +48,11 @@ html_static_path: list[str] = []
 # classes, type aliases, annotations), have no inventory to link to.
 nitpick_ignore = [
     ("py:class", "collections.abc.Callable"),
-    ("py:class", "numpy.ndarray"),
-    ("py:class", "numpy.dtype"),
-    ("py:class", "numpy.float64"),
-    ("py:class", "numpy.int64"),
     ("py:class", "pydantic.functional_validators.BeforeValidator"),
     ("py:class", "pydantic.types.Strict"),
 ]
+# NumPy's array and scalar types, from the fields' annotations (NDArray[np.float64], ...).
+nitpick_ignore_regex = [("py:class", r"numpy\.\w+")]
 
 autodoc_member_order = "bysource"
 # No "Bases:" line: autodoc reads a flag given here as set whatever its value, so it is left out, not False.
@@ -69,6 +67,7 @@ _DOCSTRING_PAGES = {"slip_env.hopper.SlipHopperEnv": "the env page (docs/env.md)
 
 
 _CODE_SPAN = re.compile(r"(``.*?``)")
+_FIELD_ALIAS = re.compile(r"Alias for field number \d+")
 
 
 def _markdown_tables_as_literal(lines: list[str]) -> list[str]:
@@ -105,6 +104,14 @@ def _process_docstring(app, what, name, obj, options, lines):
     lines[:] = _markdown_tables_as_literal(lines)
 
 
+def _skip_member(app, what, name, obj, skip, options):
+    """A NamedTuple field's own entry is skipped: its docstring is the generated "Alias for field number N", and
+    the class's "Attributes:" section documents it."""
+    if what == "class" and _FIELD_ALIAS.fullmatch((getattr(obj, "__doc__", None) or "").strip()):
+        return True
+    return None
+
+
 def _generate_pages(app):
     import gen_env_page
 
@@ -118,3 +125,4 @@ def setup(app):
             app.connect("autodoc-process-docstring", _napoleon_except_on_data, priority=listener.priority)
     app.connect("builder-inited", _generate_pages)
     app.connect("autodoc-process-docstring", _process_docstring)
+    app.connect("autodoc-skip-member", _skip_member)

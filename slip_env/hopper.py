@@ -51,7 +51,13 @@ TERMINATIONS = tuple(t.name for t in hop_record.TERMINATIONS)
 
 
 class InfoEntry(NamedTuple):
-    """One ``info`` entry the env adds to the hop's measurements: its key, unit and meaning."""
+    """One ``info`` entry the env adds to the hop's measurements: its key, unit and meaning.
+
+    Attributes:
+        name: the ``info`` key.
+        unit: its unit (``""`` for none).
+        doc: what it means.
+    """
 
     name: str
     unit: str

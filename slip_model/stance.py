@@ -364,8 +364,12 @@ def numerical_stiffness(
     updates bound its time.
 
     Args:
-        mass: kg. leg_length: L0 in m. touchdown_angle: theta0 in rad, in (0, pi/2).
-        forward_speed: u in m/s, > 0. vertical_speed: vy0 in m/s, <= 0. gravity: m/s^2.
+        mass: point mass m in kg.
+        leg_length: rest length L0 in m.
+        touchdown_angle: theta0 in rad, in (0, pi/2).
+        forward_speed: u in m/s, > 0.
+        vertical_speed: vy0 in m/s, <= 0.
+        gravity: m/s^2.
         criterion: ``"time"`` (``K_time``) or ``"symmetric"`` (``K_sym``).
         initial: starting stiffness in N/m (default: :func:`slip_model.stiffness.tmm_stiffness`, or
             HMM where TMM has no root).

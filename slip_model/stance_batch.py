@@ -62,8 +62,12 @@ def numerical_stiffness_batch(
     """:func:`slip_model.stance.numerical_stiffness` (compiled method) element by element, in parallel.
 
     Args:
-        mass: kg. leg_length: L0 in m. touchdown_angle: theta0 in rad. forward_speed: u in m/s.
-        vertical_speed: vy0 in m/s, <= 0. gravity: m/s^2. All broadcast together.
+        mass: point mass m in kg (this and the next five broadcast together).
+        leg_length: rest length L0 in m.
+        touchdown_angle: theta0 in rad.
+        forward_speed: u in m/s.
+        vertical_speed: vy0 in m/s, <= 0.
+        gravity: m/s^2.
         criterion: ``"time"`` or ``"symmetric"``.
         initial: starting stiffness in N/m (broadcast; NaN or None: TMM, or HMM where TMM has no root).
         rtol: tolerance on the relative residual, in (0, 0.1).

@@ -67,8 +67,16 @@ def _check_results(stiffness: NDArray[np.float64], td, model: str) -> NDArray[np
 class TMMCoefficients(NamedTuple):
     """The TMM intermediate terms of spec section 3 (arrays of the broadcast input shape).
 
-    ``D`` in m, ``E`` in m/s^2, ``F`` in m/s, ``tau = Ts0/6`` in s; ``A2 W^2 + A1 W + A0 = 0`` with
-    ``W = omega^2 = k/m`` in 1/s^2.
+    ``A2 W^2 + A1 W + A0 = 0`` with ``W = omega^2 = k/m`` in 1/s^2.
+
+    Attributes:
+        D: ``L0 (cos theta0 - 1 + tan^2 theta0 / 2)``, m.
+        E: ``g - u^2 / (L0 cos^2 theta0)``, m/s^2.
+        F: ``vy0 - u sin theta0 / cos^2 theta0``, m/s.
+        tau: ``Ts0 / 6``, s.
+        A2: the quadratic's ``W^2`` coefficient, ``-D tau^3``.
+        A1: its ``W`` coefficient, ``tau (3D - E tau^2 + 3F tau)``.
+        A0: its constant term, ``3E tau - F``.
     """
 
     D: NDArray[np.float64]
@@ -115,8 +123,12 @@ def tmm_stiffness(
     quadratic, written in the form that stays finite as ``A2 -> 0``.
 
     Args:
-        mass: kg. leg_length: rest length L0 in m. touchdown_angle: theta0 in rad, in (0, pi/2).
-        forward_speed: u in m/s, > 0. vertical_speed: vy0 in m/s, <= 0. gravity: m/s^2.
+        mass: point mass m in kg.
+        leg_length: rest length L0 in m.
+        touchdown_angle: theta0 in rad, in (0, pi/2).
+        forward_speed: u in m/s, > 0.
+        vertical_speed: vy0 in m/s, <= 0.
+        gravity: m/s^2.
 
     Returns:
         Stiffness in N/m (float for scalar input, ndarray otherwise).

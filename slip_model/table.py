@@ -66,7 +66,14 @@ SMOOTHNESS_TOLERANCE = 0.05
 
 
 class Grid(NamedTuple):
-    """Uniform axes of the table: ``theta0`` in rad, ``log s``, ``log c`` (natural logs); node counts."""
+    """Uniform axes of the table: ``theta0`` in rad, ``log s``, ``log c`` (natural logs); node counts.
+
+    Attributes:
+        theta_range: ``(low, high)`` of ``theta0``, rad.
+        log_s_range: ``(low, high)`` of ``log s``.
+        log_c_range: ``(low, high)`` of ``log c``.
+        shape: nodes along ``theta0``, ``log s``, ``log c``.
+    """
 
     theta_range: tuple[float, float]
     log_s_range: tuple[float, float]
@@ -183,7 +190,16 @@ def _smooth_nodes(q: NDArray[np.float64]) -> NDArray[np.bool_]:
 
 class StiffnessTable(NamedTuple):
     """A loaded table: its grid and, per criterion, ``q = log(K/K_HMM)``, the feasibility mask (the solver
-    found a stance solution at the node) and the trusted mask (feasible and smooth: used to interpolate)."""
+    found a stance solution at the node) and the trusted mask (feasible and smooth: used to interpolate).
+
+    Attributes:
+        grid: the nodes.
+        q: per criterion, ``log(K/K_HMM)`` at each node.
+        feasible: per criterion, whether the solver found a stance solution at the node.
+        trusted: per criterion, feasible and smooth: the nodes used to interpolate.
+        codes: per criterion, each cell's interpolation (tricubic, trilinear) or reason code (:func:`cell_codes`).
+        content_hash: the hash of the table's content, checked on load.
+    """
 
     grid: Grid
     q: dict[str, NDArray[np.float64]]
@@ -338,8 +354,12 @@ def table_stiffness(
     exact reference instead of a closed form.
 
     Args:
-        mass: kg. leg_length: L0 in m. touchdown_angle: theta0 in rad. forward_speed: u in m/s.
-        vertical_speed: vy0 in m/s, <= 0. gravity: m/s^2 (> 0 here). All broadcast together.
+        mass: point mass m in kg (this and the next five broadcast together).
+        leg_length: rest length L0 in m.
+        touchdown_angle: theta0 in rad.
+        forward_speed: u in m/s.
+        vertical_speed: vy0 in m/s, <= 0.
+        gravity: m/s^2, > 0.
         criterion: ``"time"`` or ``"symmetric"``.
         return_reason: also return why each element is NaN: ``"ok"``, ``"no_solution"`` (the table
             marks no stance solution there: the mass cannot vault, or no k meets the criterion) or

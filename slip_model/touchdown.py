@@ -19,7 +19,16 @@ _HALF_PI = math.pi / 2
 
 
 class Touchdown(NamedTuple):
-    """Validated touchdown arrays, broadcast to one common shape (SI units, radians)."""
+    """Validated touchdown arrays, broadcast to one common shape (SI units, radians).
+
+    Attributes:
+        mass: point mass m, kg.
+        leg_length: leg rest length L0, m.
+        touchdown_angle: leg angle theta0 behind the vertical, rad.
+        forward_speed: u, m/s.
+        vertical_speed: vy0, m/s (negative = downward).
+        gravity: g, m/s^2.
+    """
 
     mass: NDArray[np.float64]
     leg_length: NDArray[np.float64]
