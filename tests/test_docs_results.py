@@ -105,22 +105,27 @@ def test_a_job_s_tables_enter_the_data_with_a_fresh_provenance_stamp(tmp_path):
     job = tmp_path / "job"
     expected = {}
     for profile in ("paper", "ultra", "braking"):
-        table = data["tables"][profile]
-        assert table["source"] == {"file": f"evaluation-{profile}/report.md"}
+        # A profile's two tables (tracking, landings) are cut from the one report table, the policy in both.
+        tracking, landings = data["tables"][profile], data["tables"][f"{profile}_landings"]
+        for table in (tracking, landings):
+            assert table["source"] == {"file": f"evaluation-{profile}/report.md"}
+        whole = tracking["columns"] + landings["columns"][1:]
         # The job's table has one more column, in front, and its columns in another order.
-        columns = ["extra"] + table["columns"][::-1]
-        rows = [[f"x{i}"] + list(row)[::-1] for i, row in enumerate(table["rows"])]
-        rows[0][-2] = f"0.{len(profile)}99 ± 0.001"  # policy is last, speed RMSE before it
-        expected[profile] = [list(row[1:])[::-1] for row in rows]
+        columns = ["extra"] + whole[::-1]
+        rows = [[f"x{i}"] + (list(a) + list(b)[1:])[::-1]
+                for i, (a, b) in enumerate(zip(tracking["rows"], landings["rows"], strict=True))]
+        rows[0][columns.index("speed RMSE (m/s)")] = f"0.{len(profile)}99 ± 0.001"
+        for key, table in ((profile, tracking), (f"{profile}_landings", landings)):
+            expected[key] = [[row[columns.index(column)] for column in table["columns"]] for row in rows]
         (job / f"evaluation-{profile}").mkdir(parents=True)
         (job / f"evaluation-{profile}" / "report.md").write_text(
             "# Evaluation\n\nSome text.\n\n" + render_results.markdown_table({"columns": columns, "rows": rows})
             + "\n\nMore text.\n", encoding="utf-8")
     imported_keys = render_results.import_job("tracking", job, "slip-bench run", "35 s", root=root, commit="abc1234")
-    assert imported_keys == ["paper", "ultra", "braking"]
+    assert imported_keys == ["paper", "paper_landings", "ultra", "ultra_landings", "braking", "braking_landings"]
     imported = render_results.load(root / "docs" / "results" / "data")["tracking"]
-    for profile, rows in expected.items():
-        assert imported["tables"][profile]["rows"] == rows
+    for key, rows in expected.items():
+        assert imported["tables"][key]["rows"] == rows
     assert imported["provenance"]["commit"] == "abc1234" and imported["provenance"]["wall_time"] == "35 s"
     page = root / "docs" / "results" / "tracking.md"
     assert render_results.differing(root) == [page]  # the headline (the README row) did not change
@@ -181,3 +186,29 @@ def test_the_readme_robustness_block_is_the_curbs_before_and_after():
     after = {row[0]: row for row in data["tables"]["largest_curb"]["rows"]}
     for row in data["tables"]["curbs_before"]["rows"]:
         assert f"| {row[0]} | {row[1]} -> {after[row[0]][1]} |" in block
+
+
+MAX_TABLE_COLUMNS = 9
+
+
+def _wide_tables(root: Path) -> list[tuple[str, int, list[str]]]:
+    """``(file, column count, header)`` of every Markdown table of the results pages and the README wider than
+    :data:`MAX_TABLE_COLUMNS`."""
+    files = sorted((root / "docs" / "results").glob("*.md")) + [root / "README.md"]
+    return [(str(path.relative_to(root)), len(table["columns"]), table["columns"])
+            for path in files for table in render_results.markdown_tables(path.read_text(encoding="utf-8"))
+            if len(table["columns"]) > MAX_TABLE_COLUMNS]
+
+
+def test_no_results_table_is_wider_than_nine_columns():
+    """A wider table does not fit the page: it is split into groups of columns, its first column repeated."""
+    assert _wide_tables(ROOT) == []
+
+
+def test_a_ten_column_table_is_caught(tmp_path):
+    root = _copy_of_the_tree(tmp_path)
+    page = root / "docs" / "results" / "tracking.md"
+    columns = [f"c{i}" for i in range(MAX_TABLE_COLUMNS + 1)]
+    wide = render_results.markdown_table({"columns": columns, "rows": [columns]})
+    page.write_text(page.read_text(encoding="utf-8") + "\n" + wide + "\n", encoding="utf-8")
+    assert _wide_tables(root) == [("docs/results/tracking.md", MAX_TABLE_COLUMNS + 1, columns)]
