@@ -270,7 +270,8 @@ class SlipHopperEnv(gym.Env):
     ``SlipHopperEnv(render_mode=None, config_path=None, normalize_actions=False, **overrides)``:
     ``render_mode`` one of :data:`~slip_env.hopper.RENDER_MODES` or None; ``normalize_actions`` a bool (see Action
     Space; anything else raises ``ValueError``); ``config_path`` is a YAML
-    file with sections ``hopper``, ``controller``, ``env`` (default ``configs/hopper.yaml``);
+    file with sections ``hopper``, ``controller``, ``env``, ``disturbances`` (default ``configs/hopper.yaml``;
+    the env page, ``docs/env.md``, tables every keyword with its default, unit and range);
     ``overrides`` are ``section.key`` keys, the command line's syntax (``**{"env.max_hops": 50}``), or
     bare keys of exactly one section: :class:`~slip_env.config.HopperConfig` (e.g. ``mass_kg``,
     ``leg_rest_length_m``, ``friction_coefficient``, ``timestep_s``),

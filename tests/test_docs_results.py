@@ -212,3 +212,20 @@ def test_a_ten_column_table_is_caught(tmp_path):
     wide = render_results.markdown_table({"columns": columns, "rows": [columns]})
     page.write_text(page.read_text(encoding="utf-8") + "\n" + wide + "\n", encoding="utf-8")
     assert _wide_tables(root) == [("docs/results/tracking.md", MAX_TABLE_COLUMNS + 1, columns)]
+
+
+def test_the_env_page_s_arguments_table_has_every_config_key_with_its_unit_and_range():
+    import dataclasses
+
+    from slip_env.config import CONTROLLER_BOUNDS, ENV_BOUNDS, HOPPER_BOUNDS, ControllerConfig, EnvConfig, HopperConfig
+    from slip_env.disturbances import DISTURBANCE_BOUNDS, DisturbanceConfig
+
+    page = (ROOT / "docs" / "env.md").read_text(encoding="utf-8")
+    rows = {line.split("|")[1].strip(" `"): line for line in page.splitlines() if line.startswith("| `")}
+    for cls, bounds in ((HopperConfig, HOPPER_BOUNDS), (ControllerConfig, CONTROLLER_BOUNDS), (EnvConfig, ENV_BOUNDS),
+                        (DisturbanceConfig, DISTURBANCE_BOUNDS)):
+        for field in dataclasses.fields(cls):
+            assert field.name in rows, field.name
+            if field.name in bounds:
+                assert ("(" if bounds[field.name][2] else "[") in rows[field.name], field.name
+    assert "| kg |" in rows["mass_kg"] and "| N/m |" in rows["stiffness_max_n_per_m"] and "| s |" in rows["timestep_s"]

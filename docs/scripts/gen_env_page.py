@@ -101,6 +101,101 @@ def observation_table() -> str:
     return "\n".join(lines)
 
 
+#: Unit of a keyword from its name's suffix, the longest suffix first (``_n_m_s_per_rad`` before ``_per_rad``);
+#: a name with none of these is dimensionless or a count.
+UNIT_SUFFIXES = (
+    ("_n_m_s_per_rad", "N m s/rad"),
+    ("_n_m_s_per_deg", "N m s/deg"),
+    ("_n_m_per_rad", "N m/rad"),
+    ("_n_s_per_m", "N s/m"),
+    ("_n_per_m", "N/m"),
+    ("_m_per_s2", "m/s^2"),
+    ("_m_per_s", "m/s"),
+    ("_kg_m2", "kg m^2"),
+    ("_n_m", "N m"),
+    ("_n_s", "N s"),
+    ("_kg", "kg"),
+    ("_rad", "rad"),
+    ("_deg", "deg"),
+    ("_fps", "frames/s"),
+    ("_m", "m"),
+    ("_s", "s"),
+    ("_n", "N"),
+)
+
+
+def unit_of(name: str) -> str:
+    """The unit a keyword's name states by its suffix (:data:`UNIT_SUFFIXES`), or ``""``."""
+    return next((unit for suffix, unit in UNIT_SUFFIXES if name.endswith(suffix)), "")
+
+
+def _number(value: float) -> str:
+    """``1e+06`` as ``1e6``, ``5e-05`` as ``5e-5``; six significant digits."""
+    return re.sub(r"e([+-])0*(\d)", lambda m: "e" + ("-" if m.group(1) == "-" else "") + m.group(2), f"{value:g}")
+
+
+def _value(value: object) -> str:
+    if isinstance(value, str):
+        return f'`"{value}"`'
+    if isinstance(value, float):
+        return f"`{_number(value)}`"
+    return f"`{value!r}`"
+
+
+def _range(low: float, high: float, low_is_open: bool) -> str:
+    return f"{'(' if low_is_open else '['}{_number(low)}, {_number(high)}]"
+
+
+def arguments_table() -> str:
+    """Every ``gym.make("SlipHopper-v0", ...)`` keyword: its section, default (the Python default with
+    ``configs/hopper.yaml`` applied, what a bare ``gym.make`` builds), unit (from the name's suffix) and range
+    (the section's bounds, or the values a text key takes)."""
+    import dataclasses
+
+    from slip_env import config, disturbances, hopper
+
+    defaults = config.load_hopper_config()
+    sections = (
+        ("hopper", defaults.hopper, config.HOPPER_BOUNDS),
+        ("controller", defaults.controller, config.CONTROLLER_BOUNDS),
+        ("env", defaults.env, config.ENV_BOUNDS),
+        ("disturbances", defaults.disturbances, disturbances.DISTURBANCE_BOUNDS),
+    )
+    choices = {
+        "integrator": config.INTEGRATORS,
+        "friction_cone": config.FRICTION_CONES,
+        "apex_law": config.APEX_LAWS,
+        "terrain_model": disturbances.TERRAIN_MODELS,
+        "field_preset": (disturbances.NO_PRESET, *disturbances.FIELD_PRESETS),
+    }
+    names = [f.name for _, section, _ in sections for f in dataclasses.fields(section)]
+    rows = [
+        "| keyword | section | default | unit | range |",
+        "|---|---|---|---|---|",
+        "| `render_mode` | | `None` | | one of " + ", ".join(_value(m) for m in hopper.RENDER_MODES) + ", or `None` |",
+        "| `config_path` | | `None` (`configs/hopper.yaml`) | | a YAML file |",
+        "| `normalize_actions` | | `False` | | `True` or `False` |",
+    ]
+    for section_key, section, bounds in sections:
+        for field in dataclasses.fields(section):
+            name = field.name
+            # A key in more than one section is only taken as ``section.key``.
+            keyword = name if names.count(name) == 1 else f"{section_key}.{name}"
+            value = getattr(section, name)
+            if name in bounds:
+                allowed = _range(*bounds[name])
+            elif name in choices:
+                allowed = "one of " + ", ".join(_value(c) for c in choices[name])
+            elif isinstance(value, bool):
+                allowed = "`True` or `False`"
+            else:
+                allowed = ""
+            rows.append(f"| `{keyword}` | `{section_key}` | {_value(value)} | {unit_of(name)} | {allowed} |")
+    rows.append("| `strategy` | `strategy` | `configs/paper.yaml`'s | | a mapping or a "
+                "{py:class}`~slip_model.params.StrategyConfig` |")
+    return "\n".join(rows)
+
+
 def render() -> str:
     doc = class_docstring(SOURCE, CLASS_NAME)
     sections = split_sections(doc)
@@ -137,6 +232,13 @@ def render() -> str:
             out.append("")
         out.append(to_markdown(body))
         out.append("")
+        if name == "Arguments":
+            out.append('Every keyword: its default is what `gym.make("SlipHopper-v0")` builds (the config classes\' '
+                       "defaults with `configs/hopper.yaml` applied), its unit the one its name ends in, its range "
+                       "the section's bounds or the values a text key takes.")
+            out.append("")
+            out.append(arguments_table())
+            out.append("")
         if name == "Observation Space":
             out.append("The layout, from {py:mod}`slip_model.observation`:")
             out.append("")
