@@ -1,6 +1,6 @@
 """Sphinx configuration of the slip-hopper documentation (Sphinx + MyST-Parser + Furo).
 
-Build: ``sphinx-build -W --keep-going -b html docs docs/_build/html`` (what ``.ci/run`` runs). The env
+Build: ``sphinx-build -n -W --keep-going -b html docs docs/_build/html`` (what ``.ci/run`` runs). The env
 page, ``env.md``, is generated from the ``SlipHopperEnv`` docstring at every build
 (``docs/scripts/gen_env_page.py``, run by the ``builder-inited`` hook below).
 """
@@ -16,6 +16,8 @@ ROOT = DOCS.parent
 sys.path.insert(0, str(ROOT))
 sys.path.insert(0, str(DOCS / "scripts"))
 
+from sphinx.ext import napoleon  # noqa: E402
+
 import slip_common  # noqa: E402
 
 project = "slip-hopper"
@@ -30,6 +32,8 @@ extensions = [
     "sphinx.ext.napoleon",
     "sphinx.ext.viewcode",
     "sphinx.ext.mathjax",
+    # MathJax shipped with the build (copied to _static/mathjax), so no page loads a script from the network.
+    "sphinx-mathjax-offline",
 ]
 source_suffix = {".md": "markdown", ".rst": "restructuredtext"}
 myst_enable_extensions = ["dollarmath", "colon_fence", "deflist"]
@@ -40,8 +44,19 @@ html_theme = "furo"
 html_title = f"slip-hopper {release}"
 html_static_path: list[str] = []
 
+# The build runs offline, without intersphinx: these third-party names, which autodoc writes itself (base
+# classes, type aliases, annotations), have no inventory to link to.
+nitpick_ignore = [
+    ("py:class", "collections.abc.Callable"),
+    ("py:class", "pydantic.functional_validators.BeforeValidator"),
+    ("py:class", "pydantic.types.Strict"),
+]
+# NumPy's array and scalar types, from the fields' annotations (NDArray[np.float64], ...).
+nitpick_ignore_regex = [("py:class", r"numpy\.\w+")]
+
 autodoc_member_order = "bysource"
-autodoc_default_options = {"members": True, "undoc-members": False, "show-inheritance": False}
+# No "Bases:" line: autodoc reads a flag given here as set whatever its value, so it is left out, not False.
+autodoc_default_options = {"members": True, "undoc-members": False}
 autodoc_typehints = "none"
 autodoc_inherit_docstrings = False
 # A class's "Attributes:" section as fields, so that autodoc's own member entries are not duplicated.
@@ -52,6 +67,7 @@ _DOCSTRING_PAGES = {"slip_env.hopper.SlipHopperEnv": "the env page (docs/env.md)
 
 
 _CODE_SPAN = re.compile(r"(``.*?``)")
+_FIELD_ALIAS = re.compile(r"Alias for field number \d+")
 
 
 def _markdown_tables_as_literal(lines: list[str]) -> list[str]:
@@ -74,11 +90,26 @@ def _markdown_tables_as_literal(lines: list[str]) -> list[str]:
     return out
 
 
+def _napoleon_except_on_data(app, what, name, obj, options, lines):
+    """Napoleon on every docstring but a constant's, a field's or a property's: those are prose, and napoleon
+    would read the text before a first line's colon ("Default grid: ...") as the value's type."""
+    if what not in ("data", "attribute", "property"):
+        napoleon._process_docstring(app, what, name, obj, options, lines)
+
+
 def _process_docstring(app, what, name, obj, options, lines):
     if name in _DOCSTRING_PAGES:
         lines[:] = [f"Documented on {_DOCSTRING_PAGES[name]}."]
         return
     lines[:] = _markdown_tables_as_literal(lines)
+
+
+def _skip_member(app, what, name, obj, skip, options):
+    """A NamedTuple field's own entry is skipped: its docstring is the generated "Alias for field number N", and
+    the class's "Attributes:" section documents it."""
+    if what == "class" and _FIELD_ALIAS.fullmatch((getattr(obj, "__doc__", None) or "").strip()):
+        return True
+    return None
 
 
 def _generate_pages(app):
@@ -88,5 +119,10 @@ def _generate_pages(app):
 
 
 def setup(app):
+    for listener in list(app.events.listeners["autodoc-process-docstring"]):
+        if listener.handler is napoleon._process_docstring:
+            app.disconnect(listener.id)
+            app.connect("autodoc-process-docstring", _napoleon_except_on_data, priority=listener.priority)
     app.connect("builder-inited", _generate_pages)
     app.connect("autodoc-process-docstring", _process_docstring)
+    app.connect("autodoc-skip-member", _skip_member)

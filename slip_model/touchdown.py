@@ -19,7 +19,16 @@ _HALF_PI = math.pi / 2
 
 
 class Touchdown(NamedTuple):
-    """Validated touchdown arrays, broadcast to one common shape (SI units, radians)."""
+    """Validated touchdown arrays, broadcast to one common shape (SI units, radians).
+
+    Attributes:
+        mass: point mass m, kg.
+        leg_length: leg rest length L0, m.
+        touchdown_angle: leg angle theta0 behind the vertical, rad.
+        forward_speed: u, m/s.
+        vertical_speed: vy0, m/s (negative = downward).
+        gravity: g, m/s^2.
+    """
 
     mass: NDArray[np.float64]
     leg_length: NDArray[np.float64]
@@ -154,7 +163,7 @@ def nominal_stance_time(leg_length: ArrayLike, touchdown_angle: ArrayLike, forwa
         touchdown_angle: theta0 in rad.
         forward_speed: u in m/s.
 
-    Scalars give a float computed with :func:`math.sin`, arrays an array; the one home of this formula.
+    Scalars give a float computed with ``math.sin``, arrays an array; the one home of this formula.
     """
     if all(isinstance(v, int | float) for v in (leg_length, touchdown_angle, forward_speed)):
         return 2.0 * leg_length * math.sin(touchdown_angle) / forward_speed
