@@ -5,6 +5,7 @@ docstring. Each check also fails on a hand-edited copy (shown on a copy of the t
 from __future__ import annotations
 
 import importlib.util
+import json
 import shutil
 import sys
 from pathlib import Path
@@ -136,8 +137,11 @@ def test_a_job_s_tables_enter_the_data_with_a_fresh_provenance_stamp(tmp_path):
 
 def test_a_table_without_a_source_is_left_as_it_is(tmp_path):
     root = _copy_of_the_tree(tmp_path)
+    path = root / "docs" / "results" / "data" / "robustness.json"
+    data = json.loads(path.read_text(encoding="utf-8"))
+    data["tables"]["kept"] = {"columns": ["policy", "3 m/s"], "rows": [["tmm", "15 / 15"]]}
+    path.write_text(json.dumps(data), encoding="utf-8")
     before = render_results.load(root / "docs" / "results" / "data")["robustness"]["tables"]
-    assert "source" not in before["curbs_before"]
     summary = tmp_path / "job" / "summary.md"
     summary.parent.mkdir()
     summary.write_text("\n\n".join(render_results.markdown_table(before[key]) for key in ("fall_rate", "largest_curb")),
@@ -179,13 +183,16 @@ def test_a_joined_table_pairs_two_tables_row_by_row_and_copies_neither():
         render_results.resolve(tables, "broken")
 
 
-def test_the_readme_robustness_block_is_the_curbs_before_and_after():
-    data = render_results.load(ROOT / "docs" / "results" / "data")["robustness"]
-    begin, end = render_results.block_markers("robustness")
+def test_the_readme_blind_running_block_sets_the_sighted_reference_beside_the_blind_policies():
+    data = render_results.load(ROOT / "docs" / "results" / "data")["blind_running"]
+    begin, end = render_results.block_markers("blind_running")
     block = (ROOT / "README.md").read_text(encoding="utf-8").split(begin, 1)[1].split(end, 1)[0]
-    after = {row[0]: row for row in data["tables"]["largest_curb"]["rows"]}
-    for row in data["tables"]["curbs_before"]["rows"]:
-        assert f"| {row[0]} | {row[1]} -> {after[row[0]][1]} |" in block
+    rows = data["tables"]["bumps"]["rows"]
+    for speed in ("13", "15"):
+        policies = {row[1] for row in rows if row[0] == speed}
+        assert {"tmm", "hmm", "numerical", "table", "tmm-sighted"} <= policies
+    for row in rows:
+        assert "| " + " | ".join(row) + " |" in block
 
 
 MAX_TABLE_COLUMNS = 9
