@@ -267,6 +267,11 @@ class ControllerConfig:
     plans each landing on the true floor of that landing (MuJoCo's), where a robot plans on its own
     floor estimate (the last footfall). It measures what the blind landing costs: the same robot,
     stiffness models and policy, sighted. The policy's observation is unchanged.
+
+    ``apex_law`` (one of :data:`APEX_LAWS`, default ``"energy"``) selects the rebound's law of the apex
+    height: ``"energy"`` balances the whole robot's mechanical energy; ``"predicted"`` solves for the push,
+    or hold-back of at most ``thrust_pull_max_fraction`` of the spring's force, whose predicted liftoff
+    reaches the target apex over the floor of this landing (docs/design.md, "The apex").
     """
 
     control_period_s: Real = 1e-3
