@@ -6,7 +6,10 @@ from __future__ import annotations
 
 import importlib.util
 import json
+import os
+import re
 import shutil
+import subprocess
 import sys
 from pathlib import Path
 
@@ -236,3 +239,22 @@ def test_the_env_page_s_arguments_table_has_every_config_key_with_its_unit_and_r
             if field.name in bounds:
                 assert ("(" if bounds[field.name][2] else "[") in rows[field.name], field.name
     assert "| kg |" in rows["mass_kg"] and "| N/m |" in rows["stiffness_max_n_per_m"] and "| s |" in rows["timestep_s"]
+
+
+def _first_python_block(text: str) -> str:
+    return re.search(r"```python\n(.*?)```", text, re.S).group(1)
+
+
+@pytest.mark.slow
+def test_the_landing_page_example_is_the_readme_s_and_prints_what_it_says() -> None:
+    """The 15-line example of the landing page and of the README is one text, and it prints the line both say."""
+    landing = (ROOT / "docs" / "index.md").read_text(encoding="utf-8")
+    readme = (ROOT / "README.md").read_text(encoding="utf-8")
+    code = _first_python_block(landing)
+    assert code == _first_python_block(readme)
+    said = re.search(r"prints `([^`]+)`", landing).group(1)
+    assert f"prints `{said}`" in readme
+    run = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, cwd=ROOT, timeout=600,
+                         env={**os.environ, "MUJOCO_GL": "egl"})
+    assert run.returncode == 0, run.stderr
+    assert run.stdout.strip().splitlines()[-1] == said
