@@ -5,7 +5,9 @@ time, on one clock across hops), written at ``render_fps``, so the video plays i
 Policies: ``constant`` (the neutral-point angle and the HMM stiffness for the target speed, fixed),
 ``random`` (uniform actions), or any name
 :func:`baselines.registry.make_policy` knows (the analytic baselines and ``ppo-residual``).
-The file is written whole or not at all.
+The file is written whole or not at all. ``SECTION.KEY=VALUE`` overrides (the env's sections, as
+``slip-bench evaluate`` takes them) go to ``gym.make``, so a video shows the run a study measured, e.g.
+``disturbances.terrain_step_std_m=0.02`` for rough ground.
 """
 
 from __future__ import annotations
@@ -18,10 +20,21 @@ from typing import Any
 
 import numpy as np
 
-from slip_common.config import ConfigError
+from slip_common.config import (
+    ConfigError,
+    add_override_argument,
+    check_override_sections,
+    parse_overrides,
+)
 from slip_model.strategy import start_pose
 
 os.environ.setdefault("MUJOCO_GL", "egl")
+
+#: The env's config sections (:class:`slip_env.config.SlipHopperConfig`): every override of the command line
+#: is one of theirs and goes to ``gym.make``.
+ENV_SECTIONS = ("hopper", "controller", "env", "disturbances", "strategy")
+#: Overrides the options own: the frame size is ``--width`` x ``--height``, one place each.
+OWNED_BY_OPTIONS = {"env.render_width": "--width", "env.render_height": "--height"}
 
 
 class _ConstantPolicy:
@@ -65,18 +78,51 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--width", type=int, default=480)
     parser.add_argument("--height", type=int, default=360)
+    add_override_argument(parser, ENV_SECTIONS)
 
 
-def record(
-    policy_name: str, hops: int, target_speed: float, seed: int, width: int, height: int
-) -> tuple[list[np.ndarray], int]:
-    """Frames of ``hops`` hops of ``policy_name`` and their rate (frames per simulated second); a
-    terminated episode is reset and continued."""
+def env_overrides(texts: list[str]) -> dict[str, Any]:
+    """The command line's ``SECTION.KEY=VALUE`` overrides as ``gym.make`` keywords, each checked against
+    the env's config (a ConfigError names the bad one) before any frame is rendered."""
+    from slip_env.config import load_hopper_config
+
+    overrides = parse_overrides(texts)
+    check_override_sections(overrides, ENV_SECTIONS)
+    for key, option in OWNED_BY_OPTIONS.items():
+        if key in overrides:
+            raise ConfigError(f"override {key} is set by {option}; pass {option} instead")
+    load_hopper_config(None, overrides)
+    return overrides
+
+
+def make_video_env(width: int, height: int, env_kwargs: dict[str, Any] | None = None) -> Any:
+    """``SlipHopper-v0`` recording ``rgb_array_list`` frames of ``width`` x ``height`` pixels, built with
+    the overrides ``env_kwargs`` (``{"disturbances.terrain_step_std_m": 0.02}``)."""
     import gymnasium as gym
 
     import slip_env  # noqa: F401  (registers SlipHopper-v0)
 
-    env = gym.make("SlipHopper-v0", render_mode="rgb_array_list", render_width=width, render_height=height)
+    return gym.make(
+        "SlipHopper-v0",
+        render_mode="rgb_array_list",
+        render_width=width,
+        render_height=height,
+        **dict(env_kwargs or {}),
+    )
+
+
+def record(
+    policy_name: str,
+    hops: int,
+    target_speed: float,
+    seed: int,
+    width: int,
+    height: int,
+    env_kwargs: dict[str, Any] | None = None,
+) -> tuple[list[np.ndarray], int]:
+    """Frames of ``hops`` hops of ``policy_name`` and their rate (frames per simulated second); a
+    terminated episode is reset and continued. ``env_kwargs``: more ``gym.make`` keywords (overrides)."""
+    env = make_video_env(width, height, env_kwargs)
     try:
         obs, _ = env.reset(seed=seed, options={"target_speed": target_speed})
         policy = make_video_policy(policy_name, env, target_speed, seed)
@@ -112,6 +158,7 @@ def check_args(args: argparse.Namespace) -> None:
         raise ConfigError(f"--out {args.out} is a folder; give a .gif or .mp4 file name")
     if (args.out.exists() or args.out.is_symlink()) and not getattr(args, "force", False):
         raise ConfigError(f"--out {args.out} exists; refusing to replace it (pass --force to replace it)")
+    env_overrides(getattr(args, "overrides", []))
 
 
 def run(args: argparse.Namespace) -> int:
@@ -121,7 +168,10 @@ def run(args: argparse.Namespace) -> int:
 
     check_args(args)
     suffix = args.out.suffix.lower()
-    frames, fps = record(args.policy, args.hops, args.target_speed, args.seed, args.width, args.height)
+    frames, fps = record(
+        args.policy, args.hops, args.target_speed, args.seed, args.width, args.height,
+        env_overrides(getattr(args, "overrides", [])),
+    )
     with atomic_file(args.out) as partial:
         if suffix == ".gif":
             imageio.mimsave(partial, frames, duration=1000.0 / fps, loop=0)
