@@ -37,6 +37,9 @@ IN_HOP_RENDER_MODES = ("human", "rgb_array_list")
 #: frame clock runs on across hops and an episode of ``S`` simulated seconds gets ``1 + floor(S * render_fps)``
 #: frames (to within one physics step), whatever the hop durations.
 FRAME_CLOCK_TICK_S = 1e-3
+#: Height (m, world frame) of the ``side_track`` camera in every mode: about the middle of the view from
+#: the floor to a 0.7 m apex, a fixed height so the floor stays still in the frame.
+CAMERA_HEIGHT_M = 0.6
 #: Messages of the Gymnasium and SB3 env checkers that this env earns on purpose (see "Checker warnings" in
 #: :class:`SlipHopperEnv`); the first two only in the default SI action mode.
 DELIBERATE_CHECKER_WARNINGS = (
@@ -233,8 +236,9 @@ class SlipHopperEnv(gym.Env):
     command (the in-hop controller works with the realised spring, the robot's own).
 
     ## Rendering
-    Through Gymnasium's ``MujocoRenderer``, from the model's ``side_track`` camera (tracks the body's
-    centre of mass), ``render_width`` x ``render_height`` pixels. Since a step is a whole hop:
+    Through Gymnasium's ``MujocoRenderer``, from the model's ``side_track`` camera (a side view 1.9 m out
+    that follows the torso along x at a fixed height, so the ground stays still and the hop shows),
+    ``render_width`` x ``render_height`` pixels. Since a step is a whole hop:
 
     - ``"rgb_array"``: ``render()`` gives the frame of the present state (an apex); nothing is
       rendered during a hop, so the mode costs nothing until ``render()`` is called.
@@ -530,6 +534,7 @@ class SlipHopperEnv(gym.Env):
         if self.render_mode == "rgb_array_list":
             frames, self._frames = self._frames, []
             return frames
+        self._aim_camera()
         return self.mujoco_renderer.render(self.render_mode)
 
     def action_to_si(self, action: np.ndarray) -> np.ndarray:
@@ -601,6 +606,17 @@ class SlipHopperEnv(gym.Env):
             self.sim.model, self.sim.data, None, cfg.render_width, cfg.render_height, camera_name="side_track"
         )
 
+    def _aim_camera(self) -> None:
+        """Put the ``side_track`` camera beside the torso at :data:`CAMERA_HEIGHT_M`, before a frame.
+
+        Why: the model's camera tracks the centre of mass in height too, which holds the body still and
+        makes the ground bob; a fixed height shows the hop. Only the camera's world position (a derived
+        quantity the next physics step recomputes, read by nothing but the renderer) is written.
+        """
+        d, ids = self.sim.data, self.sim.ids
+        d.cam_xpos[ids.camera, 0] = d.xpos[ids.torso_body, 0]
+        d.cam_xpos[ids.camera, 2] = CAMERA_HEIGHT_M
+
     def _on_frame_tick(self) -> None:
         """Render whenever the ``1 / render_fps`` frame clock is due (called by the hop simulator and reset)."""
         period, due = 1.0 / self.config.env.render_fps, 0
@@ -609,6 +625,7 @@ class SlipHopperEnv(gym.Env):
             due += 1
         if due == 0:
             return
+        self._aim_camera()
         if self.render_mode == "rgb_array_list":
             # Frames the ticks came too late for repeat this one, so the video keeps simulated time.
             frame = self.mujoco_renderer.render("rgb_array")

@@ -30,7 +30,11 @@
     <geom name="floor" type="plane" size="0 0 0.1" material="grid" contype="1" conaffinity="1" condim="3"
           friction="${friction} 0.005 0.0001" solref="${contact_timeconst} ${contact_dampratio}" solimp="${contact_impedance_min} 0.95 ${contact_impedance_width}"/>
     <body name="torso" pos="0 0 0">
-      <camera name="side_track" mode="trackcom" pos="0 -2.6 0.25" xyaxes="1 0 0 0 0.2 1"/>
+      <!-- Side view, 1.9 m out, pitched 5 degrees down (xyaxes: the image's x and y axes) so the
+           ground's steps show their tops: a 1.0 m torso, a 0.6 m leg and a 0.7 m apex fill the frame.
+           trackcom follows the robot in any MuJoCo viewer; the env also pins the camera's height
+           (SlipHopperEnv._aim_camera) so the ground stays still in the frame and the hop is seen. -->
+      <camera name="side_track" mode="trackcom" pos="0 -1.9 0" xyaxes="1 0 0 0 0.087 0.996"/>
       <joint name="rootx" type="slide" axis="1 0 0"/>
       <joint name="rootz" type="slide" axis="0 0 1"/>
       <joint name="rooty" type="hinge" axis="0 1 0"/>
