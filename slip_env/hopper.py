@@ -22,6 +22,7 @@ from slip_env.display import require_window_for_human_render
 from slip_env.disturbances import NO_DISTURBANCE, DisturbanceDraws, HopDisturbance
 from slip_env.hop_record import HopMeasurement
 from slip_env.profiles import ConstantProfile, SpeedProfile, checked_profile
+from slip_env.scenery import LANDING_MARKS, LandingMarks, predicted_footfall_x_m
 from slip_env.simulation import HopSimulator, SimulatorSnapshot
 from slip_model import observation as obs_layout
 from slip_model.params import RobotConfig, StrategyConfig
@@ -122,6 +123,7 @@ SNAPSHOT_ATTRIBUTES: tuple[str, ...] = (
     "_np_random",
     "_np_random_seed",
     "_next_frame_time",
+    "_marks",
 )
 
 
@@ -238,7 +240,10 @@ class SlipHopperEnv(gym.Env):
     ## Rendering
     Through Gymnasium's ``MujocoRenderer``, from the model's ``side_track`` camera (a side view 1.9 m out
     that follows the torso along x at a fixed height, so the ground stays still and the hop shows),
-    ``render_width`` x ``render_height`` pixels. Since a step is a whole hop:
+    ``render_width`` x ``render_height`` pixels. The floor MuJoCo collides with is one plane moved under
+    each landing, so a rendering env draws the ground instead: a plain slab at each landing's floor height
+    under its footfall (visual geoms only, :mod:`slip_env.scenery`; the plane itself is not drawn), the
+    nominal floor ahead. Since a step is a whole hop:
 
     - ``"rgb_array"``: ``render()`` gives the frame of the present state (an apex); nothing is
       rendered during a hop, so the mode costs nothing until ``render()`` is called.
@@ -255,7 +260,8 @@ class SlipHopperEnv(gym.Env):
       ``egl`` / ``osmesa``) the constructor raises :class:`slip_env.display.HumanRenderUnavailableError`
       (a ``ValueError``) instead of letting GLFW abort the process.
 
-    Rendering never changes the simulation: the physics steps are the same in every mode.
+    Rendering never changes the simulation: the physics steps are the same in every mode (a snapshot of a
+    rendering env restores only into a rendering one, as its model also holds the slabs).
 
     ## Checker warnings
     ``gymnasium.utils.env_checker.check_env`` and ``stable_baselines3.common.env_checker.check_env``
@@ -330,7 +336,12 @@ class SlipHopperEnv(gym.Env):
         require_window_for_human_render(render_mode)
         self.render_mode = render_mode
         self.normalize_actions = bool(normalize_actions)
-        self.sim = HopSimulator(self.config.hopper, self.config.controller, env_cfg)
+        # A rendering env draws each landing's floor (visual slabs, slip_env.scenery); the others build the
+        # plain model, so their hops are untouched by construction.
+        self.sim = HopSimulator(
+            self.config.hopper, self.config.controller, env_cfg, LANDING_MARKS if render_mode is not None else 0
+        )
+        self._marks = LandingMarks.of(self.sim.model)
         #: The SI action bounds [stiffness N/m, touchdown angle rad] (float32 values, as the SI space holds them).
         self.si_action_space = spaces.Box(
             low=np.array([env_cfg.stiffness_min_n_per_m, env_cfg.touchdown_angle_min_rad], dtype=np.float32),
@@ -409,6 +420,9 @@ class SlipHopperEnv(gym.Env):
         leg_angle, stiffness = start_pose(initial_speed, robot.mass_kg, robot.leg_rest_length_m, strategy)
         stiffness = float(np.clip(stiffness, cfg.stiffness_min_n_per_m, cfg.stiffness_max_n_per_m))
         self.sim.reset_to_apex(height, initial_speed, -leg_angle, stiffness)
+        if self._marks is not None:
+            d = self.sim.data
+            self._marks.reset(self.sim.model, d, float(d.qpos[self.sim.ids.qpos_x]), self.sim.ground_height_m)
         # The disturbances' own generator, seeded from the reset generator after the start's draws and
         # only when a disturbance is on: with all off the env draws what it always drew.
         disturbances = self.config.disturbances
@@ -453,6 +467,8 @@ class SlipHopperEnv(gym.Env):
         if self.render_mode in IN_HOP_RENDER_MODES:
             frame_period, on_frame = min(FRAME_CLOCK_TICK_S, 1.0 / cfg.render_fps), self._on_frame_tick
         disturbance = self._next_disturbance()
+        if self._marks is not None:
+            self._lay_coming_landing(touchdown_angle)
         # The robot's real spring and aim: its controller (the spring-cancelling servo included) works
         # with the realised spring, the policy and info keep the command.
         realised_stiffness = stiffness * disturbance.stiffness_factor
@@ -518,6 +534,11 @@ class SlipHopperEnv(gym.Env):
             raise validation.InvalidInputError(
                 "state", "comes from an env built with other arguments (config or normalize_actions); a snapshot "
                 "restores only into an env built like the one that took it"
+            )
+        if state.sim.model_fields["geom_pos"].shape != self.sim.model.geom_pos.shape:
+            raise validation.InvalidInputError(
+                "state", "comes from an env that renders (or one that does not) and this env does not (or does): "
+                "a rendering env's model also holds the landing slabs; build both with or without a render_mode"
             )
         self.sim.set_state(state.sim)
         for name, value in state.python_state.items():
@@ -606,6 +627,17 @@ class SlipHopperEnv(gym.Env):
             self.sim.model, self.sim.data, None, cfg.render_width, cfg.render_height, camera_name="side_track"
         )
 
+    def _lay_coming_landing(self, touchdown_angle_rad: float) -> None:
+        """Draw the coming landing's slab at this apex, under the ballistic footfall of the commanded aim
+        (:func:`slip_env.scenery.predicted_footfall_x_m`); the first frame in contact moves it under the foot."""
+        sim, ids = self.sim, self.sim.ids
+        d, robot = sim.data, self.config.hopper
+        x = predicted_footfall_x_m(
+            float(d.qpos[ids.qpos_x]), float(d.qpos[ids.qpos_z]), float(d.qvel[ids.dof_x]), sim.ground_height_m,
+            robot.leg_rest_length_m, touchdown_angle_rad, robot.gravity_m_per_s2,
+        )
+        self._marks.coming(sim.model, d, x, sim.ground_height_m)
+
     def _aim_camera(self) -> None:
         """Put the ``side_track`` camera beside the torso at :data:`CAMERA_HEIGHT_M`, before a frame.
 
@@ -616,6 +648,8 @@ class SlipHopperEnv(gym.Env):
         d, ids = self.sim.data, self.sim.ids
         d.cam_xpos[ids.camera, 0] = d.xpos[ids.torso_body, 0]
         d.cam_xpos[ids.camera, 2] = CAMERA_HEIGHT_M
+        if self._marks is not None and not self._marks.touched and d.sensordata[ids.foot_contact_sensor] > 0:
+            self._marks.touchdown(self.sim.model, d, float(d.geom_xpos[ids.foot_geom, 0]))
 
     def _on_frame_tick(self) -> None:
         """Render whenever the ``1 / render_fps`` frame clock is due (called by the hop simulator and reset)."""

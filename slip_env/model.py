@@ -12,13 +12,18 @@ from pathlib import Path
 
 import mujoco
 
+from slip_env import scenery
 from slip_env.config import HopperConfig
 
 ASSET_PATH = Path(__file__).resolve().parent / "assets" / "slip_hopper.xml"
 
 
-def model_xml(config: HopperConfig) -> str:
-    """The MJCF text of the hopper described by ``config``."""
+def model_xml(config: HopperConfig, landing_marks: int = 0) -> str:
+    """The MJCF text of the hopper described by ``config``; with ``landing_marks`` > 0 (a rendering env)
+    also that many visual slabs of :mod:`slip_env.scenery`, and the physics floor in a group MuJoCo does not
+    draw. The slabs never collide, so the physics is the same either way."""
+    if landing_marks < 0:
+        raise ValueError(f"landing_marks must be >= 0, got {landing_marks}")
     segment_mass = config.segment_mass_kg
     thigh_len = config.thigh_length_m
     shank_len = config.leg_rest_length_m - config.thigh_length_m
@@ -51,13 +56,15 @@ def model_xml(config: HopperConfig) -> str:
         "foot_radius": repr(config.foot_radius_m),
         "leg_compression_max": repr(config.leg_compression_max_m),
         "leg_extension_max": repr(config.leg_extension_max_m),
+        "floor_group": str(scenery.HIDDEN_GROUP if landing_marks else 0),
+        "scenery": scenery.scenery_xml(landing_marks) if landing_marks else "",
     }
     return string.Template(ASSET_PATH.read_text()).substitute(values)
 
 
-def build_model(config: HopperConfig) -> mujoco.MjModel:
-    """Compile the hopper of ``config``."""
-    return mujoco.MjModel.from_xml_string(model_xml(config))
+def build_model(config: HopperConfig, landing_marks: int = 0) -> mujoco.MjModel:
+    """Compile the hopper of ``config`` (``landing_marks``: see :func:`model_xml`)."""
+    return mujoco.MjModel.from_xml_string(model_xml(config, landing_marks))
 
 
 @dataclasses.dataclass(frozen=True)

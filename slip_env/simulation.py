@@ -26,8 +26,8 @@ from slip_env.mujoco_native import UNSTABLE_WARNINGS, views_of
 
 __all__ = ["UNSTABLE_WARNINGS", "HopMeasurement", "HopSimulator", "SimulatorSnapshot"]
 
-#: The model arrays the in-hop controller and :meth:`HopSimulator.set_ground_height` write, by ``MjModel``
-#: attribute: a snapshot copies them, since MuJoCo's own state (``mjData``) does not hold them.
+#: The model arrays the in-hop controller, :meth:`HopSimulator.set_ground_height` and the landing slabs write,
+#: by ``MjModel`` attribute: a snapshot copies them, since MuJoCo's own state (``mjData``) does not hold them.
 WRITTEN_MODEL_FIELDS: tuple[str, ...] = (
     "jnt_stiffness",
     "actuator_gainprm",
@@ -35,6 +35,7 @@ WRITTEN_MODEL_FIELDS: tuple[str, ...] = (
     "qpos_spring",
     "geom_pos",
     "geom_sameframe",
+    "geom_size",  # the landing slabs' (slip_env.scenery), in a rendering env
 )
 #: The controller's and the hop loop's records a snapshot copies, by :class:`HopSimulator` attribute.
 RECORD_FIELDS: tuple[str, ...] = (
@@ -67,11 +68,15 @@ class SimulatorSnapshot:
 class HopSimulator:
     """The hopper's model, data and low-level controller, stepped one hop at a time."""
 
-    def __init__(self, hopper: HopperConfig, controller: ControllerConfig, env: EnvConfig) -> None:
+    def __init__(
+        self, hopper: HopperConfig, controller: ControllerConfig, env: EnvConfig, landing_marks: int = 0
+    ) -> None:
+        """``landing_marks`` > 0: the model also holds that many visual slabs (:mod:`slip_env.scenery`),
+        for an env that renders; they never collide, so the hops are the same."""
         mujoco_native.warn_if_not_reference_build()
         self.hopper = hopper
         self.env_config = env
-        self.model = build_model(hopper)
+        self.model = build_model(hopper, landing_marks)
         self.data = mujoco.MjData(self.model)
         self.ids = HopperIndices.of(self.model)
         self.stance_timestep_s = hopper.timestep_s

@@ -118,3 +118,39 @@ def test_gymnasium_record_video_keeps_one_frame_per_hop(tmp_path) -> None:
 def test_record_hop_video_needs_rgb_array_list(tmp_path) -> None:
     with pytest.raises(ValueError, match="render_mode must be 'rgb_array_list'"):
         RecordHopVideo(gym.make("SlipHopper-v0", render_mode="rgb_array", **SMALL), str(tmp_path))
+
+
+def test_each_landing_is_drawn_at_its_floor_with_visual_geoms_only() -> None:
+    """A rough run, rendered and not: the same hops; the rendering model's slabs sit at each landing's floor
+    under its footfall and never collide, the moving physics floor is not drawn."""
+    import mujoco
+
+    from slip_env.scenery import HIDDEN_GROUP, LandingMarks
+
+    rough = {"disturbances.terrain_step_std_m": 0.03, **SMALL}
+    rendered, plain = SlipHopperEnv(render_mode="rgb_array_list", **rough), SlipHopperEnv(**rough)
+    assert LandingMarks.of(plain.model) is None  # no rendering: the plain model
+    marks = rendered.unwrapped._marks
+    m = rendered.model
+    assert all(m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0 for g in (*marks.slabs, marks.ahead))
+    floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")
+    assert m.geom_group[floor] == HIDDEN_GROUP and plain.model.geom_group[floor] == 0
+    policy = make_policy("tmm", plain)
+    obs_r, _ = rendered.reset(seed=1, options={"target_speed": 2.0})
+    obs_p, _ = plain.reset(seed=1, options={"target_speed": 2.0})
+    grounds = []
+    for _ in range(4):
+        action, _ = policy.predict(obs_p)
+        obs_r, *_, info = rendered.step(action)
+        obs_p, *_ = plain.step(action)
+        np.testing.assert_array_equal(obs_r, obs_p)  # the slabs change nothing of the hop
+        rendered.render()
+        slab = marks.slabs[marks.landing]
+        top = m.geom_pos[slab, 2] + m.geom_size[slab, 2]
+        assert top == pytest.approx(info["ground_height_m"], abs=1e-9)
+        assert marks.touched and marks.left_m[marks.landing] < marks.landing_x_m < marks.right_m[marks.landing]
+        grounds.append(info["ground_height_m"])
+    assert len(set(grounds)) == len(grounds)  # rough: each landing its own floor
+    with pytest.raises(ValueError, match="^state"):
+        plain.set_state(rendered.get_state())  # the two models differ by the slabs
+    rendered.close()

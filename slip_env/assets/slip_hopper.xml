@@ -27,8 +27,10 @@
   </default>
   <worldbody>
     <light directional="true" pos="0 0 5" dir="0 0.3 -1"/>
-    <geom name="floor" type="plane" size="0 0 0.1" material="grid" contype="1" conaffinity="1" condim="3"
+    <geom name="floor" type="plane" size="0 0 0.1" material="grid" group="${floor_group}" contype="1" conaffinity="1" condim="3"
           friction="${friction} 0.005 0.0001" solref="${contact_timeconst} ${contact_dampratio}" solimp="${contact_impedance_min} 0.95 ${contact_impedance_width}"/>
+    <!-- Rendering only (slip_env/scenery.py): the visual slabs of the landings; empty otherwise. -->
+    ${scenery}
     <body name="torso" pos="0 0 0">
       <!-- Side view, 1.9 m out, pitched 5 degrees down (xyaxes: the image's x and y axes) so the
            ground's steps show their tops: a 1.0 m torso, a 0.6 m leg and a 0.7 m apex fill the frame.
