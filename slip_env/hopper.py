@@ -41,6 +41,8 @@ FRAME_CLOCK_TICK_S = 1e-3
 #: Height (m, world frame) of the ``side_track`` camera in every mode: about the middle of the view from
 #: the floor to a 0.7 m apex, a fixed height so the floor stays still in the frame.
 CAMERA_HEIGHT_M = 0.6
+#: Length (m) of the drawn ground force per body weight: a stance's 2-3 body weights reach up to the torso.
+CONTACT_FORCE_M_PER_BODY_WEIGHT = 0.2
 #: Messages of the Gymnasium and SB3 env checkers that this env earns on purpose (see "Checker warnings" in
 #: :class:`SlipHopperEnv`); the first two only in the default SI action mode.
 DELIBERATE_CHECKER_WARNINGS = (
@@ -622,9 +624,18 @@ class SlipHopperEnv(gym.Env):
         return self._profile
 
     def _make_renderer(self) -> MujocoRenderer:
+        """The renderer of the ``side_track`` camera, drawing the ground's force on the foot as an arrow
+        (MuJoCo's contact-force flag; :data:`CONTACT_FORCE_M_PER_BODY_WEIGHT` long per body weight)."""
         cfg = self.config.env
+        m = self.sim.model
+        if self.render_mode is not None:
+            # MuJoCo draws a force F as F * vis.map.force / stat.meanmass metres; a visual setting only.
+            m.vis.map.force = CONTACT_FORCE_M_PER_BODY_WEIGHT * float(m.stat.meanmass) / self.sim.weight_n
+            m.vis.scale.forcewidth = 0.06  # of the model's mean size: about the shank's width, both show
+            m.vis.rgba.contactforce = (0.95, 0.2, 0.15, 0.9)  # red on the brown ground and grey leg
         return MujocoRenderer(
-            self.sim.model, self.sim.data, None, cfg.render_width, cfg.render_height, camera_name="side_track"
+            m, self.sim.data, None, cfg.render_width, cfg.render_height, camera_name="side_track",
+            visual_options={mujoco.mjtVisFlag.mjVIS_CONTACTFORCE: True},
         )
 
     def _lay_coming_landing(self, touchdown_angle_rad: float) -> None:
