@@ -73,6 +73,9 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--policy", default="constant", help="constant, random, or a policy name (tmm, hmm, ...)")
     parser.add_argument("--hops", type=int, default=20, help="number of hops to record")
     parser.add_argument("--target-speed", type=float, default=2.0, help="constant target speed, m/s")
+    parser.add_argument("--profile", default=None, help="a speed profile name instead of --target-speed "
+                        "(paper, ultra, braking, low, validation, ...)")
+    parser.add_argument("--no-caption", action="store_true", help="no hop/speed/stiffness caption on the frames")
     parser.add_argument("--out", type=Path, default=Path("run.gif"), help="output file (.gif or .mp4)")
     parser.add_argument("--force", action="store_true", help="replace an existing --out file")
     parser.add_argument("--seed", type=int, default=0)
@@ -111,6 +114,47 @@ def make_video_env(width: int, height: int, env_kwargs: dict[str, Any] | None = 
     )
 
 
+def caption_text(info: dict[str, Any], start_speed_m_per_s: float) -> str:
+    """The caption of one hop's frames: hop, forward speed at the apex it starts from, target speed, the
+    commanded stiffness (kN/m) and touchdown angle (deg), and the floor it lands on when not the nominal one."""
+    text = (
+        f"hop {int(info['hop'])}   speed {start_speed_m_per_s:.2f} m/s   target {float(info['target_speed']):.2f} m/s\n"
+        f"stiffness {float(info['stiffness']) / 1000.0:.1f} kN/m   "
+        f"touchdown {math.degrees(float(info['commanded_touchdown_angle'])):.1f} deg"
+    )
+    ground_m = float(info.get("ground_height_m", 0.0))
+    if ground_m != 0.0:
+        text += f"   ground {100.0 * ground_m:+.1f} cm"
+    return text
+
+
+def burn_caption(frames: list[np.ndarray], text: str) -> list[np.ndarray]:
+    """``frames`` (H x W x 3 uint8, one size) with ``text`` written in white on a dark band at the top.
+
+    Why a band drawn once per hop and blended into each frame with numpy: the frames of a hop share
+    their caption, and PIL per frame would cost more than the rendering.
+    """
+    if not frames:
+        return []
+    from PIL import Image, ImageDraw, ImageFont
+
+    height, width = frames[0].shape[:2]
+    size = max(8, round(width / 34))
+    font = ImageFont.load_default(size=size)
+    lines = text.count("\n") + 1
+    band_h = min(height, lines * round(size * 1.25) + size // 2)
+    band = Image.new("L", (width, band_h), 0)
+    ImageDraw.Draw(band).multiline_text((size // 2, size // 4), text, fill=255, font=font, spacing=size // 4)
+    ink = np.asarray(band, dtype=np.float32)[..., None] / 255.0
+    out = []
+    for frame in frames:
+        framed = frame.copy()
+        top = framed[:band_h].astype(np.float32) * 0.45  # darkened, so white text reads on sky or body
+        framed[:band_h] = (top * (1.0 - ink) + 255.0 * ink).astype(np.uint8)
+        out.append(framed)
+    return out
+
+
 def record(
     policy_name: str,
     hops: int,
@@ -119,20 +163,34 @@ def record(
     width: int,
     height: int,
     env_kwargs: dict[str, Any] | None = None,
+    profile: str | None = None,
+    caption: bool = True,
 ) -> tuple[list[np.ndarray], int]:
     """Frames of ``hops`` hops of ``policy_name`` and their rate (frames per simulated second); a
-    terminated episode is reset and continued. ``env_kwargs``: more ``gym.make`` keywords (overrides)."""
+    terminated episode is reset and continued. ``env_kwargs``: more ``gym.make`` keywords (overrides);
+    ``profile``: a speed profile name (:data:`slip_env.profiles.PROFILES`) instead of ``target_speed``;
+    ``caption``: each hop's frames carry :func:`caption_text`."""
+    from slip_env.profiles import make_profile
+
     env = make_video_env(width, height, env_kwargs)
+
+    def options() -> dict[str, Any]:
+        return {"speed_profile": make_profile(profile)} if profile else {"target_speed": target_speed}
+
     try:
-        obs, _ = env.reset(seed=seed, options={"target_speed": target_speed})
-        policy = make_video_policy(policy_name, env, target_speed, seed)
+        obs, reset_info = env.reset(seed=seed, options=options())
+        policy = make_video_policy(policy_name, env, float(reset_info["target_speed"]), seed)
+        start_speed = float(reset_info["initial_speed"])
         frames: list[np.ndarray] = []
         for _ in range(hops):
             action, _ = policy.predict(obs, deterministic=True)
-            obs, _, terminated, truncated, _ = env.step(action)
-            frames.extend(env.render())  # the reset's apex frame (first time) and this hop's motion
+            obs, _, terminated, truncated, info = env.step(action)
+            hop_frames = env.render()  # the reset's apex frame (first time) and this hop's motion
+            frames.extend(burn_caption(hop_frames, caption_text(info, start_speed)) if caption else hop_frames)
+            start_speed = float(info["forward_speed"])
             if terminated or truncated:
-                obs, _ = env.reset(options={"target_speed": target_speed})
+                obs, reset_info = env.reset(options=options())
+                start_speed = float(reset_info["initial_speed"])
                 if hasattr(policy, "reset"):
                     policy.reset()
         return frames, int(env.metadata["render_fps"])
@@ -159,6 +217,10 @@ def check_args(args: argparse.Namespace) -> None:
     if (args.out.exists() or args.out.is_symlink()) and not getattr(args, "force", False):
         raise ConfigError(f"--out {args.out} exists; refusing to replace it (pass --force to replace it)")
     env_overrides(getattr(args, "overrides", []))
+    if getattr(args, "profile", None) is not None:
+        from slip_env.profiles import make_profile
+
+        make_profile(args.profile)  # a ValueError naming an unknown profile, before any frame
 
 
 def run(args: argparse.Namespace) -> int:
@@ -170,7 +232,8 @@ def run(args: argparse.Namespace) -> int:
     suffix = args.out.suffix.lower()
     frames, fps = record(
         args.policy, args.hops, args.target_speed, args.seed, args.width, args.height,
-        env_overrides(getattr(args, "overrides", [])),
+        env_overrides(getattr(args, "overrides", [])), profile=getattr(args, "profile", None),
+        caption=not getattr(args, "no_caption", False),
     )
     with atomic_file(args.out) as partial:
         if suffix == ".gif":

@@ -48,3 +48,33 @@ def test_video_with_overrides_writes_a_gif(tmp_path: Path) -> None:
             "disturbances.terrain_step_std_m=0.02", "env.render_fps=10"]
     assert main(argv) == 0
     assert out.stat().st_size > 0
+
+
+def test_the_caption_names_hop_speeds_stiffness_and_angle() -> None:
+    import math
+
+    from evaluation.video import caption_text
+
+    info = {"hop": 3, "target_speed": 2.0, "stiffness": 10400.0, "commanded_touchdown_angle": math.radians(18.5),
+            "ground_height_m": 0.012}
+    text = caption_text(info, 1.94)
+    for part in ("hop 3", "speed 1.94 m/s", "target 2.00 m/s", "stiffness 10.4 kN/m", "touchdown 18.5 deg",
+                 "ground +1.2 cm"):
+        assert part in text
+    assert "ground" not in caption_text({**info, "ground_height_m": 0.0}, 1.94)
+
+
+def test_the_caption_is_burnt_into_a_band_at_the_top_only() -> None:
+    import numpy as np
+
+    from evaluation.video import burn_caption
+
+    frames = [np.full((120, 160, 3), 128, dtype=np.uint8) for _ in range(2)]
+    out = burn_caption(frames, "hop 0   speed 1.00 m/s\nstiffness 10.0 kN/m")
+    assert len(out) == 2 and out[0].shape == frames[0].shape and out[0].dtype == np.uint8
+    changed = np.any(out[0] != frames[0], axis=(1, 2))
+    band = int(np.argmin(changed))  # the first row left as it was
+    assert 0 < band < 60 and not changed[band:].any()  # a band at the top, the rest untouched
+    assert out[0][:band].max() > 200 > 128 * 0.45 + 1  # white text on the darkened band
+    assert np.array_equal(frames[0], np.full((120, 160, 3), 128))  # the input is not written
+    assert burn_caption([], "x") == []
