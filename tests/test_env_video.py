@@ -15,7 +15,7 @@ from gymnasium.wrappers import RecordVideo
 
 import slip_env  # noqa: F401  (registers the envs)
 from baselines.registry import make_policy
-from slip_env.hopper import SlipHopperEnv
+from slip_env.hopper import CAMERA_HEIGHT_M, SlipHopperEnv
 from slip_env.wrappers import RecordHopVideo
 
 pytestmark = pytest.mark.slow  # physics runs: the full tier (.ci/run), not the edit loop
@@ -151,6 +151,20 @@ def test_each_landing_is_drawn_at_its_floor_with_visual_geoms_only() -> None:
         assert marks.touched and marks.left_m[marks.landing] < marks.landing_x_m < marks.right_m[marks.landing]
         grounds.append(info["ground_height_m"])
     assert len(set(grounds)) == len(grounds)  # rough: each landing its own floor
+    viewer = rendered.mujoco_renderer._viewers["rgb_array"]
+    assert viewer.vopt.flags[mujoco.mjtVisFlag.mjVIS_CONTACTFORCE]  # the ground's force drawn at the foot
     with pytest.raises(ValueError, match="^state"):
         plain.set_state(rendered.get_state())  # the two models differ by the slabs
     rendered.close()
+
+
+def test_the_camera_follows_the_torso_at_a_fixed_height() -> None:
+    env = SlipHopperEnv(render_mode="rgb_array", **SMALL)
+    env.reset(seed=0, options={"target_speed": 2.0})
+    env.step(ACTION)
+    d, ids = env.data, env.sim.ids
+    assert d.cam_xpos[ids.camera, 2] != CAMERA_HEIGHT_M  # the model's trackcom camera rides with the body
+    env.render()
+    # Beside the torso at the fixed height: the ground stays still in the frame, the hop shows.
+    assert d.cam_xpos[ids.camera, 2] == CAMERA_HEIGHT_M and d.cam_xpos[ids.camera, 0] == d.xpos[ids.torso_body, 0]
+    env.close()

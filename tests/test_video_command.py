@@ -34,6 +34,12 @@ def test_a_bad_override_is_a_value_error_naming_it(override: str, named: str) ->
         env_overrides([override])
 
 
+def test_an_unknown_profile_is_exit_code_2_naming_it(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["video", "--out", str(tmp_path / "v.gif"), "--profile", "sprint"]) == 2
+    assert "'sprint'" in capsys.readouterr().err
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_a_bad_override_is_exit_code_2_before_any_file(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     argv = ["video", "--out", str(tmp_path / "v.gif"), "disturbances.terrain_step_std=0.02"]
     assert main(argv) == 2
