@@ -22,6 +22,7 @@ from slip_env.display import require_window_for_human_render
 from slip_env.disturbances import NO_DISTURBANCE, DisturbanceDraws, HopDisturbance
 from slip_env.hop_record import HopMeasurement
 from slip_env.profiles import ConstantProfile, SpeedProfile, checked_profile
+from slip_env.scenery import LANDING_MARKS, LandingMarks, predicted_footfall_x_m
 from slip_env.simulation import HopSimulator, SimulatorSnapshot
 from slip_model import observation as obs_layout
 from slip_model.params import RobotConfig, StrategyConfig
@@ -37,6 +38,11 @@ IN_HOP_RENDER_MODES = ("human", "rgb_array_list")
 #: frame clock runs on across hops and an episode of ``S`` simulated seconds gets ``1 + floor(S * render_fps)``
 #: frames (to within one physics step), whatever the hop durations.
 FRAME_CLOCK_TICK_S = 1e-3
+#: Height (m, world frame) of the ``side_track`` camera in every mode: about the middle of the view from
+#: the floor to a 0.7 m apex, a fixed height so the floor stays still in the frame.
+CAMERA_HEIGHT_M = 0.6
+#: Length (m) of the drawn ground force per body weight: a stance's 2-3 body weights reach up to the torso.
+CONTACT_FORCE_M_PER_BODY_WEIGHT = 0.2
 #: Messages of the Gymnasium and SB3 env checkers that this env earns on purpose (see "Checker warnings" in
 #: :class:`SlipHopperEnv`); the first two only in the default SI action mode.
 DELIBERATE_CHECKER_WARNINGS = (
@@ -119,6 +125,7 @@ SNAPSHOT_ATTRIBUTES: tuple[str, ...] = (
     "_np_random",
     "_np_random_seed",
     "_next_frame_time",
+    "_marks",
 )
 
 
@@ -233,8 +240,12 @@ class SlipHopperEnv(gym.Env):
     command (the in-hop controller works with the realised spring, the robot's own).
 
     ## Rendering
-    Through Gymnasium's ``MujocoRenderer``, from the model's ``side_track`` camera (tracks the body's
-    centre of mass), ``render_width`` x ``render_height`` pixels. Since a step is a whole hop:
+    Through Gymnasium's ``MujocoRenderer``, from the model's ``side_track`` camera (a side view 1.9 m out
+    that follows the torso along x at a fixed height, so the ground stays still and the hop shows),
+    ``render_width`` x ``render_height`` pixels. The floor MuJoCo collides with is one plane moved under
+    each landing, so a rendering env draws the ground instead: a plain slab at each landing's floor height
+    under its footfall (visual geoms only, :mod:`slip_env.scenery`; the plane itself is not drawn), the
+    nominal floor ahead. Since a step is a whole hop:
 
     - ``"rgb_array"``: ``render()`` gives the frame of the present state (an apex); nothing is
       rendered during a hop, so the mode costs nothing until ``render()`` is called.
@@ -251,7 +262,8 @@ class SlipHopperEnv(gym.Env):
       ``egl`` / ``osmesa``) the constructor raises :class:`slip_env.display.HumanRenderUnavailableError`
       (a ``ValueError``) instead of letting GLFW abort the process.
 
-    Rendering never changes the simulation: the physics steps are the same in every mode.
+    Rendering never changes the simulation: the physics steps are the same in every mode (a snapshot of a
+    rendering env restores only into a rendering one, as its model also holds the slabs).
 
     ## Checker warnings
     ``gymnasium.utils.env_checker.check_env`` and ``stable_baselines3.common.env_checker.check_env``
@@ -326,7 +338,12 @@ class SlipHopperEnv(gym.Env):
         require_window_for_human_render(render_mode)
         self.render_mode = render_mode
         self.normalize_actions = bool(normalize_actions)
-        self.sim = HopSimulator(self.config.hopper, self.config.controller, env_cfg)
+        # A rendering env draws each landing's floor (visual slabs, slip_env.scenery); the others build the
+        # plain model, so their hops are untouched by construction.
+        self.sim = HopSimulator(
+            self.config.hopper, self.config.controller, env_cfg, LANDING_MARKS if render_mode is not None else 0
+        )
+        self._marks = LandingMarks.of(self.sim.model)
         #: The SI action bounds [stiffness N/m, touchdown angle rad] (float32 values, as the SI space holds them).
         self.si_action_space = spaces.Box(
             low=np.array([env_cfg.stiffness_min_n_per_m, env_cfg.touchdown_angle_min_rad], dtype=np.float32),
@@ -405,6 +422,9 @@ class SlipHopperEnv(gym.Env):
         leg_angle, stiffness = start_pose(initial_speed, robot.mass_kg, robot.leg_rest_length_m, strategy)
         stiffness = float(np.clip(stiffness, cfg.stiffness_min_n_per_m, cfg.stiffness_max_n_per_m))
         self.sim.reset_to_apex(height, initial_speed, -leg_angle, stiffness)
+        if self._marks is not None:
+            d = self.sim.data
+            self._marks.reset(self.sim.model, d, float(d.qpos[self.sim.ids.qpos_x]), self.sim.ground_height_m)
         # The disturbances' own generator, seeded from the reset generator after the start's draws and
         # only when a disturbance is on: with all off the env draws what it always drew.
         disturbances = self.config.disturbances
@@ -449,6 +469,8 @@ class SlipHopperEnv(gym.Env):
         if self.render_mode in IN_HOP_RENDER_MODES:
             frame_period, on_frame = min(FRAME_CLOCK_TICK_S, 1.0 / cfg.render_fps), self._on_frame_tick
         disturbance = self._next_disturbance()
+        if self._marks is not None:
+            self._lay_coming_landing(touchdown_angle)
         # The robot's real spring and aim: its controller (the spring-cancelling servo included) works
         # with the realised spring, the policy and info keep the command.
         realised_stiffness = stiffness * disturbance.stiffness_factor
@@ -515,6 +537,11 @@ class SlipHopperEnv(gym.Env):
                 "state", "comes from an env built with other arguments (config or normalize_actions); a snapshot "
                 "restores only into an env built like the one that took it"
             )
+        if state.sim.model_fields["geom_pos"].shape != self.sim.model.geom_pos.shape:
+            raise validation.InvalidInputError(
+                "state", "comes from an env that renders (or one that does not) and this env does not (or does): "
+                "a rendering env's model also holds the landing slabs; build both with or without a render_mode"
+            )
         self.sim.set_state(state.sim)
         for name, value in state.python_state.items():
             setattr(self, name, copy.deepcopy(value))
@@ -530,6 +557,7 @@ class SlipHopperEnv(gym.Env):
         if self.render_mode == "rgb_array_list":
             frames, self._frames = self._frames, []
             return frames
+        self._aim_camera()
         return self.mujoco_renderer.render(self.render_mode)
 
     def action_to_si(self, action: np.ndarray) -> np.ndarray:
@@ -596,10 +624,43 @@ class SlipHopperEnv(gym.Env):
         return self._profile
 
     def _make_renderer(self) -> MujocoRenderer:
+        """The renderer of the ``side_track`` camera, drawing the ground's force on the foot as an arrow
+        (MuJoCo's contact-force flag; :data:`CONTACT_FORCE_M_PER_BODY_WEIGHT` long per body weight)."""
         cfg = self.config.env
+        m = self.sim.model
+        if self.render_mode is not None:
+            # MuJoCo draws a force F as F * vis.map.force / stat.meanmass metres; a visual setting only.
+            m.vis.map.force = CONTACT_FORCE_M_PER_BODY_WEIGHT * float(m.stat.meanmass) / self.sim.weight_n
+            m.vis.scale.forcewidth = 0.06  # of the model's mean size: about the shank's width, both show
+            m.vis.rgba.contactforce = (0.95, 0.2, 0.15, 0.9)  # red on the brown ground and grey leg
         return MujocoRenderer(
-            self.sim.model, self.sim.data, None, cfg.render_width, cfg.render_height, camera_name="side_track"
+            m, self.sim.data, None, cfg.render_width, cfg.render_height, camera_name="side_track",
+            visual_options={mujoco.mjtVisFlag.mjVIS_CONTACTFORCE: True},
         )
+
+    def _lay_coming_landing(self, touchdown_angle_rad: float) -> None:
+        """Draw the coming landing's slab at this apex, under the ballistic footfall of the commanded aim
+        (:func:`slip_env.scenery.predicted_footfall_x_m`); the first frame in contact moves it under the foot."""
+        sim, ids = self.sim, self.sim.ids
+        d, robot = sim.data, self.config.hopper
+        x = predicted_footfall_x_m(
+            float(d.qpos[ids.qpos_x]), float(d.qpos[ids.qpos_z]), float(d.qvel[ids.dof_x]), sim.ground_height_m,
+            robot.leg_rest_length_m, touchdown_angle_rad, robot.gravity_m_per_s2,
+        )
+        self._marks.coming(sim.model, d, x, sim.ground_height_m)
+
+    def _aim_camera(self) -> None:
+        """Put the ``side_track`` camera beside the torso at :data:`CAMERA_HEIGHT_M`, before a frame.
+
+        Why: the model's camera tracks the centre of mass in height too, which holds the body still and
+        makes the ground bob; a fixed height shows the hop. Only the camera's world position (a derived
+        quantity the next physics step recomputes, read by nothing but the renderer) is written.
+        """
+        d, ids = self.sim.data, self.sim.ids
+        d.cam_xpos[ids.camera, 0] = d.xpos[ids.torso_body, 0]
+        d.cam_xpos[ids.camera, 2] = CAMERA_HEIGHT_M
+        if self._marks is not None and not self._marks.touched and d.sensordata[ids.foot_contact_sensor] > 0:
+            self._marks.touchdown(self.sim.model, d, float(d.geom_xpos[ids.foot_geom, 0]))
 
     def _on_frame_tick(self) -> None:
         """Render whenever the ``1 / render_fps`` frame clock is due (called by the hop simulator and reset)."""
@@ -609,6 +670,7 @@ class SlipHopperEnv(gym.Env):
             due += 1
         if due == 0:
             return
+        self._aim_camera()
         if self.render_mode == "rgb_array_list":
             # Frames the ticks came too late for repeat this one, so the video keeps simulated time.
             frame = self.mujoco_renderer.render("rgb_array")
