@@ -182,7 +182,9 @@ class SlipHopperEnv(gym.Env):
 
     ## Rewards
     Per hop, with ``u`` the forward speed at the new apex, ``v`` the target of the hop just made,
-    ``h`` the new apex height; each term is in ``info`` under its name:
+    ``h`` the new apex height; each term is in ``info`` under its name. The default weights
+    (``configs/hopper.yaml``): speed 1.0 (scale 0.5 m/s), sweep 0.5, height 0.2 (scale 0.05 m), alive
+    0.1, termination penalty 10, energy 0; an episode is truncated after ``max_hops`` = 1000 hops.
 
     - ``reward_speed = reward_speed_weight * exp(-((u - v) / reward_speed_scale_m_per_s)^2)``:
       speed tracking.
@@ -222,7 +224,7 @@ class SlipHopperEnv(gym.Env):
     ### Truncation
     After ``max_hops`` hops, or at the end of a finite speed profile (``num_hops``).
 
-    ## Info (per hop; SI units, angles in rad from the vertical; NaN where a terminating hop did not get)
+    ## Info (per hop; SI units, angles in rad from the vertical; NaN for what a terminating hop did not reach)
     The hop's measurements (:data:`slip_env.hop_record.MEASUREMENTS`):
 
     <hop-measurements>

@@ -1,7 +1,7 @@
 """The ground each landing met, drawn for videos: a visual slab at every footfall's floor height.
 
 The floor MuJoCo collides with is one plane moved under each landing
-(:meth:`slip_env.simulation.HopSimulator.set_ground_height`), so a picture of it shows flat ground
+(``slip_env.simulation.HopSimulator.set_ground_height``), so a picture of it shows flat ground
 whatever the terrain. When the env renders, its model gets :data:`LANDING_MARKS` visual-only boxes
 (``contype=conaffinity=0``: the contact stays the plane's alone) and the plane goes to a geom group
 MuJoCo does not draw; :class:`LandingMarks` lays the boxes between hops as contiguous terraces, one per
