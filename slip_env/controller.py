@@ -726,11 +726,17 @@ def update_brake(p, c, v: MujocoViews) -> None:
 
 
 @njit(cache=True)
+def target_apex_energy_j(p, c, forward_speed_m_per_s: float) -> float:
+    """The energy (J) the stance should end with at this forward speed: the target apex's vertical energy
+    (:func:`on_max_compression`) plus ``1/2 M vx^2``, the forward part following the speed the push has."""
+    return c.energy_target_base_j + 0.5 * p.total_mass_kg * squared(p, forward_speed_m_per_s)
+
+
+@njit(cache=True)
 def thrust_for_now(p, c, v: MujocoViews, energy_now_j: float) -> float:
     """The constant push (N) that would finish the stance with the target apex energy (docs/design.md)."""
     compression = v.qpos[p.qpos_leg]
-    forward_speed = v.qvel[p.dof_x]
-    target_j = c.energy_target_base_j + 0.5 * p.total_mass_kg * squared(p, forward_speed)
+    target_j = target_apex_energy_j(p, c, v.qvel[p.dof_x])
     remaining_loss_j = c.rebound_loss_j * py_max(compression, 0.0) / c.compression_at_max_m
     work_j = target_j - energy_now_j + remaining_loss_j
     # The actuator pushes, never pulls: a pull would lift the foot and unload the stance leg.
@@ -885,7 +891,7 @@ def on_liftoff(p, c, v: MujocoViews, liftoff_compression_m: float, liftoff_energ
     c.rebound_loss_j = py_max(c.energy_max_compression_j + thrust_work_j - liftoff_energy_j, 0.0)
     if p.apex_law_predicted:
         # What the push still missed (the loss it books comes late, where too little compression is left).
-        target_j = c.energy_target_base_j + 0.5 * p.total_mass_kg * squared(p, v.subtree_linvel[0, 0])
+        target_j = target_apex_energy_j(p, c, v.subtree_linvel[0, 0])
         miss_j = target_j - liftoff_energy_j
         bound_j = LIFTOFF_SHORTFALL_MAX_WEIGHT_LEGS * p.total_weight_n * p.leg_rest_length_m
         if abs(miss_j) <= bound_j:

@@ -114,8 +114,13 @@ def point_stats(rows: Sequence[Row]) -> dict[str, Any]:
 def curve(rows: Sequence[Row], config: RobustnessFile, policy: str, disturbance: str,
           speed: float | None = None) -> list[dict[str, Any]]:
     """One policy's points of one disturbance (magnitude 0 first), pooled over speeds unless ``speed`` is given."""
-    magnitudes = (0.0, *dict(config.robustness.families())[disturbance])
-    return [{"magnitude": m, **point_stats(_rows_at(rows, policy, disturbance, m, speed))} for m in magnitudes]
+    return [{"magnitude": m, **point_stats(_rows_at(rows, policy, disturbance, m, speed))}
+            for m in _magnitudes(config, disturbance)]
+
+
+def _magnitudes(config: RobustnessFile, disturbance: str) -> tuple[float, ...]:
+    """A family's magnitudes as its curve gives them: 0 (the undisturbed runs) first, then the swept ones."""
+    return (0.0, *dict(config.robustness.families())[disturbance])
 
 
 def paired_points(rows: Sequence[Row], config: RobustnessFile, policy: str, disturbance: str,
@@ -124,10 +129,12 @@ def paired_points(rows: Sequence[Row], config: RobustnessFile, policy: str, dist
     against :data:`PAIRED_BASELINE`'s runs; None when the baseline is not run) and ``hops_to_fall``."""
     points = []
     baseline_run = PAIRED_BASELINE in config.robustness.row_policies
-    for point in curve(rows, config, policy, disturbance, speed):
-        mine = _rows_at(rows, policy, disturbance, point["magnitude"], speed)
-        theirs = _rows_at(rows, PAIRED_BASELINE, disturbance, point["magnitude"], speed)
-        points.append({**point, "mcnemar": paired_test(mine, theirs) if baseline_run else None,
+    for magnitude in _magnitudes(config, disturbance):
+        mine = _rows_at(rows, policy, disturbance, magnitude, speed)
+        test = None
+        if baseline_run:
+            test = paired_test(mine, _rows_at(rows, PAIRED_BASELINE, disturbance, magnitude, speed))
+        points.append({"magnitude": magnitude, **point_stats(mine), "mcnemar": test,
                        "hops_to_fall": hops_to_fall(mine)})
     return points
 
