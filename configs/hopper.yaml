@@ -51,8 +51,8 @@ controller:
   ground_estimate_deadband_m: 3.0e-3 # the floor estimate moves only by more than this (flat ground: exactly 0)
   traction_margin_rad: 0.2         # a compressing leg beyond the friction cone: the ground force leaned this far inside it
   thrust_height_gain: 1.0
-  thrust_max_n: 3000.0
-  apex_law: energy                  # energy: the whole-body energy balance of the push; predicted: the push whose predicted liftoff reaches the apex (see ControllerConfig)
+  thrust_max_n: 6000.0             # the rebound's push limit: a 2 cm floor's late landings at 13-15 m/s need it (docs/design.md)
+  apex_law: predicted              # energy: the whole-body energy balance of the push; predicted: the push whose predicted liftoff reaches the apex (see ControllerConfig)
   thrust_pull_max_fraction: 0.5    # apex_law predicted: the rebound may hold back at most this fraction of the spring
   ground_preview: false            # privileged reference only: plan each landing on the true floor (see ControllerConfig)
 
@@ -62,6 +62,7 @@ env:
   touchdown_angle_min_rad: 0.0
   touchdown_angle_max_rad: 0.7
   apex_height_target_m: 0.7
+  apex_descent_ratio: 0.3          # the apex rises with speed so that a landing comes down at least this steep (vz / vx)
   target_speed_min_m_per_s: 0.5
   target_speed_max_m_per_s: 8.0
   initial_speed_noise_m_per_s: 0.3

@@ -111,6 +111,7 @@ ENV_BOUNDS: Bounds = {
     "touchdown_angle_min_rad": (0.0, math.pi / 2, False),
     "touchdown_angle_max_rad": (0.0, math.pi / 2, False),
     "apex_height_target_m": (0.0, 10.0, True),
+    "apex_descent_ratio": (0.0, 1.0, False),
     "target_speed_min_m_per_s": (0.0, 30.0, False),  # = slip_env.profiles.MAX_SPEED_M_PER_S
     "target_speed_max_m_per_s": (0.0, 30.0, False),
     "initial_speed_noise_m_per_s": (0.0, 30.0, False),
@@ -268,7 +269,7 @@ class ControllerConfig:
     floor estimate (the last footfall). It measures what the blind landing costs: the same robot,
     stiffness models and policy, sighted. The policy's observation is unchanged.
 
-    ``apex_law`` (one of :data:`APEX_LAWS`, default ``"energy"``) selects the rebound's law of the apex
+    ``apex_law`` (one of :data:`APEX_LAWS`, default ``"predicted"``) selects the rebound's law of the apex
     height: ``"energy"`` balances the whole robot's mechanical energy; ``"predicted"`` solves for the push,
     or hold-back of at most ``thrust_pull_max_fraction`` of the spring's force, whose predicted liftoff
     reaches the target apex over the floor of this landing (docs/design.md, "The apex").
@@ -296,8 +297,8 @@ class ControllerConfig:
     traction_margin_rad: Real = 0.2
     ground_estimate_deadband_m: Real = 3e-3
     thrust_height_gain: Real = 1.0
-    thrust_max_n: Real = 3000.0
-    apex_law: Text = "energy"
+    thrust_max_n: Real = 6000.0
+    apex_law: Text = "predicted"
     thrust_pull_max_fraction: Real = 0.5
     ground_preview: Flag = False
 
@@ -332,6 +333,11 @@ class EnvConfig:
     The reward weights and the sweep-use reference (``theta_max`` from
     :class:`slip_model.params.StrategyConfig`) are described term by term in
     :class:`slip_env.hopper.SlipHopperEnv`.
+
+    The apex height target rises with the target speed where a landing from ``apex_height_target_m`` would
+    come down flatter than ``apex_descent_ratio`` (vertical over forward speed at touchdown; 0 = a fixed
+    target): :func:`slip_env.apex_target.apex_height_target_m`, the target of the controller, the reward and
+    the starting state alike.
     """
 
     stiffness_min_n_per_m: Real = 1e3
@@ -339,6 +345,7 @@ class EnvConfig:
     touchdown_angle_min_rad: Real = 0.0
     touchdown_angle_max_rad: Real = 0.7
     apex_height_target_m: Real = 0.7
+    apex_descent_ratio: Real = 0.3
     target_speed_min_m_per_s: Real = 0.5
     target_speed_max_m_per_s: Real = 8.0
     initial_speed_noise_m_per_s: Real = 0.3

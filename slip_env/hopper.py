@@ -17,6 +17,7 @@ from gymnasium import spaces
 from gymnasium.envs.mujoco.mujoco_rendering import MujocoRenderer
 
 from slip_env import hop_record, validation
+from slip_env.apex_target import apex_height_target_m
 from slip_env.config import load_hopper_config
 from slip_env.display import require_window_for_human_render
 from slip_env.disturbances import NO_DISTURBANCE, DisturbanceDraws, HopDisturbance
@@ -416,7 +417,7 @@ class SlipHopperEnv(gym.Env):
             initial_speed = max(target + float(self.np_random.uniform(-noise, noise)), 0.0)
         # As in Gymnasium's MuJoCo envs the start is perturbed from the seed whatever the options, so
         # that seeds of an evaluation are distinct runs; the noise scales are config keys (0 = exact).
-        height = cfg.apex_height_target_m
+        height = apex_height_target_m(cfg, self.config.hopper, target)
         height += float(self.np_random.uniform(-cfg.initial_height_noise_m, cfg.initial_height_noise_m))
 
         strategy = self.config.strategy
@@ -480,7 +481,7 @@ class SlipHopperEnv(gym.Env):
         hop = self.sim.run_hop(
             realised_stiffness,
             touchdown_angle + disturbance.touchdown_angle_error_rad,
-            cfg.apex_height_target_m - apex_height,
+            apex_height_target_m(cfg, self.config.hopper, target) - apex_height,
             frame_period,
             on_frame,
             disturbance.push_delay_s,
@@ -739,7 +740,8 @@ class SlipHopperEnv(gym.Env):
             }
         speed_error = (hop.forward_speed - target) / cfg.reward_speed_scale_m_per_s
         sweep = hop.touchdown_angle + hop.liftoff_angle
-        height_error = (hop.apex_height - cfg.apex_height_target_m) / cfg.reward_height_scale_m
+        height_target_m = apex_height_target_m(cfg, self.config.hopper, target)
+        height_error = (hop.apex_height - height_target_m) / cfg.reward_height_scale_m
         return {
             "reward_speed": cfg.reward_speed_weight * math.exp(-(speed_error**2)),
             "reward_sweep": cfg.reward_sweep_weight

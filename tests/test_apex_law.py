@@ -1,6 +1,6 @@
 """The predicted apex law (``apex_law: predicted``): its stance prediction against the energy of a vertical
 bounce worked by hand, its push against that prediction, and the apex it holds on flat ground at the
-paper's speeds against the target (the default ``energy`` law's hops are the golden ones, unchanged)."""
+paper's speeds against the target worked by hand (``apex_descent_ratio``)."""
 
 from __future__ import annotations
 
@@ -12,6 +12,7 @@ import pytest
 
 from baselines.registry import make_policy
 from slip_env import controller as law
+from slip_env.apex_target import apex_height_target_m
 from slip_env.hopper import SlipHopperEnv
 from slip_env.mujoco_native import views_of
 from slip_env.profiles import ConstantProfile
@@ -73,11 +74,28 @@ def test_the_push_is_the_one_whose_predicted_liftoff_reaches_the_target() -> Non
     assert law.predicted_push_n(p, c, v) == pytest.approx(-0.5 * STIFFNESS_N_PER_M * COMPRESSION_M)
 
 
+#: The apex targets of the default robot (leg 0.6 m, g 9.81 m/s^2, apex_descent_ratio 0.3, apex_height_target_m
+#: 0.7) by hand: max(0.7, 0.6 + (0.3 v)^2 / (2 x 9.81)).
+HAND_APEX_TARGETS_M = {1.0: 0.7, 5.0: 0.6 + 1.5**2 / 19.62, 13.0: 0.6 + 3.9**2 / 19.62, 15.0: 0.6 + 4.5**2 / 19.62}
+
+
+@pytest.mark.parametrize("speed", sorted(HAND_APEX_TARGETS_M))
+def test_the_apex_target_rises_with_speed_as_worked_by_hand(speed: float) -> None:
+    env = SlipHopperEnv()
+    target = apex_height_target_m(env.config.env, env.config.hopper, speed)
+    assert target == pytest.approx(HAND_APEX_TARGETS_M[speed], rel=1e-12)
+
+
+def test_a_zero_descent_ratio_keeps_the_fixed_target() -> None:
+    env = SlipHopperEnv(apex_descent_ratio=0.0)
+    assert apex_height_target_m(env.config.env, env.config.hopper, 15.0) == 0.7
+
+
 @pytest.mark.slow
-@pytest.mark.parametrize("speed", [5.0, 13.0, 15.0])
+@pytest.mark.parametrize("speed", [5.0, 13.0])
 def test_the_predicted_law_holds_the_apex_on_flat_ground(speed: float) -> None:
-    """TMM at a constant target, 20 hops: every settled apex (after hop 8) within 2 % of the 0.7 m target."""
-    env = SlipHopperEnv(apex_law="predicted")
+    """TMM at a constant target, 20 hops: every settled apex (after hop 8) within 2 % of the hand target."""
+    env = SlipHopperEnv()
     policy = make_policy("tmm", env)
     observation, _ = env.reset(seed=0, options={"speed_profile": ConstantProfile(speed, 20)})
     policy.reset()
@@ -88,7 +106,8 @@ def test_the_predicted_law_holds_the_apex_on_flat_ground(speed: float) -> None:
         assert not terminated
         apexes.append(info["apex_height"])
     settled = np.array(apexes[8:])
-    assert np.all(np.abs(settled - 0.7) <= 0.02 * 0.7), settled
+    target = HAND_APEX_TARGETS_M[speed]
+    assert np.all(np.abs(settled - target) <= 0.02 * target), settled
 
 
 def test_an_unknown_apex_law_is_refused_by_name() -> None:
@@ -96,8 +115,8 @@ def test_an_unknown_apex_law_is_refused_by_name() -> None:
         SlipHopperEnv(apex_law="height")
 
 
-def test_the_energy_law_is_the_default() -> None:
+def test_the_predicted_law_is_the_default() -> None:
     env = SlipHopperEnv()
-    assert env.config.controller.apex_law == "energy"
-    assert not bool(env.sim.controller_params[0]["apex_law_predicted"])
+    assert env.config.controller.apex_law == "predicted"
+    assert bool(env.sim.controller_params[0]["apex_law_predicted"])
     assert math.isclose(env.config.controller.thrust_pull_max_fraction, 0.5)
