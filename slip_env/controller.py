@@ -99,6 +99,7 @@ CONTROLLER_PARAMS = np.dtype(
         ("leg_rest_length_m", "f8"),
         ("foot_radius_m", "f8"),
         ("pivot_length_m", "f8"),
+        ("leg_damping_n_s_per_m", "f8"),
         ("leg_extension_max_m", "f8"),
         ("segment_mass_kg", "f8"),
         ("segment_mass_ratio", "f8"),
@@ -203,6 +204,7 @@ def controller_params(config: ControllerConfig, hopper: HopperConfig, ids: Hoppe
     p["leg_rest_length_m"] = hopper.leg_rest_length_m
     p["foot_radius_m"] = hopper.foot_radius_m
     p["pivot_length_m"] = hopper.leg_rest_length_m - hopper.foot_radius_m
+    p["leg_damping_n_s_per_m"] = hopper.leg_damping_n_s_per_m
     p["leg_extension_max_m"] = hopper.leg_extension_max_m
     p["segment_mass_kg"] = hopper.segment_mass_kg
     p["segment_mass_ratio"] = hopper.segment_mass_kg / total_mass
@@ -355,6 +357,14 @@ def set_leg_force(p, c, v: MujocoViews, extension_force_n: float) -> None:
     v.actuator_biasprm[a, 1] = c.stiffness_n_per_m if c.spring_slack else 0.0
     v.actuator_biasprm[a, 2] = 0.0
     v.ctrl[a] = -extension_force_n
+    compression = v.qpos[p.qpos_leg]
+    if extension_force_n < 0.0 and not c.spring_slack and compression > 0.0:
+        # A hold-back is a fraction of the leg's passive force (spring and damping), step by step: as a force
+        # held for a control period it outlasts that force's fall near liftoff and lifts the foot.
+        fraction = -extension_force_n / (c.stiffness_n_per_m * compression)
+        v.actuator_biasprm[a, 1] = fraction * c.stiffness_n_per_m
+        v.actuator_biasprm[a, 2] = fraction * p.leg_damping_n_s_per_m
+        v.ctrl[a] = 0.0
 
 
 @njit(cache=True)
@@ -867,10 +877,19 @@ def on_max_compression(p, c, v: MujocoViews) -> None:
 
 
 @njit(cache=True)
+def push_work_j(push_n: float, from_m: float, to_m: float) -> float:
+    """The work (J) of a push set to ``push_n`` at compression ``from_m`` as the leg extends to ``to_m``: a
+    push is held constant, a hold-back (< 0) follows the spring (:func:`set_leg_force`), ``push / q0 * q``."""
+    if push_n < 0.0 and from_m > 0.0:
+        return push_n * (from_m * from_m - py_max(to_m, 0.0) ** 2) / (2.0 * from_m)
+    return push_n * (from_m - to_m)
+
+
+@njit(cache=True)
 def update_thrust(p, c, v: MujocoViews) -> None:
     """Rebound, every control period: book the work done so far and re-aim the push."""
     compression = v.qpos[p.qpos_leg]
-    c.thrust_work_j += c.thrust_force_n * (c.last_thrust_compression_m - compression)
+    c.thrust_work_j += push_work_j(c.thrust_force_n, c.last_thrust_compression_m, compression)
     c.last_thrust_compression_m = compression
     c.thrust_force_n = push_for_now(p, c, v, apex_law_energy_j(p, v))
     set_leg_force(p, c, v, c.thrust_force_n)
@@ -886,8 +905,7 @@ def set_thrust(p, c, v: MujocoViews, on: bool) -> None:
 @njit(cache=True)
 def on_liftoff(p, c, v: MujocoViews, liftoff_compression_m: float, liftoff_energy_j: float) -> None:
     """Measure the rebound loss for the next hop, then retract the leg for the swing."""
-    last_push_m = c.last_thrust_compression_m - liftoff_compression_m
-    thrust_work_j = c.thrust_work_j + c.thrust_force_n * last_push_m
+    thrust_work_j = c.thrust_work_j + push_work_j(c.thrust_force_n, c.last_thrust_compression_m, liftoff_compression_m)
     c.rebound_loss_j = py_max(c.energy_max_compression_j + thrust_work_j - liftoff_energy_j, 0.0)
     if p.apex_law_predicted:
         # What the push still missed (the loss it books comes late, where too little compression is left).

@@ -170,10 +170,11 @@ def test_info_keys_and_units() -> None:
     fall_m = apex_height - 0.6 * math.cos(info["touchdown_angle"])
     assert info["touchdown_vertical_speed"] == pytest.approx(-math.sqrt(2.0 * 9.81 * fall_m), rel=0.03)
     # The leg force peaks between the spring's k x_max (at maximum compression, no push yet: this apex is
-    # below the target, so no brake) and k x_max plus the rebound's thrust.
+    # below the target, so no brake) and k x_max plus the push limit; the push is re-aimed every control
+    # period of the rebound and may end as a hold-back (<= 0).
     spring_n = info["stiffness"] * info["max_compression"]
-    assert info["max_compression"] > 0 and info["thrust_force"] > 0
-    assert spring_n * (1 - 1e-9) <= info["peak_leg_force"] <= spring_n + info["thrust_force"]
+    assert info["max_compression"] > 0 and info["thrust_force"] <= env.config.controller.thrust_max_n
+    assert spring_n * (1 - 1e-9) <= info["peak_leg_force"] <= spring_n + env.config.controller.thrust_max_n
 
 
 def test_each_reward_term_is_its_hand_value() -> None:

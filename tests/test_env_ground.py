@@ -124,7 +124,9 @@ def test_an_early_touchdown_beyond_the_friction_angle_keeps_its_foot() -> None:
     angle, lands 38 deg from the vertical, past the friction cone's 36.9 deg (mu = 0.75). Without the stance
     traction torque the spring's own force slid the foot 57 mm and the hop ended in a foot slip (at d100037:
     ``git worktree add /tmp/old d100037`` and this test's run there); with it the foot holds and the run goes on."""
-    infos = _run("numerical", 6.0, 8, ground=[0.0, 0.0, 0.0, 0.10, 0.0])
+    # The energy apex law at the fixed 0.7 m apex: the hops before the bump, hence its landing angle, are
+    # those this scenario was measured on (the default laws land the same bump at 35 deg, inside the cone).
+    infos = _run("numerical", 6.0, 8, ground=[0.0, 0.0, 0.0, 0.10, 0.0], apex_law="energy", apex_descent_ratio=0.0)
     on_bump = infos[3]
     assert on_bump["touchdown_angle"] > math.atan(0.75) + math.radians(1.0)
     assert on_bump["foot_slip"] < 0.03
