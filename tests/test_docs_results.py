@@ -13,6 +13,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -258,3 +259,55 @@ def test_the_landing_page_example_is_the_readme_s_and_prints_what_it_says() -> N
                          env={**os.environ, "MUJOCO_GL": "egl"})
     assert run.returncode == 0, run.stderr
     assert run.stdout.strip().splitlines()[-1] == said
+
+
+def _rl_report(job: Path, tables: dict, seed: int) -> dict:
+    """A benchmark report folder: ``report.md`` with the page's tables, ``rl_benchmark.json`` with seeded curves."""
+    rng = np.random.default_rng(seed)
+    hops = [2048 * (i + 1) for i in range(4)]
+    learners = {}
+    for name in ("ppo-residual", "ppo-scratch"):
+        iqm = rng.uniform(0.05, 0.5, len(hops))
+        learners[name] = {"runs": 5, "seeds": [1000, 1001, 1002, 1003, 1004],
+                          "learning_curve": {"timesteps": hops, "iqm": iqm.tolist(), "ci_low": (0.8 * iqm).tolist(),
+                                             "ci_high": (1.3 * iqm).tolist()}}
+    summary = {"learners": learners, "tmm": {"validation_speed_rmse_m_per_s": 0.2, "test_speed_rmse_m_per_s": {}}}
+    job.mkdir(parents=True)
+    (job / "report.md").write_text("\n\n".join(render_results.markdown_table(t) for t in tables.values()),
+                                   encoding="utf-8")
+    (job / "rl_benchmark.json").write_text(json.dumps(summary), encoding="utf-8")
+    return summary
+
+
+def test_the_rl_page_s_learning_curves_enter_with_the_report_and_are_drawn_by_the_benchmark_s_function(tmp_path):
+    from evaluation.rl_benchmark.plots import learning_curve_data, plot_learning_curves
+
+    root = _copy_of_the_tree(tmp_path)
+    results = root / "docs" / "results"
+    figure = render_results.FIGURES["rl_benchmark"]["learning_curves"]
+    tables = render_results.load(results / "data")["rl_benchmark"]["tables"]
+    summary = _rl_report(tmp_path / "job", tables, seed=11)
+    render_results.import_job("rl_benchmark", tmp_path / "job", "slip-bench rl-benchmark", "1 s", root=root,
+                              commit="abc1234")
+    data = render_results.load(results / "data")["rl_benchmark"]
+    assert data["figures"]["learning_curves"] == learning_curve_data(summary)
+    assert data["tables"] == tables
+    plot_learning_curves(summary, tmp_path / "benchmark.png")  # what the benchmark writes into its report
+    assert (results / figure.png).read_bytes() == (tmp_path / "benchmark.png").read_bytes()
+    page = results / "rl_benchmark.md"
+    text = render_results.render_all(root)[page]
+    assert f"![{figure.alt}]({figure.png})" in text and "`slip-bench rl-benchmark`" in figure.caption
+    assert text.count(figure.caption) == 1
+
+
+def test_an_rl_report_without_its_json_is_refused_and_nothing_is_written(tmp_path):
+    root = _copy_of_the_tree(tmp_path)
+    results = root / "docs" / "results"
+    path = results / "data" / "rl_benchmark.json"
+    before = path.read_text(encoding="utf-8")
+    _rl_report(tmp_path / "job", json.loads(before)["tables"], seed=12)
+    (tmp_path / "job" / "rl_benchmark.json").unlink()
+    with pytest.raises(SystemExit, match="rl_benchmark.json: no such file"):
+        render_results.import_job("rl_benchmark", tmp_path / "job", "x", "1 s", root=root, commit="abc1234")
+    assert path.read_text(encoding="utf-8") == before
+    assert not (results / render_results.FIGURES["rl_benchmark"]["learning_curves"].png).exists()

@@ -10,7 +10,9 @@ Each page ``docs/results/NAME.md`` is its template ``docs/results/templates/NAME
   with ``joined: {"tables": [A, B], "by": COLUMN, "with": " -> "}`` instead of rows is computed: one row per
   row of ``A`` whose ``COLUMN`` cell ``B`` also has, each other cell ``A``'s and ``B``'s joined (a before /
   after table that copies neither);
-- ``{{verdicts}}``: the page's ``verdicts`` (sentences, each with its command) as a bullet list.
+- ``{{verdicts}}``: the page's ``verdicts`` (sentences, each with its command) as a bullet list;
+- ``{{figure:KEY}}``: the figure :data:`FIGURES` ``[page][KEY]`` (its PNG beside the page, its caption), or
+  nothing while the page's data holds no ``figures[KEY]`` to draw it from.
 
 The README block between ``<!-- results-at-a-glance:begin -->`` and ``<!-- results-at-a-glance:end -->``
 (and ``docs/results/index.md``'s ``{{at_a_glance}}``) is one row per page that has a ``headline``, in the
@@ -33,7 +35,10 @@ replaces the rows of every sourced table of ``docs/results/data/tracking.json``,
 provenance (this checkout's commit or ``--commit``, today's date, the MuJoCo and Python versions, the CPU
 count, the command and its wall time) and re-renders. A source file without a table of those columns is an
 error: the page's columns change only by editing its data and template. A table without a ``source`` (a
-figure measured before a change, kept for comparison) is left as it is.
+figure measured before a change, kept for comparison) is left as it is. A page's figures (:data:`FIGURES`)
+enter the same way: the import keeps the part of the job's JSON the figure is drawn from in ``figures[KEY]``
+and draws the PNG from it with the job's own plotting function;
+``python docs/scripts/render_results.py figures`` redraws every PNG from the committed data.
 """
 
 from __future__ import annotations
@@ -46,7 +51,10 @@ import platform
 import re
 import subprocess
 import sys
+from dataclasses import dataclass
+from importlib import import_module
 from pathlib import Path
+from typing import Any
 
 ROOT = Path(__file__).resolve().parents[2]
 RESULTS = ROOT / "docs" / "results"
@@ -60,6 +68,46 @@ AT_A_GLANCE = (
 )
 
 _MARKER = re.compile(r"\{\{(provenance|headline|at_a_glance|verdicts|table:[a-z0-9_]+)\}\}")
+#: A figure's marker with the blank line after it, which goes with it while the figure has no data.
+_FIGURE_MARKER = re.compile(r"\{\{figure:([a-z0-9_]+)\}\}(\n\n|\n?$)")
+
+
+@dataclass(frozen=True)
+class PageFigure:
+    """A results page's figure, drawn from the page's data by the plotting function of the job that measured it.
+
+    Why the job's function: the page's PNG is then the figure the job writes into its own report, drawn from
+    the numbers the page keeps, not a second drawing of them.
+    """
+
+    source: str  #: the JSON file, inside the job's output folder, that holds the figure's numbers
+    extract: str  #: ``module:function`` from that file's content to the part the page's data keeps
+    plot: str  #: ``module:function`` (that part, PNG path) -> writes the PNG
+    png: str  #: the PNG's name, beside the page in ``docs/results/``
+    alt: str
+    caption: str  #: what the figure shows, with the command that measures it
+
+
+#: Each page's figures by key (the template's ``{{figure:KEY}}``).
+FIGURES: dict[str, dict[str, PageFigure]] = {
+    "rl_benchmark": {
+        "learning_curves": PageFigure(
+            source="rl_benchmark.json",
+            extract="evaluation.rl_benchmark.plots:learning_curve_data",
+            plot="evaluation.rl_benchmark.plots:plot_learning_curves",
+            png="rl_benchmark_learning_curves.png",
+            alt="validation speed RMSE against training hops per learner: IQM over runs with its 95 % CI band",
+            caption="Learning curves, `slip-bench rl-benchmark` (its `learning_curves.png`): the validation "
+                    "profile's speed RMSE against training hops, each learner's IQM over its runs (line) with its "
+                    "95 % stratified-bootstrap interval (band), TMM's dashed; log scale.",
+        ),
+    },
+}
+
+
+def _function(spec: str) -> Any:
+    module, name = spec.split(":")
+    return getattr(import_module(module), name)
 
 
 def block_markers(name: str) -> tuple[str, str]:
@@ -124,7 +172,17 @@ def at_a_glance(data: dict[str, dict], link_prefix: str) -> str:
     return markdown_table({"columns": ["job", "headline"], "rows": rows})
 
 
-def render_page(template: str, data: dict, everything: dict[str, dict]) -> str:
+def figure_markdown(figure: PageFigure) -> str:
+    """The figure as the page shows it: the image, then its caption in italics."""
+    return f"![{figure.alt}]({figure.png})\n\n*{figure.caption}*"
+
+
+def render_page(template: str, data: dict, everything: dict[str, dict], name: str = "") -> str:
+    def figure(match: re.Match) -> str:
+        key = match.group(1)
+        spec = FIGURES[name][key]  # a template naming an unknown figure is a KeyError, not a blank
+        return figure_markdown(spec) + match.group(2) if key in data.get("figures", {}) else ""
+
     def fill(match: re.Match) -> str:
         key = match.group(1)
         if key == "provenance":
@@ -137,7 +195,7 @@ def render_page(template: str, data: dict, everything: dict[str, dict]) -> str:
             return verdict_list(data)
         return markdown_table(resolve(data["tables"], key.split(":", 1)[1]))
 
-    body = _MARKER.sub(fill, template)
+    body = _MARKER.sub(fill, _FIGURE_MARKER.sub(figure, template))
     return (
         "<!-- Generated by docs/scripts/render_results.py from docs/results/templates and docs/results/data;"
         " edit those, not this file. -->\n\n" + body
@@ -173,7 +231,7 @@ def render_all(root: Path = ROOT) -> dict[Path, str]:
     for template_path in sorted((results / "templates").glob("*.md")):
         name = template_path.stem
         page_data = data.get(name, {})
-        out[results / f"{name}.md"] = render_page(template_path.read_text(encoding="utf-8"), page_data, data)
+        out[results / f"{name}.md"] = render_page(template_path.read_text(encoding="utf-8"), page_data, data, name)
     readme = root / "README.md"
     out[readme] = render_readme(readme.read_text(encoding="utf-8"), data)
     return out
@@ -243,10 +301,23 @@ def stamp(command: str, wall_time: str, root: Path = ROOT, commit: str | None = 
     }
 
 
+def draw_figures(page: str, root: Path = ROOT) -> list[Path]:
+    """Draw each of ``page``'s :data:`FIGURES` that its committed data holds; returns the PNGs written."""
+    results = root / "docs" / "results"
+    data = json.loads((results / "data" / f"{page}.json").read_text(encoding="utf-8"))
+    written = []
+    for key, figure in FIGURES.get(page, {}).items():
+        if key in data.get("figures", {}):
+            _function(figure.plot)(data["figures"][key], results / figure.png)
+            written.append(results / figure.png)
+    return written
+
+
 def import_job(page: str, job_dir: Path, command: str, wall_time: str, root: Path = ROOT,
                commit: str | None = None) -> list[str]:
     """Replace the rows of every table of ``page``'s data that has a ``source`` by the rows read from
-    ``job_dir``, stamp the page's provenance (see the module docstring); returns the imported tables' keys.
+    ``job_dir``, keep the numbers of each of its :data:`FIGURES` and draw it, stamp the page's provenance (see
+    the module docstring); returns the imported tables' keys.
 
     Nothing is written unless every source is found."""
     path = root / "docs" / "results" / "data" / f"{page}.json"
@@ -260,8 +331,15 @@ def import_job(page: str, job_dir: Path, command: str, wall_time: str, root: Pat
     for table in sourced.values():
         source = table["source"]
         table["rows"] = _table_from(job_dir / source["file"], table["columns"], int(source.get("nth", 0)))
+    for key, figure in FIGURES.get(page, {}).items():
+        source_path = job_dir / figure.source
+        if not source_path.is_file():
+            raise SystemExit(f"{source_path}: no such file (the source of the {page} page's figure {key!r})")
+        numbers = _function(figure.extract)(json.loads(source_path.read_text(encoding="utf-8")))
+        data.setdefault("figures", {})[key] = numbers
     data["provenance"] = stamp(command, wall_time, root, commit)
     path.write_text(json.dumps(data, indent=1, ensure_ascii=False) + "\n", encoding="utf-8")
+    draw_figures(page, root)
     return list(sourced)
 
 
@@ -277,6 +355,11 @@ def main(argv: list[str] | None = None) -> int:
         args = importer.parse_args(argv[1:])
         import_job(args.page, args.job_dir, args.command, args.wall_time, commit=args.commit)
         argv = []
+    elif argv[:1] == ["figures"]:
+        for page in FIGURES:
+            for png in draw_figures(page):
+                print(f"wrote {png.relative_to(ROOT)}")
+        return 0
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--check", action="store_true", help="report the files that differ instead of writing")
     args = parser.parse_args(argv)

@@ -7,9 +7,27 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
+from slip_common.atomic_io import atomic_file
 
-def plot_learning_curves(summary: dict[str, Any], path: Path) -> None:
-    """Validation speed RMSE (m/s) against hops: each learner's IQM over runs with its 95 % CI band."""
+
+def learning_curve_data(summary: dict[str, Any]) -> dict[str, Any]:
+    """The part of a benchmark summary that :func:`plot_learning_curves` reads, in the summary's own layout.
+
+    Why: the docs store only this (a few numbers a learner) and draw the page's figure from it with the
+    same function the benchmark draws ``learning_curves.png`` with.
+    """
+    learners = {name: {"runs": entry["runs"], "learning_curve": entry["learning_curve"]}
+                for name, entry in summary["learners"].items() if entry.get("learning_curve")}
+    return {"learners": learners,
+            "tmm": {"validation_speed_rmse_m_per_s": summary["tmm"]["validation_speed_rmse_m_per_s"]}}
+
+
+def plot_learning_curves(summary: dict[str, Any], path: str | Path) -> Figure:
+    """Write ``path`` (PNG, by one rename: a crash leaves it as it was) and return its figure: validation speed
+    RMSE (m/s) against training hops, each learner's IQM over runs as a line with its 95 % CI shaded, TMM dashed.
+
+    ``summary`` is a benchmark summary or its :func:`learning_curve_data`; learners without a curve are left out.
+    """
     fig = Figure(figsize=(7, 4))
     ax = fig.subplots()
     for learner, entry in summary["learners"].items():
@@ -25,7 +43,9 @@ def plot_learning_curves(summary: dict[str, Any], path: Path) -> None:
     ax.set_title("Learning curves on the validation profile (95 % CI bands)", fontsize=10)
     ax.legend(fontsize=8)
     fig.tight_layout()
-    fig.savefig(path, dpi=110)
+    with atomic_file(path) as partial:
+        fig.savefig(partial, dpi=110, format="png")
+    return fig
 
 
 def plot_ratios(summary: dict[str, Any], profiles: list[str], path: Path) -> None:
