@@ -76,6 +76,22 @@ def test_quick_trains_every_learner_seed_and_writes_the_whole_report(benchmark: 
     assert "ppo-scratch" in report and "sac-residual" in report
 
 
+def test_the_report_s_learning_curves_png_is_the_figure_of_its_curves(benchmark: tuple[Path, Path, dict],
+                                                                      tmp_path: Path) -> None:
+    """The PNG beside the report is the figure of the curves in ``rl_benchmark.json``: the docs page, which keeps
+    only those curves, draws the same bytes."""
+    from evaluation.rl_benchmark.plots import learning_curve_data, plot_learning_curves
+
+    _, out, summary = benchmark
+    kept = learning_curve_data(summary)
+    assert sorted(kept["learners"]) == ["ppo-scratch", "sac-residual"]
+    for entry in kept["learners"].values():
+        assert entry["runs"] == 2 and entry["learning_curve"]["timesteps"][-1] == 64
+    fig = plot_learning_curves(kept, tmp_path / "redrawn.png")
+    assert (tmp_path / "redrawn.png").read_bytes() == (out / "learning_curves.png").read_bytes()
+    assert fig.axes[0].get_xlabel() == "training hops"
+
+
 def test_tmm_s_test_number_is_an_independent_episode_s(benchmark: tuple[Path, Path, dict]) -> None:
     from baselines.registry import make_policy
     from slip_env.hopper import SlipHopperEnv

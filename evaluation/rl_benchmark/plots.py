@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 from typing import Any
 
 from matplotlib.figure import Figure
+from matplotlib.ticker import FuncFormatter
 
 from slip_common.atomic_io import atomic_file
 
@@ -20,6 +22,11 @@ def learning_curve_data(summary: dict[str, Any]) -> dict[str, Any]:
                 for name, entry in summary["learners"].items() if entry.get("learning_curve")}
     return {"learners": learners,
             "tmm": {"validation_speed_rmse_m_per_s": summary["tmm"]["validation_speed_rmse_m_per_s"]}}
+
+
+def _two_and_five(value: float, _: int) -> str:
+    """A log axis's minor label at 2 and 5 x a power of ten only: every minor label crowds a short decade."""
+    return f"{value:g}" if value > 0 and round(value / 10 ** math.floor(math.log10(value))) in (2, 5) else ""
 
 
 def plot_learning_curves(summary: dict[str, Any], path: str | Path) -> Figure:
@@ -38,6 +45,8 @@ def plot_learning_curves(summary: dict[str, Any], path: str | Path) -> Figure:
         ax.fill_between(curve["timesteps"], curve["ci_low"], curve["ci_high"], color=line[0].get_color(), alpha=0.2)
     ax.axhline(summary["tmm"]["validation_speed_rmse_m_per_s"], color="k", ls="--", label="TMM")
     ax.set_yscale("log")  # a learner that falls is tens of times TMM's error: both must stay readable
+    ax.yaxis.set_major_formatter(FuncFormatter(lambda value, _: f"{value:g}"))  # 0.5, not 5 x 10^-1
+    ax.yaxis.set_minor_formatter(FuncFormatter(_two_and_five))
     ax.set_xlabel("training hops")
     ax.set_ylabel("validation speed RMSE (m/s, log)")
     ax.set_title("Learning curves on the validation profile (95 % CI bands)", fontsize=10)
