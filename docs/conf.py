@@ -42,7 +42,9 @@ exclude_patterns = ["_build", "scripts", "results/data", "results/templates", "T
 
 html_theme = "furo"
 html_title = f"slip-hopper {release}"
-html_static_path: list[str] = []
+# Only the stylesheet folder: the GIF beside it is an image of the pages, copied once by Sphinx as such.
+html_static_path = ["_static/css"]
+html_css_files = ["slip.css"]  # keeps tables and printed output inside the column (see the file)
 
 # The build runs offline, without intersphinx: these third-party names, which autodoc writes itself (base
 # classes, type aliases, annotations), have no inventory to link to.
