@@ -22,13 +22,12 @@ from typing import Any
 import gymnasium as gym
 
 from evaluation.robustness.robustness_config import (
-    RANDOM_WALK,
-    SCRIPTED_GROUND,
     UNDISTURBED,
     RobustnessFile,
     scripted_ground,
 )
 from evaluation.shared.cell_outcome import RESULT_COLUMNS, csv_text
+from evaluation.shared.disturbance_families import family_env_kwargs
 from evaluation.shared.grid_cell import GridCell, measure_cell
 from evaluation.shared.journal import Row
 
@@ -70,13 +69,8 @@ def disturbance_kwargs(config: RobustnessFile, disturbance: str, magnitude: floa
     kwargs = config.env_overrides
     if disturbance in config.robustness.mixes:
         kwargs.update(config.robustness.mixes[disturbance])
-    elif disturbance == RANDOM_WALK:
-        kwargs["terrain_step_std_m"] = magnitude
-        kwargs["terrain_model"] = "random_walk"
-    elif disturbance not in (UNDISTURBED, *SCRIPTED_GROUND):
-        kwargs[disturbance] = magnitude
-        if disturbance == "push_impulse_n_s":
-            kwargs["push_probability"] = config.robustness.push_probability
+    elif disturbance != UNDISTURBED:
+        kwargs.update(family_env_kwargs(disturbance, magnitude, config.robustness.push_probability))
     return kwargs
 
 

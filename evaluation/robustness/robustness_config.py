@@ -15,39 +15,33 @@ from pathlib import Path
 from typing import Any
 
 from evaluation.shared import grid_config
+from evaluation.shared.disturbance_families import (
+    CURB_DOWN,
+    CURB_UP,
+    DISTURBANCES,
+    MAGNITUDE_HIGH,
+    RANDOM_DISTURBANCES,
+    RANDOM_WALK,
+    SCRIPTED_GROUND,
+    STAIR_STEPS,
+    STAIRS,
+    scripted_ground,
+)
 from evaluation.shared.grid_config import GridFile, GridSection
 from slip_common.config import require
 from slip_env.config import load_hopper_config
-from slip_env.disturbances import DISTURBANCE_BOUNDS, FIELD_PRESETS
+from slip_env.disturbances import FIELD_PRESETS
 from slip_env.validation import MAX_SPEED_M_PER_S
 from slip_model.params import Integer, Real, Text, parameters
 
 #: The top-level sections a robustness YAML may hold.
 SECTIONS = ("robustness", "policy", "env")
-#: The random disturbances a sweep may vary: each is the env keyword of its magnitude (slip_env/disturbances.py).
-RANDOM_DISTURBANCES = (
-    "terrain_step_std_m",
-    "push_impulse_n_s",
-    "observation_noise_std",
-    "stiffness_error_std",
-    "touchdown_angle_error_std_deg",
-)
-#: Rolling ground: ``terrain_step_std_m`` with ``terrain_model: random_walk``, its std the magnitude (m).
-RANDOM_WALK = "random_walk_std_m"
-#: Scripted ground (``reset`` option ``ground_heights_m``), the magnitude a height (m): one persistent step
-#: down or up under landing ``scripted_step_hop + 1``, or five steps up, then five down, of that rise.
-CURB_DOWN, CURB_UP, STAIRS = "curb_down_m", "curb_up_m", "stairs_m"
-SCRIPTED_GROUND = (CURB_DOWN, CURB_UP, STAIRS)
-#: Every disturbance a sweep may vary, in report order.
-DISTURBANCES = (*RANDOM_DISTURBANCES, RANDOM_WALK, *SCRIPTED_GROUND)
-#: The largest magnitude of each disturbance.
-MAGNITUDE_HIGH: dict[str, float] = {
-    **{name: DISTURBANCE_BOUNDS[name][1] for name in RANDOM_DISTURBANCES},
-    RANDOM_WALK: DISTURBANCE_BOUNDS["terrain_step_std_m"][1],
-    CURB_DOWN: 0.3, CURB_UP: 0.3, STAIRS: 0.06,
-}
-#: Steps of a staircase each way.
-STAIR_STEPS = 5
+#: The disturbance families and their scripted grounds are :mod:`evaluation.shared.disturbance_families`'s
+#: (the robust RL track tests the same ones); re-exported here under their old names.
+__all__ = [
+    "CURB_DOWN", "CURB_UP", "DISTURBANCES", "MAGNITUDE_HIGH", "RANDOM_DISTURBANCES", "RANDOM_WALK",
+    "SCRIPTED_GROUND", "STAIRS", "STAIR_STEPS", "scripted_ground",
+]
 #: The grid's name of the undisturbed cells (magnitude 0 of every disturbance, run once).
 UNDISTURBED = "none"
 #: The one magnitude of a named disturbance mix (its cells set every keyword of the mix at once).
@@ -215,17 +209,3 @@ def load_robustness_file(path: str | Path | None, overrides: Mapping[str, Any] |
 def with_overrides(config: RobustnessFile, **overrides: Any) -> RobustnessFile:
     """``config`` with command-line values for ``robustness`` keys (``backend``, ``workers``, ...), checked."""
     return grid_config.with_grid_values(config, "robustness", **overrides)
-
-
-def scripted_ground(disturbance: str, magnitude: float, step_hop: int) -> tuple[float, ...] | None:
-    """The ``ground_heights_m`` reset option of a scripted-ground grid point (None for the others): the
-    nominal floor under the first ``step_hop`` landings, then the curb, or the staircase and back down."""
-    flat = (0.0,) * step_hop
-    if disturbance == CURB_DOWN:
-        return (*flat, -magnitude)
-    if disturbance == CURB_UP:
-        return (*flat, magnitude)
-    if disturbance == STAIRS:
-        up = tuple(magnitude * k for k in range(1, STAIR_STEPS + 1))
-        return (*flat, *up, *reversed(up[:-1]), 0.0)
-    return None

@@ -4,7 +4,7 @@ fall, settled tracking, largest magnitude held.
 
 Pure functions of the rows (:data:`evaluation.robustness.robustness_cells.ROBUSTNESS_COLUMNS`), so the
 markdown, the JSON and the figure all report the same numbers. The intervals and tests are SciPy's
-(:func:`scipy.stats.binomtest`): one audited implementation, not a hand-written formula.
+(:func:`scipy.stats.binomtest`), from :mod:`evaluation.shared.fall_statistics`.
 """
 
 from __future__ import annotations
@@ -14,45 +14,12 @@ from collections.abc import Sequence
 from typing import Any
 
 import numpy as np
-from scipy.stats import binomtest
 
 from evaluation.robustness.robustness_config import PAIRED_BASELINE, UNDISTURBED, RobustnessFile
+from evaluation.shared.fall_statistics import CONFIDENCE_LEVEL, mcnemar_exact, wilson_interval
 from evaluation.shared.journal import Row
 
-#: The confidence level of every interval the report gives.
-CONFIDENCE_LEVEL = 0.95
-
-
-def wilson_interval(falls: int, runs: int, confidence_level: float = CONFIDENCE_LEVEL) -> tuple[float, float]:
-    """The Wilson score interval (95 % by default) of a fall rate ``falls / runs``; (0, 1) without runs.
-
-    SciPy's ``binomtest(falls, runs).proportion_ci(method="wilson")``, its ends clipped to hold the rate
-    (at 0 or n falls the end is the rate itself, not its rounding). Why Wilson: unlike the normal (Wald)
-    interval it stays inside [0, 1] and is not empty at 0 or n falls, the usual outcome of a few seeds.
-    Raises ValueError naming ``falls`` or ``runs`` unless ``0 <= falls <= runs``.
-    """
-    if runs < 0 or not 0 <= falls <= max(runs, 0):
-        raise ValueError(f"wilson_interval: need 0 <= falls <= runs, got falls={falls}, runs={runs}")
-    if runs == 0:
-        return 0.0, 1.0
-    ci = binomtest(falls, runs).proportion_ci(confidence_level=confidence_level, method="wilson")
-    p = falls / runs
-    return min(max(0.0, float(ci.low)), p), max(min(1.0, float(ci.high)), p)
-
-
-def mcnemar_exact(b: int, c: int) -> float:
-    """The exact two-sided McNemar p-value of ``b`` and ``c`` discordant pairs: ``binomtest(b, b + c, 0.5)``.
-
-    ``b``: pairs where the policy fell and the baseline held; ``c``: the reverse. 1.0 without discordant
-    pairs (nothing tells them apart). Why exact: a few seeds give few discordant pairs, where the
-    chi-square approximation is poor. Raises ValueError naming ``b`` or ``c`` if negative.
-    """
-    if b < 0 or c < 0:
-        raise ValueError(f"mcnemar_exact: b and c must be >= 0, got b={b}, c={c}")
-    if b + c == 0:
-        return 1.0
-    return float(binomtest(b, b + c, 0.5).pvalue)
-
+__all__ = ["CONFIDENCE_LEVEL", "mcnemar_exact", "wilson_interval"]
 
 def _pair_key(row: Row) -> tuple[str, float, float, int]:
     return row["disturbance"], float(row["magnitude"]), float(row["speed_m_per_s"]), int(row["seed"])
