@@ -15,6 +15,8 @@ from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
+from agents.hop_history import ObservationConfig
+from agents.randomization import CurriculumConfig, RandomizationConfig
 from agents.residual import ResidualConfig, without_retired_keys
 from slip_common.config import (
     ConfigError,
@@ -101,6 +103,10 @@ class TrainingConfig:
     ``energy_cost_weight``: the env's key of that name (its ``reward_energy`` term) in the training and
     validation envs; None keeps the env's own (0: off), so a residual can be trained to trade tracking
     for actuator work.
+    ``eval_env``: ``SlipHopperEnv`` keywords of the validation env only (default none: the nominal robot on
+    flat ground), e.g. disturbances, so that a learner trained under randomisation is selected on a
+    disturbed validation episode (the same seed every evaluation, hence the same disturbances); checked
+    against the env's keys when the config is built.
     """
 
     target_speed_range_m_per_s: tuple[Real, Real] = (1.0, 15.0)
@@ -118,6 +124,7 @@ class TrainingConfig:
     max_wall_time_s: Real = 540.0
     reward_speed_scale_m_per_s: Real | None = None
     energy_cost_weight: Real | None = None
+    eval_env: dict[Text, Any] = dataclasses.field(default_factory=dict)
 
     def __post_init__(self) -> None:
         low, high = self.target_speed_range_m_per_s
@@ -136,6 +143,13 @@ class TrainingConfig:
                 "reward_speed_scale_m_per_s must be > 0 or null (the env's own)")
         require(self.energy_cost_weight is None or self.energy_cost_weight >= 0,
                 "energy_cost_weight must be >= 0 or null (the env's own)")
+        if self.eval_env:
+            from slip_env.config import load_hopper_config
+
+            try:
+                load_hopper_config(None, dict(self.eval_env))
+            except ValueError as exc:
+                raise ConfigError(f"training.eval_env: {exc}") from None
 
 
 @parameters
@@ -242,7 +256,11 @@ class SACConfig:
 
 @parameters
 class ResidualTrainingConfig:
-    """The whole of a training config (``configs/ppo_residual.yaml`` and the other learners')."""
+    """The whole of a training config (``configs/ppo_residual.yaml`` and the other learners').
+
+    ``randomization``, ``curriculum`` (:mod:`agents.randomization`) and ``observation``
+    (:mod:`agents.hop_history`) are the robust track's sections, all off by default.
+    """
 
     residual: ResidualConfig = dataclasses.field(default_factory=ResidualConfig)
     ppo: PPOConfig = dataclasses.field(default_factory=PPOConfig)
@@ -250,8 +268,21 @@ class ResidualTrainingConfig:
     learner: LearnerConfig = dataclasses.field(default_factory=LearnerConfig)
     sac: SACConfig = dataclasses.field(default_factory=SACConfig)
     robots: RobotFamilyConfig = dataclasses.field(default_factory=RobotFamilyConfig)
+    randomization: RandomizationConfig = dataclasses.field(default_factory=RandomizationConfig)
+    curriculum: CurriculumConfig = dataclasses.field(default_factory=CurriculumConfig)
+    observation: ObservationConfig = dataclasses.field(default_factory=ObservationConfig)
 
     def __post_init__(self) -> None:
+        randomization, training = self.randomization, self.training
+        for key, fraction in (("mass_scale", "randomize_mass_fraction"),
+                              ("friction_scale", "randomize_friction_fraction"),
+                              ("leg_length_scale", "randomize_leg_length_fraction")):
+            require(not (getattr(randomization, key) and getattr(training, fraction) > 0),
+                    f"randomization.{key} and training.{fraction} both draw the same factor: set one of them")
+        require(not (randomization.leg_length_scale and self.robots.leg_rest_length_range_m),
+                "randomization.leg_length_scale and robots.leg_rest_length_range_m both draw the leg: set one of them")
+        require(not (self.curriculum.enabled and not randomization.enabled),
+                "curriculum.enabled needs a randomization key on (it scales the randomisation's magnitudes)")
         require(not (self.robots.leg_rest_length_range_m and self.training.randomize_leg_length_fraction > 0),
                 "robots.leg_rest_length_range_m and training.randomize_leg_length_fraction both draw the leg: "
                 "set one of them")

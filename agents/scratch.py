@@ -18,6 +18,7 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
+from agents.hop_history import HopFeatures, ObservationConfig
 from agents.residual import OBSERVATION_SCALES
 from baselines.protocol import Policy, require_si_actions
 from slip_common.config import ConfigError
@@ -53,22 +54,41 @@ class ScratchPolicy(Policy):
     """A from-scratch model as a policy of the SI env: base observation -> SI action.
 
     The model's normalised action maps to SI over the SI bounds of the env it drives (the training
-    env's, for the same hopper config), as ``normalize_actions=True`` maps it.
+    env's, for the same hopper config), as ``normalize_actions=True`` maps it. ``observation``: the model's
+    recorded :class:`agents.hop_history.ObservationConfig`, built as for
+    :class:`agents.residual_policy.ResidualPolicy` (``observe_hop`` included).
     """
 
     name = "ppo-scratch"
 
-    def __init__(self, model: Any, si_low: np.ndarray, si_high: np.ndarray) -> None:
+    def __init__(self, model: Any, si_low: np.ndarray, si_high: np.ndarray,
+                 observation: ObservationConfig | None = None) -> None:
         self.model = model
         self.si_low = np.asarray(si_low, dtype=np.float64)
         self.si_high = np.asarray(si_high, dtype=np.float64)
+        self.observation = observation if observation is not None else ObservationConfig()
+        self.features = (HopFeatures(self.observation, len(SCRATCH_OBSERVATION_NAMES)) if self.observation.enabled
+                         else None)
+        self._awaiting_info = False
 
     def reset(self) -> None:
-        pass
+        if self.features is not None:
+            self.features.reset()
+        self._awaiting_info = False
+
+    def observe_hop(self, info: dict[str, Any]) -> None:
+        """Take the ``info`` of the hop just made (the controller quantities of ``observation``; else nothing)."""
+        if self.features is not None:
+            self.features.observe_info(info)
+        self._awaiting_info = False
 
     def act(self, observation: np.ndarray, deterministic: bool = True) -> np.ndarray:
-        unit, _ = self.model.predict(scratch_observation(observation), deterministic=deterministic)
+        from agents.residual_policy import hop_features, remember_hop
+
+        inner = scratch_observation(observation)
+        unit, _ = self.model.predict(hop_features(self, inner), deterministic=deterministic)
         unit = np.clip(np.asarray(unit, dtype=np.float64).reshape(2), -1.0, 1.0)
+        remember_hop(self, inner, unit)
         return (self.si_low + (unit + 1.0) * 0.5 * (self.si_high - self.si_low)).astype(np.float32)
 
 
@@ -101,6 +121,9 @@ def load_scratch_policy(model_path: str | Path | None = None, env: Any = None, g
         require_si_actions(env, "the from-scratch policy")
     recorded = zip_config(path)
     algorithm = recorded.learner.algorithm if recorded is not None else "ppo"
+    if recorded is not None and recorded.learner.action != "scratch":
+        raise ValueError(f"{path} is a residual model (learner.action: {recorded.learner.action}): load it as "
+                         "ppo-residual")
     model = algorithm_class(algorithm).load(path, device="cpu")
     low, high = _si_bounds(env)
-    return ScratchPolicy(model, low, high)
+    return ScratchPolicy(model, low, high, recorded.observation if recorded is not None else None)

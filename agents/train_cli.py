@@ -35,7 +35,8 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--no-progress", action="store_true")
     parser.add_argument("--verbose", type=int, default=0)
     parser.add_argument("--force", action="store_true", help="write into a previous training run's --out folder")
-    add_override_argument(parser, ("residual", "ppo", "training", "learner", "sac", "robots"))
+    add_override_argument(parser, ("residual", "ppo", "training", "learner", "sac", "robots", "randomization",
+                                   "curriculum", "observation"))
 
 
 def _run_seeds(args: argparse.Namespace, config: ResidualTrainingConfig) -> int:

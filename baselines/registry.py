@@ -25,6 +25,7 @@ LEARNED_POLICIES: dict[str, str] = {
     "ppo-scratch": "agents.scratch:load_scratch_policy",
     "sac-residual": "agents.residual_policy:load_sac_residual_policy",
     "ppo-generalist": "agents.residual_policy:load_generalist_policy",
+    "ppo-robust": "agents.residual_policy:load_robust_policy",
 }
 
 

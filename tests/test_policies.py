@@ -108,7 +108,7 @@ def test_closed_form_policies_are_one_class_named_by_their_model() -> None:
         policy = make_policy(name)
         assert isinstance(policy, ClosedFormPolicy) and policy.name == name and isinstance(policy, Policy)
     assert known_policies() == (*POLICIES, "ppo-residual", "ppo-scratch", "sac-residual", "ppo-generalist",
-                                "predictive-sampling")
+                                "ppo-robust", "predictive-sampling")
     with pytest.raises(ValueError, match="unknown closed-form model 'tmx'"):
         ClosedFormPolicy("tmx")
 

@@ -11,6 +11,7 @@ import dataclasses
 import hashlib
 import json
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
@@ -22,18 +23,24 @@ from slip_common.atomic_io import atomic_write_text
 @dataclasses.dataclass(frozen=True)
 class EpisodeTask:
     """``policy`` (a registry name) with ``model_path`` (None for TMM) on ``profile`` from ``reset(seed)``;
-    ``action_set`` the ``predictive-sampling`` oracle's candidate set (None for every other policy)."""
+    ``action_set`` the ``predictive-sampling`` oracle's candidate set (None for every other policy);
+    ``env_kwargs`` ``SlipHopperEnv`` keywords of the episode's env (none: the nominal robot on flat ground; the
+    robust track's validation episode has its learners' ``training.eval_env``)."""
 
     policy: str
     model_path: str | None
     profile: str
     seed: int
     action_set: str | None = None
+    env_kwargs: tuple[tuple[str, Any], ...] = ()
 
     def fingerprint(self) -> str:
-        """SHA-256 of everything the episode depends on: policy, model file, code, profile, seed, action set."""
+        """SHA-256 of everything the episode depends on: policy, model file, code, profile, seed, action set, and
+        the env keywords when any (an episode without them keeps the fingerprint it had before they existed)."""
         parts = {**fingerprint_parts(self.policy, None, self.model_path), "profile": self.profile, "seed": self.seed,
                  "action_set": self.action_set}
+        if self.env_kwargs:
+            parts["env_kwargs"] = [list(pair) for pair in self.env_kwargs]
         return hashlib.sha256(json.dumps(parts, sort_keys=True, default=repr).encode()).hexdigest()
 
 
@@ -61,7 +68,7 @@ def run_episode_task(task: EpisodeTask) -> EpisodeResult:
     from evaluation.shared.metrics import load_metrics
     from slip_env.profiles import make_profile
 
-    env = gym.make("SlipHopper-v0")
+    env = gym.make("SlipHopper-v0", **dict(task.env_kwargs))
     profile = make_profile(task.profile)
     try:
         options = {"action_set": task.action_set} if task.action_set is not None else {}

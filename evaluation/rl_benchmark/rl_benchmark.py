@@ -48,6 +48,8 @@ from slip_common.config import ConfigError, default_config_path
 from slip_common.task_backends import make_backend
 
 DEFAULT_CONFIG = default_config_path("rl_benchmark.yaml")
+#: The robust track's config (``--robust``): :mod:`evaluation.rl_benchmark.robust_track`.
+ROBUST_CONFIG = default_config_path("rl_benchmark_robust.yaml")
 #: The registry name of the oracle the headroom is measured against (:mod:`baselines.predictive_sampling`).
 ORACLE = "predictive-sampling"
 #: The marker kind of the training folder beside ``--out``.
@@ -189,7 +191,7 @@ def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Pat
     by_task = {dataclasses.astuple(t): results[t.fingerprint()] for t in tasks}  # fingerprints: cached digests
 
     def result(policy: str, model: str | None, profile: str, seed: int, action_set: str | None = None) -> EpisodeResult:
-        return by_task[(policy, model, profile, seed, action_set)]
+        return by_task[(policy, model, profile, seed, action_set, ())]
 
     validation = result("tmm", None, "validation", eval_seed)
     tmm_episodes = {(p, s): result("tmm", None, p, s) for p in benchmark.profiles for s in benchmark.test_seeds}
@@ -258,6 +260,9 @@ def run_benchmark(benchmark: BenchmarkConfig, benchmark_path: Path, out_dir: Pat
 def configure_parser(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--config", type=Path, default=None, help=f"benchmark YAML (default: {DEFAULT_CONFIG})")
     parser.add_argument("--quick", action="store_true", help="the config's quick section: 2 seeds, a small budget")
+    parser.add_argument("--robust", action="store_true",
+                        help=f"the robust track (--config {ROBUST_CONFIG}; any config with a robust_track section is "
+                             "one): learners trained under randomisation, held-out disturbance tests")
     parser.add_argument("--backend", choices=("local", "ray"), default=None, help="override the config's backend")
     parser.add_argument("--ray-address", default=None, help="Ray cluster to join (private network only)")
     parser.add_argument("--workers", type=int, default=None,
@@ -268,8 +273,42 @@ def configure_parser(parser: argparse.ArgumentParser) -> None:
                         help="reuse the finished runs and episodes in <out>.training and replace the report")
 
 
+def _is_robust_track(path: Path) -> bool:
+    """Whether ``path`` is a robust-track config (it has a ``robust_track`` section)."""
+    from slip_common.config import load_yaml
+
+    data = load_yaml(path)
+    return isinstance(data, dict) and "robust_track" in data
+
+
+def run_robust(args: argparse.Namespace, path: Path) -> int:
+    """The robust track's command (:mod:`evaluation.rl_benchmark.robust_track`)."""
+    from evaluation.rl_benchmark.robust_config import load_robust_track, with_track_values
+    from evaluation.rl_benchmark.robust_report import condition_table
+    from evaluation.rl_benchmark.robust_track import run_robust_track
+
+    config = load_robust_track(path, quick=args.quick)
+    overrides = {key: value for key, value in (("backend", args.backend), ("ray_address", args.ray_address),
+                                               ("workers", args.workers)) if value is not None}
+    if overrides:
+        config = with_track_values(config, **overrides)
+    default_out = Path("reports") / ("rl-benchmark-robust-quick" if args.quick else "rl-benchmark-robust")
+    out = args.out if args.out is not None else default_out
+    started = time.perf_counter()
+    summary = run_robust_track(config, out, resume=args.resume, quick=args.quick)
+    print(f"wrote {out / 'report.md'} in {time.perf_counter() - started:.0f} s\n")
+    print(condition_table(summary, only_top=True))
+    return 0
+
+
 def run(args: argparse.Namespace) -> int:
+    if args.robust:
+        if args.config is not None and not _is_robust_track(args.config):
+            raise ConfigError(f"--robust runs a robust-track config; {args.config} has no robust_track section")
+        return run_robust(args, args.config if args.config is not None else ROBUST_CONFIG)
     path = args.config if args.config is not None else DEFAULT_CONFIG
+    if _is_robust_track(Path(path)):
+        return run_robust(args, Path(path))
     benchmark = load_benchmark_config(path, quick=args.quick)
     overrides = {key: value for key, value in (("backend", args.backend), ("ray_address", args.ray_address),
                                                ("workers", args.workers)) if value is not None}

@@ -83,6 +83,8 @@ def run_episode(
         apex_speed = float(observation[FORWARD_SPEED])
         action, _ = policy.predict(observation, deterministic=True)
         observation, reward, terminated, truncated, info = env.step(action)
+        if hasattr(policy, "observe_hop"):
+            policy.observe_hop(info)  # a learner that sees the controller's floor estimate (agents.hop_history)
         applied_angle = float(info["commanded_touchdown_angle"])
         row = {name: float(info[name]) for name in LOG_COLUMNS if name in info and name != "action_clipped"}
         row["action_clipped"] = float(bool(info["action_clipped"]))
