@@ -23,7 +23,7 @@ touchdown's time less the planned one, + = late): what a blind robot knows of th
 
 A policy that uses them needs the ``info`` of every hop: :meth:`HopFeatures.observe_info`, which the
 evaluation's episode loop calls through the policy's ``observe_hop(info)``
-(:func:`evaluation.shared.episode.run_episode`).
+(``evaluation.shared.episode.run_episode``).
 """
 
 from __future__ import annotations
@@ -40,8 +40,9 @@ from slip_model.params import Flag, Integer, parameters
 
 #: The longest history a learner may see (hops).
 MAX_HISTORY_HOPS = 8
-#: Reference scales of the controller quantities: a few cm of floor, a couple of hundredths of a second.
+#: Reference scale of the floor estimate (m): a few cm of floor are of order one.
 GROUND_ESTIMATE_SCALE_M = 0.1
+#: Reference scale of the touchdown timing error (s): a couple of hundredths of a second are of order one.
 TIMING_ERROR_SCALE_S = 0.02
 #: The ``info`` keys of the controller quantities (:mod:`slip_env.hop_record`).
 GROUND_ESTIMATE_KEY = "ground_estimate_m"
