@@ -39,6 +39,19 @@ class StopOnWallTime(BaseCallback):
         return time.perf_counter() - self.started < self.seconds
 
 
+class LogCurriculum(BaseCallback):
+    """Logs the training envs' mean curriculum level (``curriculum/scale``, :mod:`agents.randomization`) at the
+    end of each rollout, so the TensorBoard logs show when the magnitudes rose."""
+
+    def _on_step(self) -> bool:
+        return True
+
+    def _on_rollout_end(self) -> None:
+        levels = [level for level in self.training_env.get_attr("curriculum_scale") if level is not None]
+        if levels:
+            self.logger.record("curriculum/scale", float(np.mean(levels)))
+
+
 def _save_model_atomically(model: Any, path: Path, config: ResidualTrainingConfig | None = None) -> None:
     """Save ``model`` to ``path`` atomically, with ``config`` inside the zip (:data:`CONFIG_IN_ZIP`)."""
     with atomic_file(path) as partial:

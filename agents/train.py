@@ -45,6 +45,7 @@ import numpy as np
 
 from agents.callbacks import (
     RESUMABLE_CHANGES,
+    LogCurriculum,
     ResumableCheckpointCallback,
     ResumableEvalCallback,
     StopOnWallTime,
@@ -188,6 +189,7 @@ def train(
         ),
         StopOnWallTime(config.training.max_wall_time_s),
         StopOnEnvError(),
+        *((LogCurriculum(),) if config.curriculum.enabled else ()),
         *extra_callbacks,
     ])
     try:

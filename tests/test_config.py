@@ -126,6 +126,7 @@ def _loaders() -> dict[str, list[tuple[str, Callable[[Path], Any]]]]:
     from agents.config import load_training_config
     from baselines.policies import load_policy_config
     from evaluation.rl_benchmark.benchmark_config import load_benchmark_config
+    from evaluation.rl_benchmark.robust_config import load_robust_track
     from evaluation.robustness.robustness_config import load_robustness_file
     from evaluation.runs.config import load_evaluation_config
     from evaluation.sweep.sweep_config import load_sweep_file
@@ -134,7 +135,8 @@ def _loaders() -> dict[str, list[tuple[str, Callable[[Path], Any]]]]:
     def sections(load: Callable[[Path], Any], *names: str) -> list[tuple[str, Callable[[Path], Any]]]:
         return [(name, lambda path, name=name: getattr(load(path), name)) for name in names]
 
-    training = sections(load_training_config, "ppo", "sac", "learner", "training", "residual", "robots")
+    training = sections(load_training_config, "ppo", "sac", "learner", "training", "residual", "robots",
+                        "randomization", "curriculum", "observation")
     return {
         "paper.yaml": sections(load_paper_file, "strategy", "study"),
         "hopper.yaml": sections(load_hopper_config, "hopper", "controller", "env", "disturbances"),
@@ -143,6 +145,8 @@ def _loaders() -> dict[str, list[tuple[str, Callable[[Path], Any]]]]:
         "ppo_scratch.yaml": training,
         "sac_residual.yaml": training,
         "ppo_generalist.yaml": training,
+        "ppo_robust.yaml": training,
+        "ppo_scratch_robust.yaml": training,
         "sweep.yaml": sections(load_sweep_file, "sweep"),
         "generalist_validation_sweep.yaml": sections(load_sweep_file, "sweep"),
         "robustness.yaml": sections(load_robustness_file, "robustness"),
@@ -150,6 +154,8 @@ def _loaders() -> dict[str, list[tuple[str, Callable[[Path], Any]]]]:
         "robustness_blind.yaml": sections(load_robustness_file, "robustness"),
         "rl_benchmark.yaml": [("rl_benchmark", load_benchmark_config),
                               ("quick", lambda path: load_benchmark_config(path, quick=True))],
+        "rl_benchmark_robust.yaml": [("robust_track", lambda path: load_robust_track(path).track),
+                                     ("quick", lambda path: load_robust_track(path, quick=True).track)],
     }
 
 
