@@ -99,29 +99,61 @@ def _saved_model(config, path: Path) -> Path:
     return path
 
 
+class _LastObservation:
+    """Wraps the base env, keeping its last apex observation (what a policy on a plain env would be given)."""
+
+    @staticmethod
+    def around(env):
+        import gymnasium as gym
+
+        class Keep(gym.Wrapper):
+            last = None
+
+            def reset(self, **kwargs):
+                observation, info = self.env.reset(**kwargs)
+                self.last = observation
+                return observation, info
+
+            def step(self, action):
+                result = self.env.step(action)
+                self.last = result[0]
+                return result
+
+        return Keep(env)
+
+
 def _lockstep(policy, config, env_kwargs: dict, hops: int = 8) -> int:
-    """``policy`` on a plain env and its model on its training view of a twin env, from one seed: the same SI
-    actions reach both hoppers; returns the hops run."""
-    from agents.training_envs import _learner_view
+    """One env driven by the model through its training view (the learner's wrapper and the hop history); at each
+    apex the loaded ``policy``, given the plain apex observation, must feed its model exactly the view's
+    observation and command the SI action the view applied. Returns the hops run."""
+    from agents.hop_history import HopHistoryObservation
+    from agents.residual import TMMResidualWrapper
+    from agents.scratch import ScratchObservation
     from slip_env.hopper import SlipHopperEnv
 
-    base = SlipHopperEnv(**env_kwargs)
-    twin = SlipHopperEnv(normalize_actions=config.learner.action == "scratch", **env_kwargs)
-    view = _learner_view(twin, config)
-    observation, _ = base.reset(seed=5, options={"target_speed": 5.0})
+    scratch = config.learner.action == "scratch"
+    keep = _LastObservation.around(SlipHopperEnv(normalize_actions=scratch, **env_kwargs))
+    learner = ScratchObservation(keep) if scratch else TMMResidualWrapper(keep, config.residual)
+    view = HopHistoryObservation(learner, config.observation)
     features, _ = view.reset(seed=5, options={"target_speed": 5.0})
     policy.reset()
-    for hop in range(hops):
-        action, _ = policy.predict(observation, deterministic=True)
-        learner_action, _ = policy.model.predict(features, deterministic=True)
-        observation, _, terminated, _, info = base.step(action)
-        policy.observe_hop(info)
-        features, _, _, _, view_info = view.step(learner_action)
-        assert info["stiffness"] == view_info["stiffness"]
-        assert info["commanded_touchdown_angle"] == view_info["commanded_touchdown_angle"]
-        assert info["forward_speed"] == view_info["forward_speed"]
-        if terminated:
-            return hop + 1
+    fed = []
+    predict = policy.model.predict
+    policy.model.predict = lambda obs, deterministic=True: (fed.append(np.array(obs)), predict(
+        obs, deterministic=deterministic))[1]
+    try:
+        for hop in range(hops):
+            si_action, _ = policy.predict(keep.last, deterministic=True)
+            np.testing.assert_array_equal(fed[-1], features)  # the features its model was trained on
+            learner_action, _ = predict(features, deterministic=True)
+            features, _, terminated, _, info = view.step(learner_action)
+            policy.observe_hop(info)
+            assert info["stiffness"] == pytest.approx(float(si_action[0]), rel=1e-6)
+            assert info["commanded_touchdown_angle"] == pytest.approx(float(si_action[1]), rel=1e-6, abs=1e-7)
+            if terminated:
+                return hop + 1
+    finally:
+        policy.model.predict = predict
     return hops
 
 
