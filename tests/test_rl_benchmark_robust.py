@@ -138,7 +138,11 @@ def test_paired_runs_meet_the_same_disturbances_whatever_the_policy(configs_dir:
             measure_cell(cell, wrap=_Recorder(draws[row]))
         common = min(len(draws["tmm"]), len(draws["hmm"]))
         assert common >= 3
-        assert draws["tmm"][:common] == draws["hmm"][:common]
+        # The spring error's factor (realised / commanded spring: the same draw, up to the rounding of each
+        # policy's own command) and the aim's offset (the draw itself) hop by hop.
+        for (tmm_factor, tmm_angle), (hmm_factor, hmm_angle) in zip(draws["tmm"][:common], draws["hmm"][:common],
+                                                                     strict=True):
+            assert tmm_factor == pytest.approx(hmm_factor, rel=1e-12) and tmm_angle == hmm_angle
         factors = [factor for factor, _ in draws["tmm"][:common]]
         assert np.std(factors) > 0.01  # the spring error of field-harsh (20 %): real draws, not the identity
         per_seed.append(draws["tmm"][:3])

@@ -20,28 +20,31 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
-import threading
 import time
 import zipfile
 from pathlib import Path
 from typing import Any
 
 from agents.config import ResidualTrainingConfig, load_training_config, zip_config
-from agents.multi_seed import SeedOutcome, seed_runs, train_seeds
+from agents.multi_seed import seed_runs, train_seeds
 from agents.residual_policy import SHIPPED_MODELS, check_shipped_model, shipped_model_path
 from evaluation.rl_benchmark.benchmark_config import BenchmarkConfig, learner_config_path, load_benchmark_config
-from evaluation.rl_benchmark.episodes import EpisodeCache, EpisodeResult, EpisodeTask, run_episode_task
+from evaluation.rl_benchmark.episodes import EpisodeCache, EpisodeResult, EpisodeTask
 from evaluation.rl_benchmark.plots import plot_learning_curves, plot_ratios
 from evaluation.rl_benchmark.report import markdown_report
 from evaluation.rl_benchmark.statistics import METHOD
 from evaluation.rl_benchmark.summary import TrainedRun, oracle_summary, ratio_matrix, shipped_placement, summarise
+from evaluation.rl_benchmark.training_runs import (
+    _claim_training_dir,
+    _evaluate,
+    _trained_runs,
+    training_dir_for,
+)
 from slip_common.atomic_io import (
-    REPORT_MARKER,
     OutputError,
     atomic_directory,
     atomic_write_text,
     check_output_dir,
-    claim_output_dir,
     is_report,
 )
 from slip_common.config import ConfigError, default_config_path
@@ -52,24 +55,6 @@ DEFAULT_CONFIG = default_config_path("rl_benchmark.yaml")
 ROBUST_CONFIG = default_config_path("rl_benchmark_robust.yaml")
 #: The registry name of the oracle the headroom is measured against (:mod:`baselines.predictive_sampling`).
 ORACLE = "predictive-sampling"
-#: The marker kind of the training folder beside ``--out``.
-TRAINING_KIND = "rl-benchmark-training"
-
-
-def training_dir_for(out_dir: Path) -> Path:
-    """The folder beside ``out_dir`` that holds the benchmark's training runs and cached episodes."""
-    return out_dir.with_name(f"{out_dir.name}.training")
-
-
-def _claim_training_dir(path: Path, resume: bool) -> Path:
-    if path.exists() or path.is_symlink():
-        if not is_report(path) or json.loads((path / REPORT_MARKER).read_text()).get("kind") != TRAINING_KIND:
-            raise OutputError(f"{path} exists and is not an rl-benchmark training folder; refusing to use it")
-        if not resume:
-            raise OutputError(f"{path} holds the training runs of a previous rl-benchmark; pass --resume to reuse "
-                              "them (finished runs are reused, killed ones resumed) or choose another --out")
-        return path.resolve()
-    return claim_output_dir(path, kind=TRAINING_KIND)
 
 
 def learner_training_config(benchmark: BenchmarkConfig, benchmark_path: Path, learner: str) -> ResidualTrainingConfig:
@@ -87,43 +72,6 @@ def learner_training_config(benchmark: BenchmarkConfig, benchmark_path: Path, le
         training=dataclasses.replace(config.training, eval_every_steps=every, checkpoint_every_steps=every,
                                      max_wall_time_s=benchmark.max_wall_time_s),
     )
-
-
-def _evaluate(tasks: list[EpisodeTask], cache: EpisodeCache, backend: Any) -> dict[str, EpisodeResult]:
-    """Every task's result by fingerprint: cached ones reused, the others run on ``backend`` and cached."""
-    results: dict[str, EpisodeResult] = {}
-    pending: dict[str, EpisodeTask] = {}
-    for task in tasks:
-        fingerprint = task.fingerprint()
-        cached = cache.get(task, fingerprint)
-        if cached is not None:
-            results[fingerprint] = cached
-        else:
-            pending.setdefault(fingerprint, task)
-    lock = threading.Lock()
-
-    def finish(result: EpisodeResult) -> None:
-        with lock:
-            cache.add(result)
-            results[result.fingerprint] = result
-
-    backend.run(list(pending.values()), run_episode_task, finish)
-    return results
-
-
-def _trained_runs(learner: str, outcomes: list[SeedOutcome], training_dir: Path) -> list[TrainedRun]:
-    runs = []
-    for outcome in outcomes:
-        if outcome.status != "finished":
-            continue
-        run_dir = Path(outcome.run_dir).resolve()
-        if training_dir not in run_dir.parents or not is_report(run_dir):
-            raise OutputError(f"{run_dir} is not a run this benchmark trained; refusing to load its model")
-        best = run_dir / "best" / "best_model.zip"
-        model = best if best.is_file() else run_dir / "final_model.zip"
-        history = json.loads((run_dir / "eval" / "history.json").read_text())
-        runs.append(TrainedRun(learner, outcome.seed, str(run_dir), str(model), history))
-    return runs
 
 
 def shipped_learners(benchmark: BenchmarkConfig, trained: dict[str, list[TrainedRun]]) -> dict[str, Any]:

@@ -27,7 +27,6 @@ from typing import Any
 
 from agents.multi_seed import seed_runs, train_seeds
 from evaluation.rl_benchmark.episodes import EpisodeCache, EpisodeTask
-from evaluation.rl_benchmark.rl_benchmark import _claim_training_dir, _evaluate, _trained_runs, training_dir_for
 from evaluation.rl_benchmark.robust_cells import (
     ROBUST_COLUMNS,
     conditions,
@@ -45,6 +44,7 @@ from evaluation.rl_benchmark.robust_summary import (
     robustness_scores,
 )
 from evaluation.rl_benchmark.statistics import METHOD
+from evaluation.rl_benchmark.training_runs import _claim_training_dir, _evaluate, _trained_runs, training_dir_for
 from evaluation.shared.cell_runs import previous_report_rows, run_cells
 from evaluation.shared.journal import Row, format_rows
 from evaluation.shared.work_dirs import remove_cache
