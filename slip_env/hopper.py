@@ -143,8 +143,11 @@ class SlipHopperEnv(gym.Env):
     touchdown angle; the in-hop three-part controller (:mod:`slip_env.controller`) then swings the
     leg to that angle (absolute, whatever the body pitch) with the foot retracted, lands, holds the
     body pitch in stance with a hip torque, pushes along the leg while it rebounds to give back the
-    energy lost (holding the apex height at ``apex_height_target_m``), and the step returns at the
-    next apex. The spring-mass stance is checked against the exact SLIP integrator of
+    energy lost (holding the apex at the target height ``h*(v)``, below), and the step returns at the
+    next apex. ``h*(v) = max(apex_height_target_m, L0 + (apex_descent_ratio v)^2 / (2 g))`` at the hop's
+    target speed ``v`` (0.7 m up to 4.7 m/s, 1.63 m at 15 m/s): the apex rises with speed so that every
+    landing comes down at least ``apex_descent_ratio`` steep, and a floor the robot cannot see moves its
+    touchdown by a time that shrinks as the speed grows (:func:`slip_env.apex_target.apex_height_target_m`). The spring-mass stance is checked against the exact SLIP integrator of
     :mod:`slip_model.stance` by ``tests/test_env_physics.py``.
 
     ## Action Space
@@ -192,7 +195,7 @@ class SlipHopperEnv(gym.Env):
     - ``reward_sweep = reward_sweep_weight * clip(sweep_angle / (2 theta_max(v)), 0, 1)``: use of
       the sweep the paper allows at that speed (``theta_max`` 15 deg at 1 m/s rising to 30 deg by
       3 m/s, from the ``strategy`` section, ``configs/paper.yaml``).
-    - ``reward_height = reward_height_weight * exp(-((h - apex_height_target_m) / reward_height_scale_m)^2)``.
+    - ``reward_height = reward_height_weight * exp(-((h - h*(v)) / reward_height_scale_m)^2)``.
     - ``reward_alive = reward_alive_weight`` for a hop that did not end the episode.
     - ``reward_termination = -termination_penalty`` on a terminating hop, else 0.
     - ``reward_energy = -energy_cost_weight * (leg_positive_work_j + hip_positive_work_j) / (m g L0)``
@@ -204,7 +207,7 @@ class SlipHopperEnv(gym.Env):
     A terminated hop earns no speed, sweep, height or energy term. ``reward`` is the sum of the six.
 
     ## Starting State
-    At a flight apex: body at ``apex_height_target_m``, level and still in pitch, moving forward at
+    At a flight apex: body at the target height ``h*(v)`` of the first target speed, level and still in pitch, moving forward at
     the initial speed, leg at rest length aimed at the neutral-point angle ``min(asin(u Ts/(2 L0)),
     theta_max(u))`` (Ts = 0.2 s) and waiting ahead of it by the swing's retraction offset, as after
     the ascent of a hop. Without options the episode's target speed is uniform in

@@ -1,0 +1,85 @@
+"""Falls and the apex held, per policy and constant target speed: the settled apex heights (after hop 8, of
+the runs that held) as a fraction of the target ``h*(v)`` (``slip_env.apex_target``), 5th / 50th / 95th
+percentile, and the fall causes.
+
+    python benchmarks/apex_hold.py                                          # TMM, flat, 1-15 m/s
+    python benchmarks/apex_hold.py --policies tmm,hmm --speeds 13,15 --seeds 40 --first-seed 2000 \\
+        --env '{"terrain_step_std_m": 0.02}'
+
+``--env`` takes ``SlipHopperEnv`` keywords as JSON (the ground, other disturbances, controller keys).
+"""
+
+from __future__ import annotations
+
+import argparse
+import collections
+import json
+import multiprocessing
+import time
+
+import numpy as np
+
+#: Apexes before this hop are the run's start (left out of the settled percentiles).
+SETTLED_FROM_HOP = 8
+
+
+def run_one(job: tuple[str, float, int, int, dict]) -> tuple[str, float, str | None, list[float]]:
+    """``(policy, speed m/s, termination or None, apex heights / target)`` of one run."""
+    policy_name, speed, seed, hops, env_kwargs = job
+    import gymnasium as gym
+
+    import slip_env  # noqa: F401
+    from baselines.registry import make_policy
+    from slip_env.apex_target import apex_height_target_m
+    from slip_env.profiles import ConstantProfile
+
+    env = gym.make("SlipHopper-v0", **env_kwargs)
+    policy = make_policy(policy_name, env)
+    observation, _ = env.reset(seed=seed, options={"speed_profile": ConstantProfile(speed, hops)})
+    policy.reset()
+    config = env.unwrapped.config
+    target_m = apex_height_target_m(config.env, config.hopper, speed)
+    ratios = []
+    while True:
+        action, _ = policy.predict(observation, deterministic=True)
+        observation, _, terminated, truncated, info = env.step(action)
+        ratios.append(float(info["apex_height"]) / target_m)
+        if terminated or truncated:
+            env.close()
+            return policy_name, speed, info["termination"] if terminated else None, ratios
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--policies", default="tmm")
+    parser.add_argument("--speeds", default="1,3,5,7,9,11,13,15", help="constant target speeds, m/s")
+    parser.add_argument("--seeds", type=int, default=4)
+    parser.add_argument("--first-seed", type=int, default=300)
+    parser.add_argument("--hops", type=int, default=30)
+    parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--env", default="{}", help='SlipHopperEnv keywords of every run, as JSON: \'{"k": v}\'')
+    args = parser.parse_args()
+    policies = args.policies.split(",")
+    speeds = [float(s) for s in args.speeds.split(",")]
+    env_kwargs = json.loads(args.env)
+    jobs = [(p, s, seed, args.hops, env_kwargs) for p in policies for s in speeds
+            for seed in range(args.first_seed, args.first_seed + args.seeds)]
+    started = time.perf_counter()
+    with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
+        results = pool.map(run_one, jobs, chunksize=2)
+    print(f"env {env_kwargs}; seeds {args.first_seed}-{args.first_seed + args.seeds - 1}, {args.hops} hops")
+    print("| policy | speed (m/s) | falls | causes | settled apex / target, p5 / p50 / p95 |")
+    print("|---|---|---|---|---|")
+    for policy in policies:
+        for speed in speeds:
+            rows = [r for r in results if r[0] == policy and r[1] == speed]
+            causes = collections.Counter(r[2] for r in rows if r[2])
+            settled = [x for r in rows if not r[2] for x in r[3][SETTLED_FROM_HOP:]]
+            cells = " / ".join(f"{q:.3f}" for q in np.percentile(settled, [5, 50, 95])) if settled else "-"
+            print(f"| {policy} | {speed:g} | {sum(causes.values())} of {len(rows)} | "
+                  f"{', '.join(f'{k} {n}' for k, n in sorted(causes.items())) or '-'} | {cells} |")
+    print(f"{len(jobs)} runs in {time.perf_counter() - started:.0f} s")
+
+
+if __name__ == "__main__":
+    main()
