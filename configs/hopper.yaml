@@ -36,7 +36,7 @@ controller:
   retraction_speed_ratio: 1.0      # swing-leg retraction: 1 = foot ground speed zero at touchdown
   retraction_offset_max_rad: 0.45  # the leg waits at most this far ahead of the touchdown angle
   retraction_time_s: 0.06          # nominal run-up of the retraction (offset = rate * time / 2)
-  pitch_kp_n_m_per_rad: 300.0       # on pitch - pitch_0 (see controller.py); Kd on H / I_body
+  pitch_kp_n_m_per_rad: 300.0       # on pitch - pitch_0 (slip_env/controller/stance.py); Kd on H / I_body
   pitch_kd_n_m_s_per_rad: 100.0
   pitch_torque_max_n_m: 200.0
   leg_servo_kp_n_per_m: 200000.0

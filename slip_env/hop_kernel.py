@@ -5,16 +5,19 @@ three-part controller's laws (:mod:`slip_env.controller`) without coming back to
 hop is over, a video frame is due, or the next steps need another timestep (``m.opt.timestep`` is a
 struct field the compiled code cannot reach; a hop changes it at a handful of phase boundaries).
 It returns a code saying which (:data:`HOP_DONE`, :data:`HOP_FRAME`, :data:`HOP_SET_TIMESTEP`);
-the hop's whole state is in a :data:`HOP_STATE` record, so the caller does what the code asks and
-calls it again, and it resumes where it stopped (``resume``).
+the hop's whole state is in a :data:`~slip_env.hop_state.HOP_STATE` record, so the caller does what the
+code asks and calls it again, and it resumes where it stopped (``resume``). Everything the loop reads and
+writes comes in one bundle, a :class:`~slip_env.hop_state.HopWorkspace` (:mod:`slip_env.hop_state`, with
+:func:`~slip_env.hop_state.start_hop`).
 
 Steps: far from any event the loop advances one control period at ``flight_timestep_s`` (``nstep``
 physics steps); near touchdown (the foot closer to the floor than it can travel in a period), during
 the soft landing (a few steps per update), in stance (every step, so that contact, dropouts and
-liftoff are seen at every step) and before the apex (the ballistic time to it under 1.5 periods) it
-steps at ``timestep_s``. Events are therefore located to one stance step; the slow checks (slip,
-termination) run once per control period. Contact is the foot's contact sensor (the contacts MuJoCo
-found in the step, as ``d.ncon`` counts them: the foot and the floor are the only colliding geoms).
+liftoff are seen at every step) and before the apex (the ballistic time to it under
+:data:`LOOKAHEAD_INTERVALS` periods) it steps at ``timestep_s``. Events are therefore located to one stance
+step; the slow checks (slip, termination) run once per control period. Contact is the foot's contact
+sensor (the contacts MuJoCo found in the step, as ``d.ncon`` counts them: the foot and the floor are the
+only colliding geoms).
 The clock is kept here as MuJoCo keeps ``d.time`` (``time += timestep`` each step).
 """
 
@@ -22,19 +25,40 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
+from slip_common.deprecation import moved_names
 from slip_env import controller as law
-from slip_env import hop_loads, hop_record, mujoco_native
+from slip_env import hop_loads, hop_record, hop_state, liftoff, mujoco_native
 from slip_env.controller import ASCENT, COMPRESSION, DESCENT, LOADED_COMPRESSION_M, REBOUND
+from slip_env.controller.numerics import SOURCES as LAW_SOURCES
 from slip_env.hop_loads import accumulate_loads, record_hop_work, record_stance_loads, reset_loads
-from slip_env.hop_record import MEASUREMENT_FIELDS, TERMINATION_CODES, initial_values
+from slip_env.hop_record import TERMINATION_CODES
+from slip_env.hop_state import (
+    RESUME_FINISHED,
+    RESUME_FLIGHT_ADVANCE,
+    RESUME_STANCE,
+    RESUME_START,
+    RESUME_TOP,
+    HopWorkspace,
+)
+from slip_env.liftoff import liftoff_reset, liftoff_update
 from slip_env.mujoco_native import MujocoViews, mj_step
 from slip_model.numba_cache import drop_stale_cache
 
 #: Update interval of the soft-landing servo in the last ``landing_window_s`` before touchdown, s.
 LANDING_UPDATE_S = 1e-4
+#: The flight advances a whole control period (and the soft landing one :data:`LANDING_UPDATE_S`) while the
+#: foot is farther from the floor than it can close in this many of them, and, in the ascent, while the
+#: ballistic time to the apex is longer: an event is then at least that far off.
+LOOKAHEAD_INTERVALS = 1.5
+#: ... plus this clearance (m) for a whole control period at the flight step ...
+FAR_CLEARANCE_MARGIN_M = 0.002
+#: ... and this one (m) for a soft-landing update of several stance steps; nearer, single steps.
+LANDING_CLEARANCE_MARGIN_M = 5e-4
+#: The next control update is due this many stance steps before a whole period is over, so that the clock's
+#: rounding cannot push it a step late.
+UPDATE_EARLY_STEPS = 0.5
 
 #: Kernel return code: the hop is over.
 HOP_DONE = 0
@@ -43,129 +67,11 @@ HOP_FRAME = 1
 #: Kernel return code: set ``m.opt.timestep`` to the record's ``requested_timestep_s``, then call again.
 HOP_SET_TIMESTEP = 2
 
-# Where the kernel goes on when called: the hop's start; the top of a control pass; the flight
-# advance already planned; the stance steps; nowhere (the hop is over, a last frame was due).
-RESUME_START, RESUME_TOP, RESUME_FLIGHT_ADVANCE, RESUME_STANCE, RESUME_FINISHED = 0, 1, 2, 3, 4
-
 #: The hop's ``termination`` codes (0 = none; the names by code: :data:`slip_env.hop_record.TERMINATION_NAMES`).
 NO_TERMINATION = 0
 UNSTABLE, FALL_HEIGHT, FALL_PITCH, NO_APEX, FOOT_SLIP = (
     TERMINATION_CODES[name] for name in ("unstable", "fall_height", "fall_pitch", "no_apex", "foot_slip")
 )
-
-#: Fixed per env: the loop's step sizes and thresholds, and where the foot and its sensor are.
-LOOP_PARAMS = np.dtype(
-    [
-        ("stance_timestep_s", "f8"),
-        ("flight_timestep_s", "f8"),
-        ("steps_per_period", "i8"),
-        ("period_s", "f8"),
-        ("landing_steps", "i8"),
-        ("foot_geom", "i8"),
-        ("foot_radius_m", "f8"),
-        ("contact_sensor", "i8"),
-        ("grf_sensor", "i8"),
-        ("weight_n", "f8"),
-        ("impact_window_s", "f8"),
-        ("fall_height_m", "f8"),
-        ("fall_pitch_rad", "f8"),
-        ("foot_slip_max_m", "f8"),
-        ("apex_time_cap_s", "f8"),
-    ]
-)
-
-#: One hop: its command, the loop's place and clock, the stance's running values, and the
-#: measurements (declared in :data:`slip_env.hop_record.MEASUREMENTS`, with their initial values;
-#: ``termination`` a code of :data:`slip_env.hop_record.TERMINATION_NAMES`).
-HOP_STATE = np.dtype(
-    [
-        # the command and the hop's inputs
-        ("stiffness_n_per_m", "f8"),
-        ("touchdown_angle_rad", "f8"),
-        ("apex_height_error_m", "f8"),
-        # the world (slip_env.disturbances): the floor's height this hop, and a push of the body
-        # (impulse N s along x at the first step that starts at or after push_time_s; inf = none)
-        ("ground_height_m", "f8"),
-        ("push_time_s", "f8"),
-        ("push_impulse_n_s", "f8"),
-        # the loop
-        ("resume", "i8"),
-        ("phase", "i8"),
-        ("period_due", "?"),
-        ("pending_steps", "i8"),
-        ("time_s", "f8"),
-        ("start_time_s", "f8"),
-        ("next_update_s", "f8"),
-        ("current_timestep_s", "f8"),
-        ("requested_timestep_s", "f8"),
-        ("frame_period_s", "f8"),
-        ("next_frame_s", "f8"),
-        ("physics_steps", "i8"),
-        # the stance
-        ("touchdown_time_s", "f8"),
-        ("touchdown_foot_x_m", "f8"),
-        ("touchdown_leg_angle_rad", "f8"),
-        ("stance_steps_without_contact", "i8"),
-        ("running_max_compression_m", "f8"),
-        ("running_peak_force_n", "f8"),
-        ("running_max_slip_m", "f8"),
-        # the hop's loads and work (slip_env.hop_loads), from the apex it started at
-        ("start_x_m", "f8"),
-        ("first_contact_time_s", "f8"),
-        ("running_peak_vertical_grf_n", "f8"),
-        ("running_peak_horizontal_grf_n", "f8"),
-        ("running_impact_n", "f8"),
-        ("running_vertical_impulse_n_s", "f8"),
-        ("running_horizontal_impulse_n_s", "f8"),
-        ("running_leg_positive_work_j", "f8"),
-        ("running_leg_negative_work_j", "f8"),
-        ("running_hip_positive_work_j", "f8"),
-        ("running_hip_negative_work_j", "f8"),
-        ("running_damping_work_j", "f8"),
-        # the measurements
-        *MEASUREMENT_FIELDS,
-    ]
-)
-
-
-#: A hop record before the hop: every measurement at its initial value, every other field 0.
-_INITIAL_HOP = initial_values(HOP_STATE)
-
-
-def start_hop(
-    hop: np.ndarray,
-    stiffness_n_per_m: float,
-    touchdown_angle_rad: float,
-    apex_height_error_m: float,
-    time_s: float,
-    timestep_s: float,
-    frame_period_s: float | None,
-    ground_height_m: float = 0.0,
-    push_time_s: float = math.inf,
-    push_impulse_n_s: float = 0.0,
-) -> None:
-    """Set the one-row :data:`HOP_STATE` array ``hop`` for a hop from the apex at ``time_s`` (MuJoCo's
-    clock) with the model at ``timestep_s``; frames every ``frame_period_s`` (None = none).
-
-    ``ground_height_m``: where the floor is this hop (the caller has moved it there); falls and the
-    apex height are measured from it. ``push_impulse_n_s`` (signed, along x) is applied to the torso in
-    the first physics step that starts at or after ``push_time_s`` (MuJoCo's clock; inf = no push)."""
-    hop[0] = _INITIAL_HOP
-    h = hop[0]
-    h["stiffness_n_per_m"] = stiffness_n_per_m
-    h["touchdown_angle_rad"] = touchdown_angle_rad
-    h["apex_height_error_m"] = apex_height_error_m
-    h["ground_height_m"] = ground_height_m
-    h["push_time_s"] = push_time_s
-    h["push_impulse_n_s"] = push_impulse_n_s
-    h["resume"] = RESUME_START
-    h["phase"] = DESCENT
-    h["time_s"] = h["start_time_s"] = time_s
-    h["next_update_s"] = -math.inf
-    h["current_timestep_s"] = timestep_s
-    h["frame_period_s"] = frame_period_s if frame_period_s else math.inf
-    h["next_frame_s"] = time_s if frame_period_s else math.inf
-
 
 @njit(cache=True)
 def has_unstable_warning(v: MujocoViews) -> bool:
@@ -184,9 +90,15 @@ def state_is_finite(v: MujocoViews) -> bool:
 
 
 @njit(cache=True)
+def blown_up(v: MujocoViews) -> bool:
+    """Whether the state is beyond use: a MuJoCo instability warning or a non-finite position or velocity."""
+    return has_unstable_warning(v) or not state_is_finite(v)
+
+
+@njit(cache=True)
 def termination(p, lp, h, v: MujocoViews) -> int:
     """The hop's termination code now (:data:`NO_TERMINATION` while it may go on)."""
-    if has_unstable_warning(v) or not state_is_finite(v):
+    if blown_up(v):
         return UNSTABLE
     if v.qpos[p.qpos_z] - h.ground_height_m < lp.fall_height_m:
         return FALL_HEIGHT
@@ -207,7 +119,7 @@ def _step(p, lp, h, v: MujocoViews, steps: int) -> None:
     """``steps`` physics steps at the model's timestep, the clock kept as MuJoCo keeps ``d.time``; each
     step's forces and work are added to the hop's loads (:func:`slip_env.hop_loads.accumulate_loads`).
 
-    A push due (:func:`start_hop`) is applied within one step, whatever the step size: a force of
+    A push due (:func:`~slip_env.hop_state.start_hop`) is applied within one step, whatever the step size: a force of
     ``impulse / dt`` on the torso for exactly that step of known ``dt``, then zero again.
     """
     dt = h.current_timestep_s
@@ -226,35 +138,39 @@ def _step(p, lp, h, v: MujocoViews, steps: int) -> None:
 
 
 @njit(cache=True)
-def flight_step_size(p, lp, c, h, v: MujocoViews) -> tuple[float, int]:
+def flight_step_size(w: HopWorkspace) -> tuple[float, int]:
     """``(timestep s, steps)`` of the next flight advance: a whole control period at the flight step
     far from any event, the stance step (a few at a time) near touchdown, the landing and the apex."""
+    p, lp, c, h, v = w.params, w.loop, w.controller, w.hop, w.views
     qvel, period = v.qvel, lp.period_s
     nstep = 1
     if h.phase == DESCENT:
         clearance = v.geom_xpos[lp.foot_geom, 2] - lp.foot_radius_m - h.ground_height_m
         approach = abs(qvel[p.dof_z]) + abs(qvel[p.dof_leg])
-        far = clearance > approach * period * 1.5 + 0.002 and math.isnan(c.landing_window_s)
-        if not far and clearance > approach * LANDING_UPDATE_S * 1.5 + 5e-4:
+        far = clearance > approach * period * LOOKAHEAD_INTERVALS + FAR_CLEARANCE_MARGIN_M and math.isnan(
+            c.landing_window_s
+        )
+        if not far and clearance > approach * LANDING_UPDATE_S * LOOKAHEAD_INTERVALS + LANDING_CLEARANCE_MARGIN_M:
             # The soft landing is servoed every LANDING_UPDATE_S, single steps at the floor.
             nstep = lp.landing_steps
     else:
-        far = qvel[p.dof_z] > 1.5 * period * p.gravity_m_per_s2
+        far = qvel[p.dof_z] > LOOKAHEAD_INTERVALS * period * p.gravity_m_per_s2
     if far:
         return lp.flight_timestep_s, lp.steps_per_period
     return lp.stance_timestep_s, nstep
 
 
 @njit(cache=True)
-def on_touchdown(p, lp, c, h, v: MujocoViews) -> None:
-    """Enter stance: record the touchdown and hand over to the stance laws at once."""
-    qpos = v.qpos
+def record_touchdown(w: HopWorkspace) -> None:
+    """Enter stance: record the touchdown (time, foot, leg angle, vertical speed, timing error) and hand over
+    to the stance laws at once."""
+    p, lp, c, h, v = w.params, w.loop, w.controller, w.hop, w.views
     h.phase = COMPRESSION
     h.touchdown_time_s = h.time_s
     h.touchdown_foot_x_m = v.geom_xpos[lp.foot_geom, 0]
-    h.touchdown_angle_measured_rad = -(qpos[p.qpos_pitch] + qpos[p.qpos_hip])
+    # The measurement is the magnitude behind the vertical (hop_record); the leg angle is its negative.
+    h.touchdown_angle_measured_rad = -law.leg_angle_rad(p, v.qpos)
     h.touchdown_vertical_speed_m_per_s = v.qvel[p.dof_z]
-    h.touchdown_leg_angle_rad = qpos[p.qpos_pitch] + qpos[p.qpos_hip]
     # + = later than the controller planned: the time since the predicted instant passed, or minus
     # the time still predicted when the foot met the floor early.
     if math.isnan(c.late_since_s):
@@ -268,18 +184,19 @@ def on_touchdown(p, lp, c, h, v: MujocoViews) -> None:
 
 
 @njit(cache=True)
-def flight_advance(p, lp, c, h, v: MujocoViews) -> bool:
+def flight_advance(w: HopWorkspace) -> bool:
     """Flight: the planned advance, then touchdown, apex or termination; True = the hop is over."""
+    p, lp, h, v = w.params, w.loop, w.hop, w.views
     _step(p, lp, h, v, h.pending_steps)
     if h.phase == DESCENT:
         if _in_contact(lp, v):
-            on_touchdown(p, lp, c, h, v)
+            record_touchdown(w)
     elif v.qvel[p.dof_z] <= 0.0:  # ascent -> apex
         h.apex_height_m = v.qpos[p.qpos_z] - h.ground_height_m
         h.forward_speed_m_per_s = v.qvel[p.dof_x]
         # The slow checks run once a period; a state that blew up since the last one must not be handed
         # back as an apex (its observation would overflow float32).
-        if h.termination == NO_TERMINATION and (has_unstable_warning(v) or not state_is_finite(v)):
+        if h.termination == NO_TERMINATION and blown_up(v):
             h.termination = UNSTABLE
         if h.termination == NO_TERMINATION:
             record_hop_work(p, lp, h, v)
@@ -290,13 +207,16 @@ def flight_advance(p, lp, c, h, v: MujocoViews) -> bool:
 
 
 @njit(cache=True)
-def on_liftoff(p, lp, c, h, detector, liftoff_qpos: np.ndarray, v: MujocoViews) -> None:
-    """Record the stance in the hop's measurements at the liftoff the detector confirmed."""
+def record_liftoff(w: HopWorkspace) -> None:
+    """Record the stance in the hop's measurements at the liftoff the detector confirmed (its time and the
+    state of its first step without contact), then hand the liftoff to the controller."""
+    p, lp, c, h, v, detector = w.params, w.loop, w.controller, w.hop, w.views, w.liftoff
+    liftoff_qpos = w.liftoff_qpos
     # The confirming absence is the liftoff itself, not a dropout.
     h.contact_dropouts = h.stance_steps_without_contact - detector.steps_without_contact
     h.stance_time_s = detector.liftoff_time_s - h.touchdown_time_s
     record_stance_loads(lp, h)
-    h.liftoff_angle_rad = liftoff_qpos[p.qpos_pitch] + liftoff_qpos[p.qpos_hip]
+    h.liftoff_angle_rad = law.leg_angle_rad(p, liftoff_qpos)
     h.max_compression_m = h.running_max_compression_m
     h.peak_leg_force_n = h.running_peak_force_n
     h.thrust_force_n = c.thrust_force_n
@@ -310,9 +230,10 @@ _STANCE_GOES_ON, _STANCE_PASS_OVER, _STANCE_HOP_OVER = 0, 1, 2
 
 
 @njit(cache=True)
-def stance_step(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: np.ndarray, v: MujocoViews) -> int:
+def stance_step(w: HopWorkspace) -> int:
     """One stance physics step and its bookkeeping: contact, compression, force, slip, the phase
     events (maximum compression, thrust on and off, liftoff) and the checks; a ``_STANCE_*`` code."""
+    p, lp, c, h, v, detector = w.params, w.loop, w.controller, w.hop, w.views, w.liftoff
     _step(p, lp, h, v, 1)
     qpos = v.qpos
     in_contact = _in_contact(lp, v)
@@ -327,8 +248,8 @@ def stance_step(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: n
     if not in_contact:
         h.stance_steps_without_contact += 1
     elif h.period_due:
-        # Sliding only: a rolling sphere's centre travels foot_radius * (leg rotation).
-        rolled = lp.foot_radius_m * ((qpos[p.qpos_pitch] + qpos[p.qpos_hip]) - h.touchdown_leg_angle_rad)
+        # Sliding only: a rolling sphere's centre travels foot_radius * (leg rotation since the touchdown).
+        rolled = lp.foot_radius_m * (law.leg_angle_rad(p, qpos) + h.touchdown_angle_measured_rad)
         slip = abs(v.geom_xpos[lp.foot_geom, 0] - h.touchdown_foot_x_m - rolled)
         h.running_max_slip_m = law.py_max(h.running_max_slip_m, slip)
     if h.phase == COMPRESSION:
@@ -340,7 +261,7 @@ def stance_step(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: n
             law.set_thrust(p, c, v, in_contact)
         # The extension rate only matters until the detector has seen the rebound.
         extension_rate = 1.0 if detector.rebounding else law.hip_extension_rate(p, v)
-        if law.liftoff_update(
+        if liftoff_update(
             detector,
             in_contact,
             h.running_max_compression_m,
@@ -349,10 +270,10 @@ def stance_step(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: n
             h.time_s,
             qpos,
             v.qvel,
-            liftoff_qpos,
-            liftoff_qvel,
+            w.liftoff_qpos,
+            w.liftoff_qvel,
         ):
-            on_liftoff(p, lp, c, h, detector, liftoff_qpos, v)
+            record_liftoff(w)
             h.phase = ASCENT
     if h.running_max_slip_m > lp.foot_slip_max_m:
         h.foot_slip_m = h.running_max_slip_m
@@ -368,57 +289,65 @@ def stance_step(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: n
 
 
 @njit(cache=True)
-def _frame_due(h) -> bool:
-    if h.time_s >= h.next_frame_s:
-        h.next_frame_s += h.frame_period_s
+def _control_pass(w: HopWorkspace) -> bool:
+    """The top of the loop: the controller when due, then the next advance planned (``resume``); True if that
+    advance needs another timestep (``requested_timestep_s``)."""
+    p, lp, c, h, v = w.params, w.loop, w.controller, w.hop, w.views
+    stance = h.phase == COMPRESSION or h.phase == REBOUND
+    period_due = h.time_s >= h.next_update_s
+    if period_due:
+        h.next_update_s = h.time_s + lp.period_s - UPDATE_EARLY_STEPS * lp.stance_timestep_s
+    if period_due or not stance:
+        law.update(p, c, v, h.phase, h.time_s)
+    h.period_due = period_due
+    if stance:
+        timestep = lp.stance_timestep_s
+        h.resume = RESUME_STANCE
+    else:
+        timestep, h.pending_steps = flight_step_size(w)
+        h.resume = RESUME_FLIGHT_ADVANCE
+    if h.current_timestep_s != timestep:
+        h.requested_timestep_s = timestep
         return True
     return False
 
 
 @njit(cache=True)
-def hop_kernel(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: np.ndarray, v: MujocoViews) -> int:
-    """Run the hop of the :data:`HOP_STATE` record ``h`` (see :func:`start_hop`) until it is over or the
-    caller is needed; returns :data:`HOP_DONE`, :data:`HOP_FRAME` or :data:`HOP_SET_TIMESTEP`.
+def _frame_due(h) -> bool:
+    """Whether the frame clock's next frame is due (the caller moves the clock on)."""
+    return h.time_s >= h.next_frame_s
 
-    ``p``, ``c``: the controller's params and state (:mod:`slip_env.controller`); ``lp`` a
-    :data:`LOOP_PARAMS` record; ``detector`` a ``LIFTOFF_STATE`` record with its state arrays.
+
+@njit(cache=True)
+def hop_kernel(w: HopWorkspace) -> int:
+    """Run the hop of the :data:`~slip_env.hop_state.HOP_STATE` record ``w.hop``
+    (:func:`~slip_env.hop_state.start_hop`) until it is over or the
+    caller is needed; returns :data:`HOP_DONE`, :data:`HOP_FRAME` or :data:`HOP_SET_TIMESTEP`.
 
     Each pass of the loop runs the controller when due (the stance laws and the slow checks every
     control period; the flight laws before every advance, the soft landing being servoed every few
-    steps), then the flight advance or the stance steps up to the next update.
+    steps), then the flight advance or the stance steps up to the next update. A frame is due once the clock
+    has reached ``next_frame_s``, after an advance: the caller renders, sets the next one and calls again.
     """
+    h = w.hop
     if h.resume == RESUME_START:
-        law.on_apex(p, c, v, h.stiffness_n_per_m, h.touchdown_angle_rad)
-        law.liftoff_reset(detector)
-        reset_loads(p, h, v)
+        law.on_apex(w.params, w.controller, w.views, h.stiffness_n_per_m, h.touchdown_angle_rad)
+        liftoff_reset(w.liftoff)
+        reset_loads(w.params, h, w.views)
         h.resume = RESUME_TOP
     while True:
         if h.resume == RESUME_TOP:
-            stance = h.phase == COMPRESSION or h.phase == REBOUND
-            period_due = h.time_s >= h.next_update_s
-            if period_due:
-                h.next_update_s = h.time_s + lp.period_s - 0.5 * lp.stance_timestep_s
-            if period_due or not stance:
-                law.update(p, c, v, h.phase, h.time_s)
-            h.period_due = period_due
-            if stance:
-                timestep = lp.stance_timestep_s
-                h.resume = RESUME_STANCE
-            else:
-                timestep, h.pending_steps = flight_step_size(p, lp, c, h, v)
-                h.resume = RESUME_FLIGHT_ADVANCE
-            if h.current_timestep_s != timestep:
-                h.requested_timestep_s = timestep
+            if _control_pass(w):
                 return HOP_SET_TIMESTEP
         elif h.resume == RESUME_FLIGHT_ADVANCE:
-            over = flight_advance(p, lp, c, h, v)
+            over = flight_advance(w)
             h.resume = RESUME_FINISHED if over else RESUME_TOP
             if _frame_due(h):
                 return HOP_FRAME
             if over:
                 return HOP_DONE
         elif h.resume == RESUME_STANCE:
-            outcome = stance_step(p, lp, c, h, detector, liftoff_qpos, liftoff_qvel, v)
+            outcome = stance_step(w)
             if outcome == _STANCE_HOP_OVER:
                 h.resume = RESUME_FINISHED
             elif outcome == _STANCE_PASS_OVER:
@@ -431,7 +360,15 @@ def hop_kernel(p, lp, c, h, detector, liftoff_qpos: np.ndarray, liftoff_qvel: np
             return HOP_DONE
 
 
-# The loop calls the controller's compiled laws and MuJoCo, and takes its termination codes from hop_record:
-# its cache follows those files and MuJoCo's version.
-drop_stale_cache(globals(), depends_on=[law.__file__, mujoco_native.__file__, hop_record.__file__, hop_loads.__file__],
-                 key=mujoco_native.CACHE_KEY)
+# The loop calls the controller's compiled laws, the liftoff rule and MuJoCo, and takes its termination codes
+# from hop_record: its cache follows those files and MuJoCo's version.
+drop_stale_cache(
+    globals(),
+    depends_on=[*LAW_SOURCES, liftoff.__file__, hop_record.__file__, hop_loads.__file__, hop_state.__file__],
+    key=mujoco_native.CACHE_KEY,
+)
+
+#: The hop's record and its start moved to slip_env.hop_state: the old names warn (slip_common.deprecation).
+__getattr__ = moved_names(
+    __name__, {name: "slip_env.hop_state" for name in ("HOP_STATE", "LOOP_PARAMS", "start_hop")}
+)

@@ -36,7 +36,8 @@ IMPACT_WINDOW_TIMECONSTANTS = 10.0
 
 @njit(cache=True)
 def reset_loads(p, h, v: MujocoViews) -> None:
-    """Zero the hop's running loads and work at its apex (the record's other fields: :func:`start_hop`)."""
+    """Zero the hop's running loads and work at its apex (the record's other fields:
+    :func:`slip_env.hop_state.start_hop`)."""
     h.start_x_m = v.qpos[p.qpos_x]
     h.first_contact_time_s = math.inf
     h.running_peak_vertical_grf_n = 0.0

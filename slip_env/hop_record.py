@@ -3,7 +3,7 @@
 :data:`MEASUREMENTS` declares every hop measurement (its name in :class:`HopMeasurement` and in the env's
 ``info``, its field in the compiled loop's record, dtype, unit, value before it is measured, meaning) and
 :data:`TERMINATIONS` every way a hop can end the episode (its name, its code in the record, meaning).
-Everything else is made from them: the measurement fields of :data:`slip_env.hop_kernel.HOP_STATE` and
+Everything else is made from them: the measurement fields of :data:`slip_env.hop_state.HOP_STATE` and
 their initial values, :class:`HopMeasurement` and its reading of a finished record, the measurements in
 the env's ``info`` and the Info and Termination lists of the env's docstring, so a measurement cannot be
 left out of one of them (docs/design.md, "Adding a hop measurement").
@@ -147,7 +147,7 @@ _check_declarations()
 
 
 def initial_values(dtype: np.dtype) -> np.void:
-    """A record of ``dtype`` (a :data:`~slip_env.hop_kernel.HOP_STATE`) with every measurement at its
+    """A record of ``dtype`` (a :data:`~slip_env.hop_state.HOP_STATE`) with every measurement at its
     ``initial`` value and every other field 0; raises ValueError if a measurement has no field there."""
     missing = [m.field for m in MEASUREMENTS if m.field not in dtype.names]
     if missing:
@@ -169,7 +169,7 @@ def _measurement_doc() -> str:
 
 
 def _of_hop(cls: type, hop: np.void) -> Any:
-    """The measurements of a finished :data:`~slip_env.hop_kernel.HOP_STATE` record."""
+    """The measurements of a finished :data:`~slip_env.hop_state.HOP_STATE` record."""
     return cls(**{m.name: m.read(hop[m.field]) for m in MEASUREMENTS})
 
 

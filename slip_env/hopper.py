@@ -23,7 +23,7 @@ from slip_env.disturbances import NO_DISTURBANCE, DisturbanceDraws, HopDisturban
 from slip_env.hop_record import HopMeasurement
 from slip_env.profiles import ConstantProfile, SpeedProfile, checked_profile
 from slip_env.scenery import LANDING_MARKS, LandingMarks, predicted_footfall_x_m
-from slip_env.simulation import HopSimulator, SimulatorSnapshot
+from slip_env.simulation import HopCommand, HopSimulator, SimulatorSnapshot
 from slip_model import observation as obs_layout
 from slip_model.params import RobotConfig, StrategyConfig
 from slip_model.strategy import start_pose, theta_max_schedule
@@ -33,11 +33,6 @@ ACTION_NAMES = ("stiffness", "touchdown_angle")
 RENDER_MODES = ("human", "rgb_array", "rgb_array_list")
 #: The modes that need frames during a hop (``rgb_array`` renders only when :meth:`SlipHopperEnv.render` is called).
 IN_HOP_RENDER_MODES = ("human", "rgb_array_list")
-#: How often (s of simulated time) the hop simulator offers the env a frame in a mode of
-#: :data:`IN_HOP_RENDER_MODES`; the env renders one whenever its own ``1 / render_fps`` clock is due, so the
-#: frame clock runs on across hops and an episode of ``S`` simulated seconds gets ``1 + floor(S * render_fps)``
-#: frames (to within one physics step), whatever the hop durations.
-FRAME_CLOCK_TICK_S = 1e-3
 #: Height (m, world frame) of the ``side_track`` camera in every mode: about the middle of the view from
 #: the floor to a 0.7 m apex, a fixed height so the floor stays still in the frame.
 CAMERA_HEIGHT_M = 0.6
@@ -124,7 +119,7 @@ SNAPSHOT_ATTRIBUTES: tuple[str, ...] = (
     "_draws",
     "_np_random",
     "_np_random_seed",
-    "_next_frame_time",
+    "next_frame_s",
     "_marks",
 )
 
@@ -361,7 +356,10 @@ class SlipHopperEnv(gym.Env):
         self.observation_space = spaces.Box(-np.inf, np.inf, shape=(obs_layout.OBSERVATION_SIZE,), dtype=np.float32)
         self.mujoco_renderer = self._make_renderer()
         self._frames: list[np.ndarray] = []
-        self._next_frame_time = math.inf
+        #: The frame clock (``slip_env.simulation.FrameClock``): the next frame's time, MuJoCo's clock;
+        #: one clock of ``1 / render_fps`` that runs on across hops, so an episode of ``S`` simulated seconds gets
+        #: ``1 + floor(S * render_fps)`` frames (to within one physics step), whatever the hop durations.
+        self.next_frame_s = math.inf
         self._profile: SpeedProfile = ConstantProfile(env_cfg.target_speed_min_m_per_s)
         self._hop = 0
         self._last = HopMeasurement()
@@ -450,8 +448,8 @@ class SlipHopperEnv(gym.Env):
         self._observe_apex()
         self._frames = []
         if self.render_mode in IN_HOP_RENDER_MODES:
-            self._next_frame_time = float(self.sim.data.time)
-            self._on_frame_tick()  # the reset's apex is the first frame
+            self.next_frame_s = float(self.sim.data.time)
+            self.on_frame()  # the reset's apex is the first frame
         return self._observation.copy(), {"target_speed": target, "initial_speed": initial_speed}
 
     def step(self, action):
@@ -467,9 +465,6 @@ class SlipHopperEnv(gym.Env):
         cfg = self.config.env
         target = self._profile.target_speed(self._hop)
         apex_height = float(self._clean_observation[obs_layout.APEX_HEIGHT])
-        frame_period, on_frame = None, None
-        if self.render_mode in IN_HOP_RENDER_MODES:
-            frame_period, on_frame = min(FRAME_CLOCK_TICK_S, 1.0 / cfg.render_fps), self._on_frame_tick
         disturbance = self._next_disturbance()
         if self._marks is not None:
             self._lay_coming_landing(touchdown_angle)
@@ -477,15 +472,14 @@ class SlipHopperEnv(gym.Env):
         # with the realised spring, the policy and info keep the command.
         realised_stiffness = stiffness * disturbance.stiffness_factor
         start_time = float(self.sim.data.time)
-        hop = self.sim.run_hop(
+        command = HopCommand(
             realised_stiffness,
             touchdown_angle + disturbance.touchdown_angle_error_rad,
             cfg.apex_height_target_m - apex_height,
-            frame_period,
-            on_frame,
             disturbance.push_delay_s,
             disturbance.push_impulse_n_s,
         )
+        hop = self.sim.run_hop(command, self if self.render_mode in IN_HOP_RENDER_MODES else None)
         self._expected_hop_s = float(self.sim.data.time) - start_time
         terminated = hop.termination is not None
         rewards = self._reward_terms(hop, target)
@@ -664,11 +658,11 @@ class SlipHopperEnv(gym.Env):
         if self._marks is not None and not self._marks.touched and d.sensordata[ids.foot_contact_sensor] > 0:
             self._marks.touchdown(self.sim.model, d, float(d.geom_xpos[ids.foot_geom, 0]))
 
-    def _on_frame_tick(self) -> None:
-        """Render whenever the ``1 / render_fps`` frame clock is due (called by the hop simulator and reset)."""
+    def on_frame(self) -> None:
+        """Render the frames the ``1 / render_fps`` frame clock has come to (called by the hop simulator and reset)."""
         period, due = 1.0 / self.config.env.render_fps, 0
-        while self.sim.data.time >= self._next_frame_time:
-            self._next_frame_time += period
+        while self.sim.data.time >= self.next_frame_s:
+            self.next_frame_s += period
             due += 1
         if due == 0:
             return

@@ -20,7 +20,8 @@ import mujoco
 import numpy as np
 
 from slip_env.config import ControllerConfig, EnvConfig, HopperConfig
-from slip_env.controller import LiftoffDetector, controller_params, hip_extension_rate
+from slip_env.controller import controller_params, hip_extension_rate, leg_angle_rad
+from slip_env.liftoff import LIFTOFF_STATE, liftoff_debounce_steps, liftoff_reset, liftoff_update
 from slip_env.model import HopperIndices, build_model
 from slip_env.mujoco_native import views_of
 from slip_model.stance import NoStanceSolutionError, numerical_stiffness, simulate_stance
@@ -34,8 +35,69 @@ CHECK_LEG_M = 0.6
 CHECK_VERTICAL_SPEED_M_PER_S = -1.0
 CHECK_SPEEDS_M_PER_S = (1.0, 2.0, 3.0, 6.0, 10.0, 12.0, 15.0)
 CHECK_ANGLES_DEG = (10.0, 15.0, 20.0, 25.0, 30.0, 35.0)
-#: The check's prismatic range (:func:`mujoco_stance` allows 0.45 L0 of compression).
-CHECK_COMPRESSION_RANGE_M = 0.45 * CHECK_LEG_M
+#: :func:`mujoco_stance`'s leg may compress this fraction of its rest length ...
+COMPRESSION_RANGE_FRACTION = 0.45
+#: ... which is the check's prismatic range (m).
+CHECK_COMPRESSION_RANGE_M = COMPRESSION_RANGE_FRACTION * CHECK_LEG_M
+#: A stance whose body drops below this fraction of the rest length is a fall.
+FALL_HEIGHT_FRACTION = 0.1
+
+
+class LiftoffDetector:
+    """Liftoff from MuJoCo's contacts, one physics step at a time (:func:`slip_env.liftoff.liftoff_update`'s
+    rule), for loops written in Python (this check); the hop loop calls the same rule compiled."""
+
+    def __init__(self, timestep_s: float) -> None:
+        self._state = np.zeros(1, LIFTOFF_STATE)
+        self._record = self._state[0]
+        self._record["debounce_steps"] = liftoff_debounce_steps(timestep_s)
+        self._qpos = np.zeros(0)
+        self._qvel = np.zeros(0)
+        self.reset()
+
+    @property
+    def debounce_steps(self) -> int:
+        return int(self._record["debounce_steps"])
+
+    @property
+    def rebounding(self) -> bool:
+        return bool(self._record["rebounding"])
+
+    @property
+    def steps_without_contact(self) -> int:
+        return int(self._record["steps_without_contact"])
+
+    @property
+    def liftoff_state(self) -> tuple[float, np.ndarray, np.ndarray] | None:
+        """``(time s, qpos, qvel)`` of the first step of the last contact absence, None before one."""
+        time_s = float(self._record["liftoff_time_s"])
+        if math.isnan(time_s):
+            return None
+        return time_s, self._qpos.copy(), self._qvel.copy()
+
+    def reset(self) -> None:
+        liftoff_reset(self._record)
+
+    def update(
+        self, in_contact: bool, max_compression_m: float, extension_rate_m_per_s: float, data, compression_m: float
+    ) -> bool:
+        """Feed one physics step of ``data`` (an ``MjData``); True once the liftoff is confirmed."""
+        if self._qpos.shape != data.qpos.shape:
+            self._qpos, self._qvel = np.zeros_like(data.qpos), np.zeros_like(data.qvel)
+        return bool(
+            liftoff_update(
+                self._record,
+                bool(in_contact),
+                float(max_compression_m),
+                float(extension_rate_m_per_s),
+                float(compression_m),
+                float(data.time),
+                data.qpos,
+                data.qvel,
+                self._qpos,
+                self._qvel,
+            )
+        )
 
 
 @dataclasses.dataclass(frozen=True)
@@ -81,13 +143,12 @@ def mujoco_stance(
     ``hopper`` supplies everything else (timestep, integrator, contact, foot radius); its mass, leg
     length, gravity, leg mass and dampings are replaced by the SLIP values.
     """
-    base = hopper or HopperConfig()
     config = dataclasses.replace(
-        base,
+        hopper or HopperConfig(),
         mass_kg=mass,
         leg_rest_length_m=leg_length,
         thigh_length_m=0.5 * leg_length,
-        leg_compression_max_m=0.45 * leg_length,
+        leg_compression_max_m=COMPRESSION_RANGE_FRACTION * leg_length,
         gravity_m_per_s2=gravity,
         body_to_leg_mass_ratio=NEGLIGIBLE_LEG_MASS_RATIO,
         leg_damping_n_s_per_m=0.0,
@@ -97,21 +158,7 @@ def mujoco_stance(
     ids = HopperIndices.of(model)
     model.jnt_stiffness[ids.leg_joint] = stiffness
     data = mujoco.MjData(model)
-
-    # Foot sphere resting on the floor at x = 0; the leg pivots about the sphere centre.
-    radius = config.foot_radius_m
-    pivot_length = leg_length - radius
-    hip_x = -pivot_length * math.sin(touchdown_angle)
-    hip_z = radius + pivot_length * math.cos(touchdown_angle)
-    data.qpos[ids.qpos_x] = hip_x
-    data.qpos[ids.qpos_z] = hip_z
-    data.qpos[ids.qpos_hip] = -touchdown_angle
-    rel_x, rel_z = hip_x, hip_z - radius
-    data.qvel[ids.dof_x] = forward_speed
-    data.qvel[ids.dof_z] = vertical_speed
-    # Leg rates that keep the foot still: l' = r.v / l, theta' = (z u - x v) / l^2.
-    data.qvel[ids.dof_leg] = -(rel_x * forward_speed + rel_z * vertical_speed) / pivot_length
-    data.qvel[ids.dof_hip] = (rel_z * forward_speed - rel_x * vertical_speed) / pivot_length**2
+    _land(data, ids, config.foot_radius_m, leg_length, touchdown_angle, forward_speed, vertical_speed)
     mujoco.mj_forward(model, data)
     foot_x0 = float(data.geom_xpos[ids.foot_geom][0])
 
@@ -130,7 +177,7 @@ def mujoco_stance(
         if liftoff.update(data.ncon > 0, max_compression, hip_extension_rate(params, views), data, compression):
             outcome = "liftoff"
             break
-        if data.qpos[ids.qpos_z] < 0.1 * leg_length:
+        if data.qpos[ids.qpos_z] < FALL_HEIGHT_FRACTION * leg_length:
             outcome = "fall"
             break
     state = liftoff.liftoff_state if outcome == "liftoff" else _state(data)
@@ -138,13 +185,34 @@ def mujoco_stance(
     return MujocoStance(
         outcome=outcome,
         stance_time=stance_time,
-        liftoff_angle=float(qpos[ids.qpos_pitch] + qpos[ids.qpos_hip]),
+        liftoff_angle=float(leg_angle_rad(params, qpos)),
         liftoff_velocity=(float(qvel[ids.dof_x]), float(qvel[ids.dof_z])),
         max_compression=max_compression,
         peak_leg_force=stiffness * max_compression,
         max_foot_slip=max_slip,
         max_pitch=max_pitch,
     )
+
+
+def _land(
+    data: mujoco.MjData, ids: HopperIndices, radius: float, leg_length: float, touchdown_angle: float,
+    forward_speed: float, vertical_speed: float,
+) -> None:
+    """The touchdown state: the foot sphere resting on the floor at x = 0, the leg pivoting about its centre at
+    rest length and ``-touchdown_angle``, the body at ``(forward_speed, vertical_speed)`` and the leg's rates
+    those that keep the foot still."""
+    pivot_length = leg_length - radius
+    hip_x = -pivot_length * math.sin(touchdown_angle)
+    hip_z = radius + pivot_length * math.cos(touchdown_angle)
+    data.qpos[ids.qpos_x] = hip_x
+    data.qpos[ids.qpos_z] = hip_z
+    data.qpos[ids.qpos_hip] = -touchdown_angle
+    rel_x, rel_z = hip_x, hip_z - radius
+    data.qvel[ids.dof_x] = forward_speed
+    data.qvel[ids.dof_z] = vertical_speed
+    # Leg rates that keep the foot still: l' = r.v / l, theta' = (z u - x v) / l^2.
+    data.qvel[ids.dof_leg] = -(rel_x * forward_speed + rel_z * vertical_speed) / pivot_length
+    data.qvel[ids.dof_hip] = (rel_z * forward_speed - rel_x * vertical_speed) / pivot_length**2
 
 
 def check_stiffness(speed_m_per_s: float, angle_deg: float) -> float:

@@ -11,20 +11,21 @@ from __future__ import annotations
 import copy
 import dataclasses
 import math
-from collections.abc import Callable
+from typing import Protocol
 
 import mujoco
 import numpy as np
 
 from slip_env import controller as law
-from slip_env import hop_kernel, hop_loads, mujoco_native
+from slip_env import hop_kernel, hop_loads, liftoff, mujoco_native
 from slip_env.config import ControllerConfig, EnvConfig, HopperConfig
-from slip_env.hop_kernel import HOP_FRAME, HOP_SET_TIMESTEP, HOP_STATE, LOOP_PARAMS
+from slip_env.hop_kernel import HOP_FRAME, HOP_SET_TIMESTEP
 from slip_env.hop_record import HopMeasurement
+from slip_env.hop_state import HOP_STATE, LOOP_PARAMS, HopCommand, HopWorkspace, start_hop
 from slip_env.model import HopperIndices, build_model
 from slip_env.mujoco_native import UNSTABLE_WARNINGS, views_of
 
-__all__ = ["UNSTABLE_WARNINGS", "HopMeasurement", "HopSimulator", "SimulatorSnapshot"]
+__all__ = ["UNSTABLE_WARNINGS", "FrameClock", "HopCommand", "HopMeasurement", "HopSimulator", "SimulatorSnapshot"]
 
 #: The model arrays the in-hop controller, :meth:`HopSimulator.set_ground_height` and the landing slabs write,
 #: by ``MjModel`` attribute: a snapshot copies them, since MuJoCo's own state (``mjData``) does not hold them.
@@ -47,6 +48,16 @@ RECORD_FIELDS: tuple[str, ...] = (
     "liftoff_qpos",
     "liftoff_qvel",
 )
+
+
+class FrameClock(Protocol):
+    """What a hop stops for: the time of its next frame, ``next_frame_s`` (MuJoCo's clock), and ``on_frame()``,
+    called after the advance that reached it, which draws and moves ``next_frame_s`` on (one that leaves it
+    is called after every advance)."""
+
+    next_frame_s: float
+
+    def on_frame(self) -> None: ...
 
 
 @dataclasses.dataclass(frozen=True)
@@ -92,11 +103,26 @@ class HopSimulator:
         self.controller_state = law.new_controller_state()
         self.loop_params = self._loop_params()
         self.hop_state = np.zeros(1, HOP_STATE)
-        self.liftoff_state = np.zeros(1, law.LIFTOFF_STATE)
-        self.liftoff_state[0]["debounce_steps"] = law.liftoff_debounce_steps(float(self.model.opt.timestep))
+        self.liftoff_state = np.zeros(1, liftoff.LIFTOFF_STATE)
+        self.liftoff_state[0]["debounce_steps"] = liftoff.liftoff_debounce_steps(float(self.model.opt.timestep))
         self.liftoff_qpos = np.zeros(self.model.nq)
         self.liftoff_qvel = np.zeros(self.model.nv)
+        self._bind()
+
+    def _bind(self) -> None:
+        """The views of this process's model and data, and the compiled loop's bundle of them and the records."""
         self._views = views_of(self.model, self.data)
+        #: What the compiled hop loop works on (:class:`slip_env.hop_state.HopWorkspace`).
+        self.workspace = HopWorkspace(
+            self.controller_params[0],
+            self.loop_params[0],
+            self.controller_state[0],
+            self.hop_state[0],
+            self.liftoff_state[0],
+            self.liftoff_qpos,
+            self.liftoff_qvel,
+            self._views,
+        )
 
     def _loop_params(self) -> np.ndarray:
         cfg = self.env_config
@@ -148,7 +174,7 @@ class HopSimulator:
         d.qpos[ids.qpos_z] = height_m
         d.qpos[ids.qpos_hip] = leg_angle_rad
         d.qvel[ids.dof_x] = forward_speed_m_per_s
-        law.reset(p, c, v)
+        law.reset(p, self.controller_state, v)
         c["swing_target_rad"] = leg_angle_rad
         mujoco.mj_forward(m, d)
         rate = law.landing_rates(p, v, leg_angle_rad, law.time_to_touchdown_s(p, c, v, leg_angle_rad))[0]
@@ -186,12 +212,12 @@ class HopSimulator:
 
     def __getstate__(self) -> dict:
         state = self.__dict__.copy()
-        del state["_views"]  # addresses and views of this process's memory: rebuilt, not copied
+        del state["_views"], state["workspace"]  # addresses and views of this process's memory: rebuilt, not copied
         return state
 
     def __setstate__(self, state: dict) -> None:
         self.__dict__.update(state)
-        self._views = views_of(self.model, self.data)
+        self._bind()
 
     @property
     def ground_height_m(self) -> float:
@@ -222,58 +248,31 @@ class HopSimulator:
         return bool(hop_kernel.has_unstable_warning(self._views))
 
     # --- one hop ------------------------------------------------------------------------------
-    def run_hop(
-        self,
-        stiffness_n_per_m: float,
-        touchdown_angle_rad: float,
-        apex_height_error_m: float,
-        frame_period_s: float | None = None,
-        on_frame: Callable[[], None] | None = None,
-        push_delay_s: float = math.inf,
-        push_impulse_n_s: float = 0.0,
-    ) -> HopMeasurement:
-        """Simulate from this apex to the next one with the given leg stiffness and touchdown angle.
-
-        ``apex_height_error_m`` (target minus the current apex height) feeds the thrust law.
-        ``on_frame`` is called every ``frame_period_s`` of simulated time (for video frames).
-        ``push_impulse_n_s`` (signed, along x) pushes the torso ``push_delay_s`` after this apex (inf =
-        never; a push due after the hop's end is not applied). The floor stays where
-        :meth:`set_ground_height` put it.
+    def run_hop(self, command: HopCommand, frames: FrameClock | None = None) -> HopMeasurement:
+        """Simulate from this apex to the next one as ``command`` asks (:class:`slip_env.hop_state.HopCommand`:
+        the leg stiffness and touchdown angle, the apex height error the thrust law corrects, a push), stopping
+        for ``frames`` (:class:`FrameClock`) whenever its next frame is due. The floor stays where
+        :meth:`set_ground_height` put it; a push due after the hop's end is not applied.
         """
-        m, hop = self.model, self.hop_state
+        m, record = self.model, self.hop_state[0]
         self.loop_params[0]["weight_n"] = self.weight_n
         if self.ground_preview:
             self.controller_state[0]["ground_estimate_m"] = self.ground_height_m
-        frames = frame_period_s if on_frame is not None else None
-        hop_kernel.start_hop(
-            hop,
-            float(stiffness_n_per_m),
-            float(touchdown_angle_rad),
-            float(apex_height_error_m),
-            float(self.data.time),
-            float(m.opt.timestep),
-            frames,
-            self.ground_height_m,
-            float(self.data.time) + push_delay_s,
-            float(push_impulse_n_s),
+        start_hop(
+            self.hop_state,
+            command,
+            time_s=float(self.data.time),
+            timestep_s=float(m.opt.timestep),
+            ground_height_m=self.ground_height_m,
+            next_frame_s=math.inf if frames is None else frames.next_frame_s,
         )
-        args = (
-            self.controller_params[0],
-            self.loop_params[0],
-            self.controller_state[0],
-            hop[0],
-            self.liftoff_state[0],
-            self.liftoff_qpos,
-            self.liftoff_qvel,
-            self._views,
-        )
-        record = hop[0]
         while True:
-            code = hop_kernel.hop_kernel(*args)
+            code = hop_kernel.hop_kernel(self.workspace)
             if code == HOP_SET_TIMESTEP:
                 m.opt.timestep = record["current_timestep_s"] = record["requested_timestep_s"]
             elif code == HOP_FRAME:
-                on_frame()
+                frames.on_frame()
+                record["next_frame_s"] = frames.next_frame_s
             else:
                 break
         self.physics_steps += int(record["physics_steps"])

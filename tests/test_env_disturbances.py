@@ -12,6 +12,7 @@ import math
 import mujoco
 import numpy as np
 import pytest
+from frame_probes import EveryPeriod
 from golden_reference import golden_module
 
 from slip_common.config import ConfigError
@@ -22,6 +23,7 @@ from slip_env.disturbances import (
     DisturbanceConfig,
     DisturbanceDraws,
 )
+from slip_env.hop_state import HopCommand
 from slip_env.hopper import SlipHopperEnv
 from slip_model import observation as obs_layout
 
@@ -124,7 +126,7 @@ def _touchdown(env: SlipHopperEnv, ground_m: float) -> tuple[float, float]:
     env.reset(seed=0, options={"target_speed": 5.0})
     env.sim.set_ground_height(ground_m)
     start = float(env.data.time)
-    env.sim.run_hop(float(ACTION[0]), float(ACTION[1]), 0.0)
+    env.sim.run_hop(HopCommand(float(ACTION[0]), float(ACTION[1]), 0.0))
     record = env.sim.hop_state[0]
     return float(record["touchdown_time_s"]) - start, float(record["touchdown_vertical_speed_m_per_s"])
 
@@ -183,12 +185,12 @@ def test_a_push_changes_the_horizontal_momentum_by_the_impulse() -> None:
     for env in (plain, pushed):
         env.reset(seed=3, options={"target_speed": 4.0})
     start = float(plain.data.time)
-    plain.sim.run_hop(float(ACTION[0]), float(ACTION[1]), 0.0)
+    plain.sim.run_hop(HopCommand(float(ACTION[0]), float(ACTION[1]), 0.0))
     record = plain.sim.hop_state[0]
     liftoff_delay = float(record["touchdown_time_s"] + record["stance_time_s"]) - start
     # Pushed in the ascent's flight: from there to the apex no external horizontal force acts.
-    hop = pushed.sim.run_hop(float(ACTION[0]), float(ACTION[1]), 0.0, push_delay_s=liftoff_delay + 0.02,
-                             push_impulse_n_s=impulse)
+    hop = pushed.sim.run_hop(HopCommand(float(ACTION[0]), float(ACTION[1]), 0.0, push_delay_s=liftoff_delay + 0.02,
+                                        push_impulse_n_s=impulse))
     assert hop.push_impulse_n_s == impulse
     assert start + liftoff_delay + 0.02 <= hop.push_time_s < start + liftoff_delay + 0.0211
     difference = _horizontal_momentum(pushed) - _horizontal_momentum(plain)
@@ -223,7 +225,7 @@ def test_the_realised_spring_is_the_one_mujoco_integrates() -> None:
             ratios.append(-float(sim.data.qfrc_spring[sim.ids.dof_leg]) / compression)
 
     run_hop = sim.run_hop
-    sim.run_hop = lambda s, a, e, _period, _on_frame, *rest: run_hop(s, a, e, 1e-3, measure, *rest)
+    sim.run_hop = lambda command, _frames: run_hop(command, EveryPeriod(float(sim.data.time), 1e-3, measure))
     _, _, terminated, _, info = env.step(ACTION)
     assert not terminated
     assert info["stiffness"] == pytest.approx(float(ACTION[0]))  # the command

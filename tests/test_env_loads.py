@@ -15,8 +15,10 @@ import mujoco
 import numpy as np
 import pytest
 from falling import step_until_it_falls
+from frame_probes import EveryPeriod
 
 from baselines.registry import make_policy
+from slip_env.hop_state import HopCommand
 from slip_env.hopper import SlipHopperEnv
 from slip_env.profiles import make_profile
 
@@ -156,9 +158,9 @@ def test_stance_forces_match_a_step_by_step_trace_of_mujocos_contact_forces() ->
         trace.append((float(data.time), float(model.opt.timestep), force))
 
     window_s = 10 * env.config.hopper.contact_timeconst_s
-    hop = sim.run_hop(2.2e4, math.radians(18.0), 0.0, frame_period_s=1e-12, on_frame=after_step)
+    hop = sim.run_hop(HopCommand(2.2e4, math.radians(18.0), 0.0), EveryPeriod(-math.inf, 0.0, after_step))
     assert hop.termination is None
-    # A frame is due after every advance (its period is below any step): one step each in stance and at the
+    # A frame is due after every advance (its clock never moves on): one step each in stance and at the
     # floor, where the foot touches it (the flight's advances of several steps are all without contact).
     ends = np.array([t for t, _, _ in trace])
     steps = np.array([dt for _, dt, _ in trace])

@@ -21,14 +21,15 @@ import numpy as np
 import pytest
 
 from baselines.registry import make_policy
-from slip_env.controller import LIFTOFF_COMPRESSION_FRACTION, LiftoffDetector
 from slip_env.hopper import SlipHopperEnv
+from slip_env.liftoff import LIFTOFF_COMPRESSION_FRACTION
 from slip_env.physics_check import (
     CHECK_ANGLES_DEG,
     CHECK_LEG_M,
     CHECK_MASS_KG,
     CHECK_SPEEDS_M_PER_S,
     CHECK_VERTICAL_SPEED_M_PER_S,
+    LiftoffDetector,
     mujoco_stance,
     physics_check_cases,
 )

@@ -75,26 +75,27 @@ def test_an_apex_reached_in_a_blown_up_state_ends_the_hop_as_unstable(blow_up: s
     from slip_env import hop_kernel
     from slip_env.controller import ASCENT
     from slip_env.hop_record import TERMINATION_NAMES
+    from slip_env.hop_state import HopCommand, start_hop
 
     env = SlipHopperEnv()
     env.reset(seed=0, options={"target_speed": 3.0})
     sim = env.sim
     record = sim.hop_state[0]
-    hop_kernel.start_hop(sim.hop_state, 2e4, 0.3, 0.0, float(sim.data.time), float(sim.model.opt.timestep), None)
+    start_hop(sim.hop_state, HopCommand(2e4, 0.3, 0.0), time_s=float(sim.data.time),
+              timestep_s=float(sim.model.opt.timestep))
     record["phase"], record["pending_steps"], record["period_due"] = ASCENT, 0, False
     sim.data.qvel[sim.ids.dof_z] = -1e-3  # the apex, at once
     if blow_up == "warning":
         sim.data.warning[mujoco.mjtWarning.mjWARN_BADQVEL].number = 1
     else:
         sim.data.qvel[sim.ids.dof_pitch] = np.inf
-    over = hop_kernel.flight_advance(sim.controller_params[0], sim.loop_params[0], sim.controller_state[0], record,
-                                     sim._views)
+    over = hop_kernel.flight_advance(sim.workspace)
     assert over and TERMINATION_NAMES[int(record["termination"])] == "unstable"
     # The same apex in a sound state is an apex.
     sim.data.warning[mujoco.mjtWarning.mjWARN_BADQVEL].number = 0
     sim.data.qvel[sim.ids.dof_pitch] = 0.0
-    hop_kernel.start_hop(sim.hop_state, 2e4, 0.3, 0.0, float(sim.data.time), float(sim.model.opt.timestep), None)
+    start_hop(sim.hop_state, HopCommand(2e4, 0.3, 0.0), time_s=float(sim.data.time),
+              timestep_s=float(sim.model.opt.timestep))
     record["phase"], record["pending_steps"], record["period_due"] = ASCENT, 0, False
-    assert hop_kernel.flight_advance(sim.controller_params[0], sim.loop_params[0], sim.controller_state[0], record,
-                                     sim._views)
+    assert hop_kernel.flight_advance(sim.workspace)
     assert int(record["termination"]) == 0

@@ -13,7 +13,7 @@ import math
 import numpy as np
 import pytest
 
-from slip_env import hop_kernel, hop_record
+from slip_env import hop_kernel, hop_record, hop_state
 from slip_env.hop_record import MEASUREMENTS, TERMINATION_NAMES, TERMINATIONS, HopMeasurement
 from slip_env.hopper import ENV_INFO, INFO_NAMES, SlipHopperEnv, _check_info, _documented
 from slip_env.hopper import TERMINATIONS as ENV_TERMINATIONS
@@ -22,11 +22,11 @@ ACTION = np.array([2e4, 0.3], dtype=np.float32)
 
 
 def test_the_record_holds_every_measurement_at_its_initial_value_before_the_hop() -> None:
-    hop = np.zeros(1, hop_kernel.HOP_STATE)
+    hop = np.zeros(1, hop_state.HOP_STATE)
     hop[0]["stance_time_s"] = 1.0  # a previous hop's value must not survive
-    hop_kernel.start_hop(hop, 2e4, 0.3, 0.0, 5.0, 1e-4, None)
+    hop_state.start_hop(hop, hop_state.HopCommand(2e4, 0.3, 0.0), time_s=5.0, timestep_s=1e-4)
     for m in MEASUREMENTS:
-        assert hop_kernel.HOP_STATE[m.field] == np.dtype(m.dtype), m.field
+        assert hop_state.HOP_STATE[m.field] == np.dtype(m.dtype), m.field
         value = hop[0][m.field]
         assert (math.isnan(value) and math.isnan(m.initial)) or value == m.initial, m.field
     assert (hop[0]["stiffness_n_per_m"], hop[0]["time_s"], hop[0]["next_frame_s"]) == (2e4, 5.0, math.inf)

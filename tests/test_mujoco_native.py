@@ -161,7 +161,8 @@ def test_a_kernel_cached_under_another_mujoco_version_is_recompiled(checked_cach
     again = _bounds_checked_episode(cache, fake="native.CACHE_KEY = 'mujoco 3.5.0'")
     assert again["cache"] == [0, 1] and again["rows"] == first["rows"]
     stamps = {p.name for p in cache.rglob("*.sources-sha256")}
-    assert {"hop_kernel.sources-sha256", "controller.sources-sha256"} <= stamps
+    laws = {f"{name}.sources-sha256" for name in ("numerics", "kinematics", "flight", "stance", "events", "period")}
+    assert {"hop_kernel.sources-sha256", "liftoff.sources-sha256", *laws} <= stamps
 
 
 def test_another_mujoco_build_is_named_when_the_env_is_built(monkeypatch: pytest.MonkeyPatch) -> None:
