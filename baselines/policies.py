@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import functools
 import math
+import warnings
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -39,8 +40,10 @@ class PolicyConfig:
     """Gains shared by every analytic policy (section ``policy`` of ``configs/evaluation.yaml``).
 
     The foot-placement gains are in metres of foot displacement per m/s of speed error (``kp``),
-    per m/s summed over hops (``ki``) and per m/s change between hops (``kd``); the speed error is
-    saturated at ``speed_error_limit_m_per_s`` first. ``braking_margin_deg`` keeps the plan angle (the
+    per m/s summed over hops (``ki``) and per m/s change between hops (``kd``); the speed error,
+    ``target - forward`` (:meth:`AnalyticPolicy.speed_error`), is saturated at
+    ``speed_error_limit_m_per_s`` first, and a runner too fast (a negative error) gets its foot placed
+    further ahead, to brake. ``braking_margin_deg`` keeps the plan angle (the
     one the stiffness is sized for) that far below the angle cap.
     """
 
@@ -107,26 +110,37 @@ class AnalyticPolicy(Policy):
     def stiffness(self, touchdown_angle_rad: float, forward_speed: float, vertical_speed: float) -> float:
         raise NotImplementedError
 
-    def touchdown_angle(self, observation: np.ndarray) -> tuple[float, float]:
-        """Return (touchdown angle in rad, speed error in m/s) and advance the PID state."""
+    def speed_error(self, observation: np.ndarray) -> float:
+        """The speed error the foot placement corrects, ``target - forward`` (m/s; + = too slow, the sign of the
+        residual's ``speed_error``), saturated at ``speed_error_limit_m_per_s``. A query: no state changes.
+
+        Why saturated: a target step of several m/s would otherwise ask for one violent hop (the foot under the
+        hip, the apex lost); the correction acts on a few tenths of m/s at most.
+        """
+        limit = self.gains.speed_error_limit_m_per_s
+        forward_speed = float(observation[obs_index.FORWARD_SPEED])
+        return float(np.clip(float(observation[obs_index.TARGET_SPEED]) - forward_speed, -limit, limit))
+
+    def plan_touchdown_angle(self, observation: np.ndarray) -> tuple[float, float]:
+        """This hop's touchdown angle (rad) and :meth:`speed_error` (m/s), advancing the PID state by the hop
+        (its integral and last error): call it once per hop, as :meth:`decide` does."""
         forward_speed = float(observation[obs_index.FORWARD_SPEED])
         target_speed = float(observation[obs_index.TARGET_SPEED])
         last_stance_time = float(observation[obs_index.LAST_STANCE_TIME])
         gains = self.gains
-        # A target step of several m/s would otherwise ask for one violent hop (the foot under the
-        # hip, the apex lost): the correction acts on a speed error saturated at a few tenths of m/s.
-        error = float(np.clip(forward_speed - target_speed, -gains.speed_error_limit_m_per_s,
-                              gains.speed_error_limit_m_per_s))
+        error = self.speed_error(observation)
+        # The integral of the error, held within +-integral_limit_m.
         self._integral_m = float(
             np.clip(self._integral_m + gains.ki_m_per_m_per_s * error, -gains.integral_limit_m, gains.integral_limit_m)
         )
         derivative = 0.0 if self._previous_error is None else error - self._previous_error
         self._previous_error = error
+        # The neutral point, moved ahead for a runner too fast (a negative error) and back for one too slow.
         foot_offset_m = (
             forward_speed * last_stance_time / 2.0
-            + gains.kp_m_per_m_per_s * error
-            + self._integral_m
-            + gains.kd_m_per_m_per_s * derivative
+            - gains.kp_m_per_m_per_s * error
+            - self._integral_m
+            - gains.kd_m_per_m_per_s * derivative
         )
         leg = self.robot.leg_rest_length_m
         angle = math.asin(float(np.clip(foot_offset_m / leg, -1.0, 1.0)))
@@ -135,6 +149,15 @@ class AnalyticPolicy(Policy):
         upper = theta_max(max(target_speed, forward_speed, 1e-6), self.strategy)
         lower = math.radians(gains.min_touchdown_angle_deg)
         return float(np.clip(angle, lower, upper)), error
+
+    def touchdown_angle(self, observation: np.ndarray) -> tuple[float, float]:
+        """Deprecated (goes in 0.7.0): :meth:`plan_touchdown_angle`, which this calls, advances the PID state; the
+        error returned here keeps its old sign, ``forward - target``."""
+        warnings.warn("AnalyticPolicy.touchdown_angle is deprecated: it advances the PID state; use "
+                      "plan_touchdown_angle (its speed error is target - forward) or speed_error (a query); the old "
+                      "name goes in 0.7.0", DeprecationWarning, stacklevel=2)
+        angle, error = self.plan_touchdown_angle(observation)
+        return angle, -error
 
     def decide(self, observation: np.ndarray) -> Decision:
         """The full decision for one hop from one (1-D) observation."""
@@ -145,7 +168,7 @@ class AnalyticPolicy(Policy):
             )
         if not np.all(np.isfinite(observation)):
             raise ValueError(f"observation has non-finite values: {observation}")
-        angle, error = self.touchdown_angle(observation)
+        angle, error = self.plan_touchdown_angle(observation)
         forward_speed = max(float(observation[obs_index.FORWARD_SPEED]), 1e-3)
         target_speed = max(float(observation[obs_index.TARGET_SPEED]), 1e-3)
         robot = self.robot

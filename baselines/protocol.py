@@ -14,7 +14,8 @@ import numpy as np
 
 @dataclasses.dataclass(frozen=True)
 class Decision:
-    """What a policy decided for one hop, for logs and plots (SI units)."""
+    """What a policy decided for one hop, for logs and plots (SI units; ``speed_error_m_per_s`` is
+    ``target - forward``, + = too slow)."""
 
     stiffness_n_per_m: float
     touchdown_angle_rad: float
