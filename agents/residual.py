@@ -40,6 +40,7 @@ import numpy as np
 from baselines.policies import ClosedFormPolicy, PolicyConfig
 from baselines.protocol import env_robot_and_strategy, require_si_actions
 from slip_common.config import ConfigError, from_mapping, require
+from slip_env.observation import OBSERVATION_BOUND_CHECKER_WARNINGS
 from slip_env.validation import action_vector
 from slip_model.observation import FORWARD_SPEED, OBSERVATION_NAMES, TARGET_SPEED
 from slip_model.params import Flag, Real, RobotConfig, parameters
@@ -77,12 +78,9 @@ ROBOT_OBSERVATION_NAMES: tuple[str, ...] = ("leg_rest_length", "sprung_mass")
 
 
 #: Messages of the Gymnasium and SB3 env checkers that the residual env earns on purpose (see
-#: :class:`TMMResidualWrapper`).
-DELIBERATE_CHECKER_WARNINGS = (
-    "A Box observation space minimum value is -infinity",
-    "A Box observation space maximum value is infinity",
-    "is different from the unwrapped version",
-)
+#: :class:`TMMResidualWrapper`): the base env's observation bounds, and the note that a wrapper is not the env
+#: it wraps.
+DELIBERATE_CHECKER_WARNINGS = (*OBSERVATION_BOUND_CHECKER_WARNINGS, "is different from the unwrapped version")
 
 
 @parameters

@@ -21,6 +21,7 @@ import numpy as np
 
 from baselines.policies import ClosedFormPolicy, PolicyConfig
 from baselines.protocol import Decision, Policy, env_robot_and_strategy, require_si_actions
+from slip_env.display import IN_HOP_RENDER_MODES
 
 #: The candidate sets: the residual's reach around TMM's action, or the whole SI action space.
 ACTION_SETS: tuple[str, ...] = ("around-tmm", "full")
@@ -30,8 +31,6 @@ STIFFNESS_REACH = 0.3
 ANGLE_REACH_DEG = 3.0
 #: Grid points per action axis by default: 5 x 5 around TMM, 7 x 7 over the whole space.
 DEFAULT_GRID_POINTS: dict[str, int] = {"around-tmm": 5, "full": 7}
-#: The render modes that draw during a hop: the candidates' hops would be drawn too.
-_IN_HOP_RENDER_MODES = ("human", "rgb_array_list")
 
 
 class PredictiveSamplingPolicy(Policy):
@@ -75,7 +74,7 @@ class PredictiveSamplingPolicy(Policy):
             raise ValueError("env must be a SlipHopper-v0 env (with get_state/set_state): predictive-sampling "
                              f"steps its candidates on it, got {type(env).__name__}")
         require_si_actions(env, "the oracle 'predictive-sampling'")
-        if getattr(base, "render_mode", None) in _IN_HOP_RENDER_MODES:
+        if getattr(base, "render_mode", None) in IN_HOP_RENDER_MODES:
             raise ValueError(f"env must not render during hops (render_mode {base.render_mode!r}): the "
                              "candidates' hops would be drawn; use render_mode=None or 'rgb_array'")
         if action_set not in ACTION_SETS:
@@ -151,7 +150,7 @@ class PredictiveSamplingPolicy(Policy):
         this env's best action.
         """
         observation = np.asarray(observation, dtype=np.float32)
-        present = self._env._observation
+        present = self._env.episode.observation
         if observation.shape != present.shape or not np.array_equal(observation, present):
             raise ValueError("observation must be the present observation of the env predictive-sampling drives "
                              "(it scores its candidates from that env's state)")

@@ -31,7 +31,7 @@ import gymnasium as gym  # noqa: E402
 
 import slip_env  # noqa: E402, F401
 from slip_env.config import CONTROLLER_BOUNDS, ENV_BOUNDS, HOPPER_BOUNDS  # noqa: E402
-from slip_env.hopper import RESET_OPTIONS  # noqa: E402
+from slip_env.episode import RESET_OPTIONS  # noqa: E402
 
 BOUNDS = {**HOPPER_BOUNDS, **CONTROLLER_BOUNDS, **ENV_BOUNDS}
 INTEGER_KEYS = {"max_hops", "render_fps", "render_width", "render_height"}

@@ -17,15 +17,27 @@ from typing import Any
 REMOVED_IN = "0.7.0"
 
 
-def moved_names(module_name: str, moves: Mapping[str, str], removed_in: str = REMOVED_IN) -> Callable[[str], Any]:
+def moved_names(
+    module_name: str,
+    moves: Mapping[str, str],
+    retired: Mapping[str, tuple[Any, str]] | None = None,
+    removed_in: str = REMOVED_IN,
+) -> Callable[[str], Any]:
     """A module ``__getattr__`` for the names of ``module_name`` that moved: ``moves[old]`` is
-    ``"package.module:new_name"`` (or ``"package.module"`` where the name is the same there).
+    ``"package.module:new_name"`` (or ``"package.module"`` where the name is the same there); ``retired[old]``
+    is ``(value, why)`` for a name that nothing reads any more, which keeps its last value meanwhile.
 
     Raises:
         AttributeError: for any other name, as a module without the name would.
     """
+    retired = retired or {}
 
     def __getattr__(name: str) -> Any:  # noqa: N807 (a module __getattr__, PEP 562)
+        if name in retired:
+            value, why = retired[name]
+            warnings.warn(f"{module_name}.{name} is deprecated: {why} (the name goes in {removed_in})",
+                          DeprecationWarning, stacklevel=2)
+            return value
         if name not in moves:
             raise AttributeError(f"module {module_name!r} has no attribute {name!r}")
         new_module, _, new_name = moves[name].partition(":")

@@ -1,8 +1,8 @@
-"""Whether ``render_mode="human"`` can open a window here, decided before any GLFW call.
+"""The render modes, and whether ``render_mode="human"`` can open a window here, decided before any GLFW call.
 
 Why: on a machine without a display GLFW does not fail with an exception, it aborts the whole Python
 process (SIGABRT), which is what ``gymnasium.utils.env_checker.check_env`` with its default render check
-did to a headless user. Asking the environment variables first turns that into a one-line error.
+does to a headless user; asking the environment variables first turns that into a one-line error.
 """
 
 from __future__ import annotations
@@ -10,6 +10,12 @@ from __future__ import annotations
 import os
 import sys
 from collections.abc import Mapping
+
+#: The render modes the env takes (``render_mode`` is one of these or None).
+RENDER_MODES = ("human", "rgb_array", "rgb_array_list")
+#: The modes that draw during a hop (``rgb_array`` renders only when ``render()`` is called): a hop run for
+#: another purpose (an oracle's candidates) would be drawn too.
+IN_HOP_RENDER_MODES = ("human", "rgb_array_list")
 
 #: ``MUJOCO_GL`` values that select an off-screen OpenGL back-end (no window can be opened with them).
 OFFSCREEN_GL_BACKENDS = ("egl", "osmesa")

@@ -145,11 +145,11 @@ class HopWorkspace(NamedTuple):
     """Everything the compiled hop loop reads and writes, one bundle: records (one-row arrays' rows, so the
     loop's writes are the caller's), the liftoff state's copies and the MuJoCo views."""
 
-    #: The controller's params (:data:`slip_env.controller.CONTROLLER_PARAMS`), ``p`` in the laws.
+    #: The controller's params (:data:`slip_env.controller.records.CONTROLLER_PARAMS`), ``p`` in the laws.
     params: np.void
     #: The loop's params (:data:`LOOP_PARAMS`).
     loop: np.void
-    #: The controller's state (:data:`slip_env.controller.CONTROLLER_STATE`), ``c`` in the laws.
+    #: The controller's state (:data:`slip_env.controller.records.CONTROLLER_STATE`), ``c`` in the laws.
     controller: np.void
     #: The hop (:data:`HOP_STATE`).
     hop: np.void

@@ -3,7 +3,7 @@
 :class:`HopSimulator` owns the compiled model, its data and the controller's records. Its
 :meth:`HopSimulator.run_hop` hands the hop to the compiled loop (:func:`slip_env.hop_kernel.hop_kernel`),
 does what the loop asks between its calls (a video frame, a new timestep) and returns the hop's
-:class:`HopMeasurement`. How the loop steps and where it looks for events: :mod:`slip_env.hop_kernel`.
+:class:`~slip_env.hop_record.HopMeasurement`. How the loop steps and where it looks for events: :mod:`slip_env.hop_kernel`.
 """
 
 from __future__ import annotations
@@ -97,9 +97,9 @@ class HopSimulator:
         self.ground_preview = bool(controller.ground_preview)
         self.period_s = self.steps_per_period * hopper.flight_timestep_s
         self.physics_steps = 0
-        #: The controller's gains and robot (:data:`slip_env.controller.CONTROLLER_PARAMS`), one row.
+        #: The controller's gains and robot (:data:`slip_env.controller.records.CONTROLLER_PARAMS`), one row.
         self.controller_params = law.controller_params(controller, hopper, self.ids)
-        #: What the controller remembers (:data:`slip_env.controller.CONTROLLER_STATE`), one row.
+        #: What the controller remembers (:data:`slip_env.controller.records.CONTROLLER_STATE`), one row.
         self.controller_state = law.new_controller_state()
         self.loop_params = self._loop_params()
         self.hop_state = np.zeros(1, HOP_STATE)
@@ -160,7 +160,7 @@ class HopSimulator:
         level and still, leg at rest length aimed for a touchdown at absolute angle ``leg_angle_rad``.
 
         The leg waits ahead of that angle by the swing's retraction offset, where a hop's ascent
-        leaves it (:func:`slip_env.controller.retraction_offset_rad`): a first descent that had to
+        leaves it (:func:`slip_env.controller.flight.retraction_offset_rad`): a first descent that had to
         swing it there as well would land late at high speed.
         """
         m, d, ids, v = self.model, self.data, self.ids, self._views

@@ -12,7 +12,8 @@ from gymnasium.utils.env_checker import check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 import slip_env
-from slip_env.hopper import DELIBERATE_CHECKER_WARNINGS, TERMINATIONS, SlipHopperEnv
+from slip_env.hopper import DELIBERATE_CHECKER_WARNINGS, SlipHopperEnv
+from slip_env.info import TERMINATIONS
 from slip_env.profiles import ConstantProfile, MultistepProfile
 from slip_model import observation as obs_layout
 

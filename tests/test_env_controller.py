@@ -18,7 +18,8 @@ import math
 import numpy as np
 import pytest
 
-from slip_env.hopper import TERMINATIONS, SlipHopperEnv
+from slip_env.hopper import SlipHopperEnv
+from slip_env.info import TERMINATIONS
 from slip_model import observation as obs_layout
 from slip_model.strategy import theta_max_schedule
 

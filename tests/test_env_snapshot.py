@@ -91,7 +91,7 @@ def test_restoring_a_snapshot_repeats_the_hops_bit_for_bit(kwargs: dict, ground:
     elif ground is not None:
         assert first[1][4]["ground_height_m"] == -0.05
     env.unwrapped.set_state(snapshot)
-    assert _same(env.unwrapped._observation, observation)
+    assert _same(env.unwrapped.episode.observation, observation)
     assert _same(_step_all(env, actions), first)
     # The snapshot is not consumed: a second restore repeats them again.
     env.unwrapped.set_state(snapshot)

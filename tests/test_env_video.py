@@ -15,7 +15,8 @@ from gymnasium.wrappers import RecordVideo
 
 import slip_env  # noqa: F401  (registers the envs)
 from baselines.registry import make_policy
-from slip_env.hopper import CAMERA_HEIGHT_M, SlipHopperEnv
+from slip_env.hopper import SlipHopperEnv
+from slip_env.rendering import CAMERA_HEIGHT_M
 from slip_env.wrappers import RecordHopVideo
 
 pytestmark = pytest.mark.slow  # physics runs: the full tier (.ci/run), not the edit loop
@@ -130,7 +131,7 @@ def test_each_landing_is_drawn_at_its_floor_with_visual_geoms_only() -> None:
     rough = {"disturbances.terrain_step_std_m": 0.03, **SMALL}
     rendered, plain = SlipHopperEnv(render_mode="rgb_array_list", **rough), SlipHopperEnv(**rough)
     assert LandingMarks.of(plain.model) is None  # no rendering: the plain model
-    marks = rendered.unwrapped._marks
+    marks = rendered.unwrapped.renderer.marks
     m = rendered.model
     assert all(m.geom_contype[g] == 0 and m.geom_conaffinity[g] == 0 for g in (*marks.slabs, marks.ahead))
     floor = mujoco.mj_name2id(m, mujoco.mjtObj.mjOBJ_GEOM, "floor")

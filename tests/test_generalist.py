@@ -70,7 +70,7 @@ def test_tmm_plans_for_the_robot_mujoco_simulates_and_the_residual_sees_it(gener
         assert wrapper.tmm.robot.leg_rest_length_m == leg
         np.testing.assert_allclose(observation[-2:] * ROBOT_SCALES, [leg, sprung], rtol=1e-6)
         # TMM's planned action (in the observation) is the one for this robot, not the nominal one's.
-        base = env.unwrapped._observation  # the apex observation the policies see
+        base = env.unwrapped.episode.observation  # the apex observation the policies see
         told = ClosedFormPolicy("tmm", robot=RobotConfig(sprung, leg), strategy=env.unwrapped.strategy)
         nominal = ClosedFormPolicy("tmm", strategy=env.unwrapped.strategy)
         expected = residual_observation(base, told.predict(base)[0], True, RobotConfig(sprung, leg))

@@ -15,8 +15,9 @@ import pytest
 
 from slip_env import hop_kernel, hop_record, hop_state
 from slip_env.hop_record import MEASUREMENTS, TERMINATION_NAMES, TERMINATIONS, HopMeasurement
-from slip_env.hopper import ENV_INFO, INFO_NAMES, SlipHopperEnv, _check_info, _documented
-from slip_env.hopper import TERMINATIONS as ENV_TERMINATIONS
+from slip_env.hopper import SlipHopperEnv
+from slip_env.info import ENV_INFO, INFO_NAMES, check_info, documented
+from slip_env.info import TERMINATIONS as ENV_TERMINATIONS
 
 ACTION = np.array([2e4, 0.3], dtype=np.float32)
 
@@ -79,13 +80,13 @@ def test_the_docstring_lists_every_info_key_and_termination_once() -> None:
 
 def test_a_gap_fails_loudly() -> None:
     with pytest.raises(RuntimeError, match="exactly once"):
-        _documented("no markers here")
+        documented("no markers here")
     info = {name: 0.0 for name in INFO_NAMES}
-    _check_info(info)
+    check_info(info)
     del info["foot_slip"]
     info["foot_slide"] = 0.0
     with pytest.raises(RuntimeError, match=r"missing \['foot_slip'\], undeclared \['foot_slide'\]"):
-        _check_info(info)
+        check_info(info)
     short = np.dtype([(f, d) for f, d in hop_record.MEASUREMENT_FIELDS if f != "foot_slip_m"])
     with pytest.raises(ValueError, match="foot_slip_m"):
         hop_record.initial_values(short)

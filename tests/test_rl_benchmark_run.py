@@ -129,7 +129,7 @@ def test_the_trained_models_load_and_play_as_they_were_trained(benchmark: tuple[
         features, _, _, _, twin_info = twin.step(normalised)
         for key in ("stiffness", "commanded_touchdown_angle", "forward_speed", "apex_height", "stance_time"):
             assert info[key] == pytest.approx(twin_info[key], rel=1e-6), key
-        np.testing.assert_allclose(observation, twin.unwrapped._observation, rtol=1e-5)
+        np.testing.assert_allclose(observation, twin.unwrapped.episode.observation, rtol=1e-5)
 
 
 def test_resume_reuses_every_run_and_episode_and_a_second_run_needs_it(
