@@ -1,6 +1,6 @@
 # SlipHopper-v0: the MuJoCo hopper, its in-hop controller and the env. SI units (one exception:
 # hip_damping_n_m_s_per_deg, the paper's unit). These values override the defaults of the Python
-# models in slip_env/config.py (the one source of defaults): edit any of them, or delete a key to fall
+# models in slip_env/config/ (the one source of defaults): edit any of them, or delete a key to fall
 # back to its default; an unknown key or an out-of-range value is an error naming this file and the key.
 # Override on the command line or as a gym.make keyword: env.max_hops=50 (or max_hops=50 in gym.make).
 # The robot's mass, leg length and gravity live here only (hopper section); the touchdown strategy

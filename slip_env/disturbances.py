@@ -4,7 +4,7 @@
 keywords); every keyword is off (0) by default. :class:`DisturbanceDraws` draws one hop's disturbances
 (:class:`HopDisturbance`) and the noise of one apex observation from its own generator, which the env
 seeds from its ``reset(seed)`` generator only when a keyword is on: with every keyword off the env
-draws exactly what it drew before the keywords existed (its golden hops depend on it).
+draws from its reset generator alone, exactly what the golden hops were recorded with.
 
 Why every hop draws every variate (whichever keywords are on), in one fixed order: a seed then meets
 the same standard-normal ground, push and spring errors at every magnitude of a sweep (common random
@@ -28,7 +28,7 @@ from slip_model.params import Real, Text, parameters
 #: Normal draws are clipped to this many standard deviations (a bounded disturbance: no 6-sigma cliff).
 CLIP_SIGMAS = 3.0
 
-#: ``(low, high, low_is_open)`` per keyword (the form of :data:`slip_env.config.ENV_BOUNDS`; checked by
+#: ``(low, high, low_is_open)`` per keyword (the form of :data:`slip_env.config.env.ENV_BOUNDS`; checked by
 #: :func:`slip_common.config.check_range`, since ``slip_env.config`` imports this module).
 #: ``stiffness_error_std`` < 1/3: the realised spring, at most ``1 + 3 std`` and at least ``1 - 3 std``
 #: times the command, stays a spring (positive stiffness).
@@ -89,42 +89,37 @@ MEASURED_OBSERVATION_ELEMENTS: tuple[int, ...] = (
 
 @parameters
 class DisturbanceConfig:
-    """Disturbances of ``SlipHopper-v0`` (section ``disturbances``); all off (0) by default.
-
-    * ``terrain_step_std_m``: the ground under each landing is at a random height (m), normal with this
-      standard deviation, clipped to +-3 sigma; the policy does not see it (the observation's apex
-      height is measured from the ground the hopper stands on). ``info["ground_height_m"]``.
-    * ``terrain_model``: how those heights follow each other: ``"independent"`` (default), each about the
-      nominal floor (z = 0), fresh each hop (bumps); ``"random_walk"``, each the previous landing's plus
-      the draw (rolling ground, correlated from one landing to the next).
-    * ``push_impulse_n_s``, ``push_probability``: with this probability per hop, a horizontal impulse
-      (N s) of this size, random sign, on the body at a moment uniform over the hop's expected
-      duration; ``info["push_impulse_n_s"]`` (signed, 0.0 when none was applied).
-    * ``observation_noise_std``: relative noise on the measured elements of the apex observation
-      (:data:`MEASURED_OBSERVATION_ELEMENTS`): ``value * (1 + std * z)``, ``z`` standard normal clipped
-      to +-3 (the policy sees the noisy values; the in-hop controller its own, exact, state).
-    * ``stiffness_error_std``: the spring realised in a hop is the command times ``1 + std * z``
-      (``z`` clipped to +-3); ``info["stiffness"]`` stays the command, ``info["realised_stiffness"]``
-      is the spring.
-    * ``touchdown_angle_error_std_deg``: the leg is aimed at the commanded touchdown angle plus a
-      random offset (deg, normal with this std, clipped to +-3 sigma); ``info["touchdown_angle_error_rad"]``.
-
-    * ``field_preset``: one of :data:`FIELD_PRESETS` (or ``"none"``, the default) sets the keys above to that
-      mix; a key given a non-zero value of its own keeps it (``field_preset="field-mild",
-      terrain_step_std_m=0.04`` is the mild mix on rougher ground).
+    """Disturbances of ``SlipHopper-v0`` (section ``disturbances``); all off (0) by default. A normal draw
+    ``z`` is clipped to +-:data:`CLIP_SIGMAS`.
 
     A negative, NaN or too large value, a probability outside [0, 1] or a non-number raises
     :class:`slip_common.config.ConfigError` (a ``ValueError``) naming the keyword.
     """
 
     terrain_step_std_m: Real = 0.0
+    """The ground under each landing is at a random height, normal with this std (m); the policy does not see
+    it (the apex height is measured from the ground the hopper stands on). ``info["ground_height_m"]``."""
     terrain_model: Text = "independent"
+    """How those heights follow each other (one of :data:`TERRAIN_MODELS`): ``"independent"``, each about the
+    nominal floor, fresh each hop (bumps); ``"random_walk"``, each the previous landing's plus the draw (rolling
+    ground)."""
     push_impulse_n_s: Real = 0.0
+    """A horizontal push on the body of this impulse (N s), random sign, at a moment uniform over the hop's
+    expected duration ... ``info["push_impulse_n_s"]`` (signed, 0.0 when none was applied)."""
     push_probability: Real = 0.0
+    """... with this probability per hop."""
     observation_noise_std: Real = 0.0
+    """Relative noise on the measured apex observation (:data:`MEASURED_OBSERVATION_ELEMENTS`):
+    ``value * (1 + std * z)``; the in-hop controller works with its own, exact, state."""
     stiffness_error_std: Real = 0.0
+    """The spring realised in a hop is the command times ``1 + std * z``; ``info["stiffness"]`` stays the
+    command, ``info["realised_stiffness"]`` is the spring."""
     touchdown_angle_error_std_deg: Real = 0.0
+    """The leg is aimed at the commanded touchdown angle plus a normal offset of this std (deg);
+    ``info["touchdown_angle_error_rad"]``."""
     field_preset: Text = NO_PRESET
+    """One of :data:`FIELD_PRESETS` (or ``"none"``) sets the keys above to that mix; a key given a non-zero value
+    of its own keeps it (``field_preset="field-mild", terrain_step_std_m=0.04``: the mild mix, rougher ground)."""
 
     def __post_init__(self) -> None:
         if self.field_preset != NO_PRESET:

@@ -3,7 +3,8 @@
 :class:`HopSimulator` owns the compiled model, its data and the controller's records. Its
 :meth:`HopSimulator.run_hop` hands the hop to the compiled loop (:func:`slip_env.hop_kernel.hop_kernel`),
 does what the loop asks between its calls (a video frame, a new timestep) and returns the hop's
-:class:`~slip_env.hop_record.HopMeasurement`. How the loop steps and where it looks for events: :mod:`slip_env.hop_kernel`.
+:class:`~slip_env.hop_record.HopMeasurement`. How the loop steps and where it looks for events:
+:mod:`slip_env.hop_kernel`.
 """
 
 from __future__ import annotations

@@ -9,10 +9,13 @@ classes are the one source of defaults; YAML files only override them. Reading Y
 
 from __future__ import annotations
 
+import ast
 import dataclasses
 import functools
+import inspect
 import itertools
 import math
+import textwrap
 import typing
 from collections.abc import Iterable
 from typing import Annotated, Any, TypeVar
@@ -111,6 +114,24 @@ def parameters(cls: type[T]) -> type[T]:
     return cls
 
 
+def field_docs(cls: type) -> dict[str, str]:
+    """The docstring written under each field of the dataclass ``cls`` where it is declared, by field name,
+    folded into one line (a field without one is left out): what the env page's Arguments table shows."""
+    tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
+    body = next(node for node in tree.body if isinstance(node, ast.ClassDef)).body
+    docs = {}
+    for node, after in itertools.pairwise(body):
+        if (
+            isinstance(node, ast.AnnAssign)
+            and isinstance(node.target, ast.Name)
+            and isinstance(after, ast.Expr)
+            and isinstance(after.value, ast.Constant)
+            and isinstance(after.value.value, str)
+        ):
+            docs[node.target.id] = " ".join(inspect.cleandoc(after.value.value).split())
+    return docs
+
+
 def require(condition: bool, message: str) -> None:
     """Raise :class:`ConfigError` with ``message`` unless ``condition`` holds (for ``__post_init__``)."""
     if not condition:
@@ -122,8 +143,11 @@ class RobotConfig:
     """The spring-mass runner: point mass on a massless spring leg (the paper's Table 1)."""
 
     mass_kg: Real = 30.0
+    """The point mass (kg)."""
     leg_rest_length_m: Real = 0.6
+    """The massless leg's rest length (m)."""
     gravity_m_per_s2: Real = 9.81
+    """Gravity's magnitude (m/s^2)."""
 
     def __post_init__(self) -> None:
         require(self.mass_kg > 0, f"mass_kg must be > 0, got {self.mass_kg}")
@@ -141,9 +165,13 @@ class StrategyConfig:
     """
 
     stance_time_specified_s: Real = 0.2
+    """``Ts_specify``: the stance time the plan asks for while the angle it needs stays under ``theta_max`` (s)."""
     stance_time_min_s: Real = 0.07
+    """The shortest stance time the plan should need (s): above the floor speed an angle-limited plan needs less."""
     theta_max_speeds_m_per_s: tuple[Real, ...] = (1.0, 3.0)
+    """The desired speeds (m/s) of the points of ``theta_max`` ..."""
     theta_max_deg: tuple[Real, ...] = (15.0, 30.0)
+    """... and its values there (deg): the largest touchdown angle allowed."""
 
     def __post_init__(self) -> None:
         require(self.stance_time_specified_s > 0, "stance_time_specified_s must be > 0")

@@ -85,3 +85,18 @@ def test_a_hop_has_a_bounded_number_of_physics_steps() -> None:
         SlipHopperEnv(timestep_s=2e-5, contact_timeconst_s=1e-4)
     env = SlipHopperEnv(timestep_s=1e-4, contact_timeconst_s=2e-4, apex_time_cap_s=5.0)
     assert env.config.env.apex_time_cap_s / env.config.hopper.timestep_s <= MAX_STEPS_PER_HOP
+
+
+def test_every_field_of_the_env_config_is_documented_where_it_is_declared() -> None:
+    """A docstring under each field (what the env page's Arguments table shows), one per field, none stale."""
+    import dataclasses
+
+    from slip_env.config import ControllerConfig, EnvConfig, SlipHopperConfig
+    from slip_env.disturbances import DisturbanceConfig
+    from slip_model.params import RobotConfig, StrategyConfig, field_docs
+
+    for cls in (HopperConfig, ControllerConfig, EnvConfig, DisturbanceConfig, SlipHopperConfig, StrategyConfig,
+                RobotConfig):
+        docs = field_docs(cls)
+        assert list(docs) == [f.name for f in dataclasses.fields(cls)], cls.__name__
+        assert all(doc.strip() for doc in docs.values()), cls.__name__

@@ -146,13 +146,29 @@ def _range(low: float, high: float, low_is_open: bool) -> str:
     return f"{'(' if low_is_open else '['}{_number(low)}, {_number(high)}]"
 
 
+#: The module each section's class is documented in: a field's doc refers to its names relative to it.
+SECTION_MODULES = {
+    "hopper": "slip_env.config",
+    "controller": "slip_env.config",
+    "env": "slip_env.config",
+    "disturbances": "slip_env.disturbances",
+}
+_RELATIVE_ROLE = re.compile(r":(class|mod|meth|func|data|attr|exc):`([A-Za-z_][A-Za-z0-9_]*)`")
+
+
+def meaning(doc: str, module: str) -> str:
+    """A field's docstring as a table cell: its relative references qualified by ``module``, as Markdown."""
+    return to_markdown(_RELATIVE_ROLE.sub(lambda m: f":{m.group(1)}:`~{module}.{m.group(2)}`", doc)).replace("|", "\\|")
+
+
 def arguments_table() -> str:
     """Every ``gym.make("SlipHopper-v0", ...)`` keyword: its section, default (the Python default with
-    ``configs/hopper.yaml`` applied, what a bare ``gym.make`` builds), unit (from the name's suffix) and range
-    (the section's bounds, or the values a text key takes)."""
+    ``configs/hopper.yaml`` applied, what a bare ``gym.make`` builds), unit (from the name's suffix), range
+    (the section's bounds, or the values a text key takes) and meaning (the docstring under its field)."""
     import dataclasses
 
     from slip_env import config, disturbances, hopper
+    from slip_model.params import field_docs
 
     defaults = config.load_hopper_config()
     sections = (
@@ -170,13 +186,15 @@ def arguments_table() -> str:
     }
     names = [f.name for _, section, _ in sections for f in dataclasses.fields(section)]
     rows = [
-        "| keyword | section | default | unit | range |",
-        "|---|---|---|---|---|",
-        "| `render_mode` | | `None` | | one of " + ", ".join(_value(m) for m in hopper.RENDER_MODES) + ", or `None` |",
-        "| `config_path` | | `None` (`configs/hopper.yaml`) | | a YAML file |",
-        "| `normalize_actions` | | `False` | | `True` or `False` |",
+        "| keyword | section | default | unit | range | meaning |",
+        "|---|---|---|---|---|---|",
+        "| `render_mode` | | `None` | | one of " + ", ".join(_value(m) for m in hopper.RENDER_MODES)
+        + ", or `None` | how the env renders (Rendering) |",
+        "| `config_path` | | `None` (`configs/hopper.yaml`) | | a YAML file | the sections' values |",
+        "| `normalize_actions` | | `False` | | `True` or `False` | an action space of [-1, 1] (Action Space) |",
     ]
     for section_key, section, bounds in sections:
+        docs = field_docs(type(section))
         for field in dataclasses.fields(section):
             name = field.name
             # A key in more than one section is only taken as ``section.key``.
@@ -190,9 +208,10 @@ def arguments_table() -> str:
                 allowed = "`True` or `False`"
             else:
                 allowed = ""
-            rows.append(f"| `{keyword}` | `{section_key}` | {_value(value)} | {unit_of(name)} | {allowed} |")
+            doc = meaning(docs[name], SECTION_MODULES[section_key])
+            rows.append(f"| `{keyword}` | `{section_key}` | {_value(value)} | {unit_of(name)} | {allowed} | {doc} |")
     rows.append("| `strategy` | `strategy` | `configs/paper.yaml`'s | | a mapping or a "
-                "{py:class}`~slip_model.params.StrategyConfig` |")
+                "{py:class}`~slip_model.params.StrategyConfig` | the paper's touchdown strategy |")
     return "\n".join(rows)
 
 
