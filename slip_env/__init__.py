@@ -15,7 +15,9 @@ from typing import Any
 
 from gymnasium.envs.registration import register, registry
 
+#: The env's id (``gym.make(ENV_ID)``) ...
 ENV_ID = "SlipHopper-v0"
+#: ... and the residual env's, TMM plus a residual action (:func:`agents.residual.make_residual_env`).
 RESIDUAL_ENV_ID = "SlipHopperResidual-v0"
 
 # Gymnasium's passive checker (a gym.make default) breaks every later step with a TypeError once the

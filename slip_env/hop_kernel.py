@@ -67,8 +67,9 @@ HOP_FRAME = 1
 #: Kernel return code: set ``m.opt.timestep`` to the record's ``requested_timestep_s``, then call again.
 HOP_SET_TIMESTEP = 2
 
-#: The hop's ``termination`` codes (0 = none; the names by code: :data:`slip_env.hop_record.TERMINATION_NAMES`).
+#: The hop's ``termination`` codes: none ...
 NO_TERMINATION = 0
+#: ... and each termination's (the names by code: :data:`slip_env.hop_record.TERMINATION_NAMES`).
 UNSTABLE, FALL_HEIGHT, FALL_PITCH, NO_APEX, FOOT_SLIP = (
     TERMINATION_CODES[name] for name in ("unstable", "fall_height", "fall_pitch", "no_apex", "foot_slip")
 )

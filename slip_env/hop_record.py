@@ -129,6 +129,7 @@ MEASUREMENTS: tuple[Measurement, ...] = (
                 initial=math.inf),
 )
 
+#: The measurements' names, in the order of ``info``.
 MEASUREMENT_NAMES: tuple[str, ...] = tuple(m.name for m in MEASUREMENTS)
 #: The measurement fields of the hop record, as ``numpy.dtype`` entries.
 MEASUREMENT_FIELDS: list[tuple[str, str]] = [(m.field, m.dtype) for m in MEASUREMENTS]

@@ -15,6 +15,7 @@ import mujoco
 from slip_env import scenery
 from slip_env.config import HopperConfig
 
+#: The MJCF template of the hopper (``$name`` placeholders, filled by :func:`model_xml`).
 ASSET_PATH = Path(__file__).resolve().parent / "assets" / "slip_hopper.xml"
 
 

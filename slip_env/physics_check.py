@@ -29,11 +29,15 @@ from slip_model.stance import NoStanceSolutionError, numerical_stiffness, simula
 #: Body : leg mass ratio that makes the leg's inertia negligible in the check.
 NEGLIGIBLE_LEG_MASS_RATIO = 1000
 
-#: The check's grid: body mass (kg), leg length (m), touchdown vertical speed (m/s), speeds, angles.
+#: The check's robot: its body mass (kg) ...
 CHECK_MASS_KG = 30.0
+#: ... and leg length (m); every case lands at ...
 CHECK_LEG_M = 0.6
+#: ... this vertical speed (m/s).
 CHECK_VERTICAL_SPEED_M_PER_S = -1.0
+#: The grid's forward speeds (m/s), past the paper's 8 m/s to 15 ...
 CHECK_SPEEDS_M_PER_S = (1.0, 2.0, 3.0, 6.0, 10.0, 12.0, 15.0)
+#: ... and touchdown angles (deg).
 CHECK_ANGLES_DEG = (10.0, 15.0, 20.0, 25.0, 30.0, 35.0)
 #: :func:`mujoco_stance`'s leg may compress this fraction of its rest length ...
 COMPRESSION_RANGE_FRACTION = 0.45
