@@ -371,5 +371,7 @@ drop_stale_cache(
 
 #: The hop's record and its start moved to slip_env.hop_state: the old names warn (slip_common.deprecation).
 __getattr__ = moved_names(
-    __name__, {name: "slip_env.hop_state" for name in ("HOP_STATE", "LOOP_PARAMS", "start_hop")}
+    __name__,
+    {"HOP_STATE": "slip_env.hop_state", "LOOP_PARAMS": "slip_env.hop_state",
+     "start_hop": "slip_env.hop_state:start_hop_positional"},
 )

@@ -141,6 +141,27 @@ def start_hop(
     h["next_frame_s"] = next_frame_s
 
 
+def start_hop_positional(
+    hop: np.ndarray,
+    stiffness_n_per_m: float,
+    touchdown_angle_rad: float,
+    apex_height_error_m: float,
+    time_s: float,
+    timestep_s: float,
+    frame_period_s: float | None,
+    ground_height_m: float = 0.0,
+    push_time_s: float = math.inf,
+    push_impulse_n_s: float = 0.0,
+) -> None:
+    """:func:`start_hop` with the positional arguments of 0.5 (``slip_env.hop_kernel.start_hop``, deprecated):
+    a ``frame_period_s`` asks for a first frame at once, the caller moves ``next_frame_s`` on from there."""
+    command = HopCommand(stiffness_n_per_m, touchdown_angle_rad, apex_height_error_m, push_time_s - time_s,
+                         push_impulse_n_s)
+    start_hop(hop, command, time_s=time_s, timestep_s=timestep_s, ground_height_m=ground_height_m,
+              next_frame_s=time_s if frame_period_s else math.inf)
+    hop[0]["push_time_s"] = push_time_s  # as given, not rounded through the delay
+
+
 class HopWorkspace(NamedTuple):
     """Everything the compiled hop loop reads and writes, one bundle: records (one-row arrays' rows, so the
     loop's writes are the caller's), the liftoff state's copies and the MuJoCo views."""

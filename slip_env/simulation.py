@@ -175,7 +175,7 @@ class HopSimulator:
         d.qpos[ids.qpos_z] = height_m
         d.qpos[ids.qpos_hip] = leg_angle_rad
         d.qvel[ids.dof_x] = forward_speed_m_per_s
-        law.reset(p, self.controller_state, v)
+        law.reset(p, c, v)
         c["swing_target_rad"] = leg_angle_rad
         mujoco.mj_forward(m, d)
         rate = law.landing_rates(p, v, leg_angle_rad, law.time_to_touchdown_s(p, c, v, leg_angle_rad))[0]

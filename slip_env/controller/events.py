@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import math
 
-import numpy as np
 from numba import njit
 
 from slip_env.controller.actuators import set_leg_force, set_leg_servo, set_thrust
@@ -17,11 +16,12 @@ from slip_env.controller.records import INITIAL_STATE
 from slip_env.mujoco_native import MujocoViews
 
 
-def reset(p, state: np.ndarray, v: MujocoViews) -> None:
-    """Start an episode: the one-row state array ``state`` at its initial values (``INITIAL_STATE``) with the
+def reset(p, c, v: MujocoViews) -> None:
+    """Start an episode: every field of the state ``c`` at its initial value (``INITIAL_STATE``), with the
     model's spring, the flight servo holding the leg at rest length and no hip torque."""
-    state[0] = INITIAL_STATE[0]
-    c = state[0]
+    initial = INITIAL_STATE[0]
+    for name in initial.dtype.names:
+        c[name] = initial[name]
     c["stiffness_n_per_m"] = v.jnt_stiffness[p["leg_joint"]]
     set_leg_servo(p, c, v, 0.0, 0.0, 0.0)
     v.ctrl[p["hip_actuator"]] = 0.0
