@@ -163,29 +163,21 @@ class MujocoViews(NamedTuple):
     unstable_warning_indices: np.ndarray
 
 
+#: The :class:`MujocoViews` that are ``mjModel`` arrays of the same name; the other arrays are ``mjData``'s,
+#: but for ``warning_counts`` (``d.warning.number``).
+MODEL_VIEWS = ("dof_damping", "actuator_gainprm", "actuator_biasprm", "jnt_stiffness", "qpos_spring")
+
+
 def views_of(model: mujoco.MjModel, data: mujoco.MjData) -> MujocoViews:
     """The :class:`MujocoViews` of ``model`` and ``data`` as they are in memory now."""
+    special = {
+        "model_address": int(model._address),
+        "data_address": int(data._address),
+        "warning_counts": data.warning.number,
+        "unstable_warning_indices": UNSTABLE_WARNING_INDICES,
+    }
     return MujocoViews(
-        model_address=int(model._address),
-        data_address=int(data._address),
-        qpos=data.qpos,
-        qvel=data.qvel,
-        ctrl=data.ctrl,
-        actuator_force=data.actuator_force,
-        actuator_velocity=data.actuator_velocity,
-        qfrc_spring=data.qfrc_spring,
-        dof_damping=model.dof_damping,
-        geom_xpos=data.geom_xpos,
-        sensordata=data.sensordata,
-        energy=data.energy,
-        subtree_angmom=data.subtree_angmom,
-        subtree_linvel=data.subtree_linvel,
-        subtree_com=data.subtree_com,
-        warning_counts=data.warning.number,
-        actuator_gainprm=model.actuator_gainprm,
-        actuator_biasprm=model.actuator_biasprm,
-        jnt_stiffness=model.jnt_stiffness,
-        qpos_spring=model.qpos_spring,
-        xfrc_applied=data.xfrc_applied,
-        unstable_warning_indices=UNSTABLE_WARNING_INDICES,
+        **special,
+        **{name: getattr(model if name in MODEL_VIEWS else data, name)
+           for name in MujocoViews._fields if name not in special},
     )

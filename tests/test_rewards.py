@@ -11,6 +11,7 @@ import math
 import subprocess
 import sys
 from pathlib import Path
+from types import SimpleNamespace
 
 import pytest
 
@@ -20,19 +21,14 @@ from slip_env.hop_record import HopMeasurement
 ROOT = Path(__file__).resolve().parent.parent
 
 
-@dataclasses.dataclass(frozen=True)
-class _Weights:
-    """The reward keys of an EnvConfig, as RewardSettings.of reads them (the defaults of configs/hopper.yaml)."""
+#: The reward keys of an EnvConfig, as RewardSettings.of reads them (the defaults of configs/hopper.yaml).
+DEFAULTS = {"reward_speed_weight": 1.0, "reward_speed_scale_m_per_s": 0.5, "reward_sweep_weight": 0.5,
+            "reward_height_weight": 0.2, "reward_height_scale_m": 0.05, "reward_alive_weight": 0.1,
+            "termination_penalty": 10.0, "energy_cost_weight": 0.0, "apex_height_target_m": 0.7}
 
-    reward_speed_weight: float = 1.0
-    reward_speed_scale_m_per_s: float = 0.5
-    reward_sweep_weight: float = 0.5
-    reward_height_weight: float = 0.2
-    reward_height_scale_m: float = 0.05
-    reward_alive_weight: float = 0.1
-    termination_penalty: float = 10.0
-    energy_cost_weight: float = 0.0
-    apex_height_target_m: float = 0.7
+
+def _weights(**changes: float) -> SimpleNamespace:
+    return SimpleNamespace(**{**DEFAULTS, **changes})
 
 
 def test_the_speed_term_is_a_gaussian_of_the_speed_error_in_scales() -> None:
@@ -64,14 +60,14 @@ def test_the_energy_term_is_minus_the_positive_work_in_weight_legs_and_exactly_z
 
 
 def test_weights_are_looked_up_by_term_name() -> None:
-    settings = rewards.RewardSettings.of(_Weights(reward_sweep_weight=0.25, energy_cost_weight=2.0))
+    settings = rewards.RewardSettings.of(_weights(reward_sweep_weight=0.25, energy_cost_weight=2.0))
     assert settings.weights == {"speed": 1.0, "sweep": 0.25, "height": 0.2, "alive": 0.1, "termination": 10.0,
                                 "energy": 2.0}
     assert tuple(f"reward_{name}" for name in rewards.WEIGHT_KEYS) == rewards.REWARD_KEYS
 
 
 def test_a_hop_earns_each_term_and_a_terminating_hop_the_penalty_alone() -> None:
-    settings = rewards.RewardSettings.of(_Weights(energy_cost_weight=1.0))
+    settings = rewards.RewardSettings.of(_weights(energy_cost_weight=1.0))
     theta_max = math.radians(20.0)
     hop = HopMeasurement(forward_speed=3.25, apex_height=0.68, touchdown_angle=0.2, liftoff_angle=0.25,
                          leg_positive_work_j=30.0, hip_positive_work_j=5.0)
