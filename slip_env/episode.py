@@ -89,7 +89,7 @@ class EpisodeStart:
         As in Gymnasium's MuJoCo envs the start is perturbed from the seed whatever the options, so that
         seeds of an evaluation are distinct runs; the noise scales are config keys (0 = exact).
         """
-        cfg, robot = config.env, config.hopper
+        cfg, hopper = config.env, config.hopper
         profile, target = request.profile, request.first_target_m_per_s
         if profile is None:
             target = float(rng.uniform(cfg.target_speed_min_m_per_s, cfg.target_speed_max_m_per_s))
@@ -100,7 +100,7 @@ class EpisodeStart:
             initial_speed = max(target + float(rng.uniform(-noise, noise)), 0.0)
         height = cfg.apex_height_target_m
         height += float(rng.uniform(-cfg.initial_height_noise_m, cfg.initial_height_noise_m))
-        leg_angle, stiffness = start_pose(initial_speed, robot.mass_kg, robot.leg_rest_length_m, config.strategy)
+        leg_angle, stiffness = start_pose(initial_speed, hopper.mass_kg, hopper.leg_rest_length_m, config.strategy)
         stiffness = float(np.clip(stiffness, cfg.stiffness_min_n_per_m, cfg.stiffness_max_n_per_m))
         return cls(profile, target, initial_speed, height, leg_angle, stiffness)
 
@@ -138,14 +138,14 @@ class EpisodeState:
         """The state at the start's apex, as after the ascent of a hop of the strategy's stance time at the start
         angle; its first hop's expected duration the ballistic flight from this apex to a touchdown at the start
         angle and back, plus that stance (``config`` a :class:`~slip_env.config.SlipHopperConfig`)."""
-        robot, stance_s = config.hopper, config.strategy.stance_time_specified_s
-        drop = max(start.height_m - robot.leg_rest_length_m * math.cos(start.leg_angle_rad), 0.0)
+        hopper, stance_s = config.hopper, config.strategy.stance_time_specified_s
+        drop = max(start.height_m - hopper.leg_rest_length_m * math.cos(start.leg_angle_rad), 0.0)
         vy = obs_layout.touchdown_vertical_speed(
-            start.height_m, start.leg_angle_rad, robot.leg_rest_length_m, robot.gravity_m_per_s2
+            start.height_m, start.leg_angle_rad, hopper.leg_rest_length_m, hopper.gravity_m_per_s2
         )
         last = HopMeasurement(stance_time=stance_s, touchdown_angle=start.leg_angle_rad,
                               liftoff_angle=start.leg_angle_rad, touchdown_vertical_speed=vy)
-        expected_hop_s = 2.0 * math.sqrt(2.0 * drop / robot.gravity_m_per_s2) + stance_s
+        expected_hop_s = 2.0 * math.sqrt(2.0 * drop / hopper.gravity_m_per_s2) + stance_s
         return cls(start.profile, 0, last, expected_hop_s=expected_hop_s, scripted_ground=scripted_ground,
                    draws=draws)
 

@@ -59,10 +59,10 @@ def observation_space() -> spaces.Box:
     return spaces.Box(-np.inf, np.inf, shape=(OBSERVATION_SIZE,), dtype=np.float32)
 
 
-def exact_observation(sim: Any, robot: Any, target_speed: float, last: Any) -> np.ndarray:
+def exact_observation(sim: Any, hopper: Any, target_speed: float, last: Any) -> np.ndarray:
     """The apex observation now (float64) of the hop simulator ``sim``: heights from the ground the hopper
     stands on, ``target_speed`` the coming hop's, ``last`` the last hop's
-    :class:`~slip_env.hop_record.HopMeasurement`, ``robot`` a :class:`~slip_env.config.HopperConfig`."""
+    :class:`~slip_env.hop_record.HopMeasurement`, ``hopper`` a :class:`~slip_env.config.HopperConfig`."""
     d, ids = sim.data, sim.ids
     height = float(d.qpos[ids.qpos_z]) - sim.ground_height_m
     values = np.zeros(OBSERVATION_SIZE, dtype=np.float64)
@@ -75,20 +75,20 @@ def exact_observation(sim: Any, robot: Any, target_speed: float, last: Any) -> n
     values[BODY_PITCH] = d.qpos[ids.qpos_pitch]
     values[BODY_PITCH_RATE] = d.qvel[ids.dof_pitch]
     values[NEXT_TOUCHDOWN_VERTICAL_SPEED] = touchdown_vertical_speed(
-        height, last.touchdown_angle, robot.leg_rest_length_m, robot.gravity_m_per_s2
+        height, last.touchdown_angle, hopper.leg_rest_length_m, hopper.gravity_m_per_s2
     )
     values[LAST_TOUCHDOWN_VERTICAL_SPEED] = last.touchdown_vertical_speed
     return values
 
 
 def apex_observations(
-    sim: Any, robot: Any, target_speed: float, last: Any, draws: Any
+    sim: Any, hopper: Any, target_speed: float, last: Any, draws: Any
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(observation, exact)`` at this apex, float32: what the policy sees (with the sensing noise of
     ``draws``, a :class:`~slip_env.disturbances.DisturbanceDraws`, when there is one) and the exact values
     (what the in-hop controller's thrust law uses)."""
-    values = exact_observation(sim, robot, target_speed, last)
+    values = exact_observation(sim, hopper, target_speed, last)
     exact = values.astype(np.float32)
     if draws is not None:
-        values = draws.noisy_observation(values, robot.leg_rest_length_m, robot.gravity_m_per_s2)
+        values = draws.noisy_observation(values, hopper.leg_rest_length_m, hopper.gravity_m_per_s2)
     return values.astype(np.float32), exact
