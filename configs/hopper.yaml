@@ -1,6 +1,6 @@
 # SlipHopper-v0: the MuJoCo hopper, its in-hop controller and the env. SI units (one exception:
 # hip_damping_n_m_s_per_deg, the paper's unit). These values override the defaults of the Python
-# models in slip_env/config.py (the one source of defaults): edit any of them, or delete a key to fall
+# models in slip_env/config/ (the one source of defaults): edit any of them, or delete a key to fall
 # back to its default; an unknown key or an out-of-range value is an error naming this file and the key.
 # Override on the command line or as a gym.make keyword: env.max_hops=50 (or max_hops=50 in gym.make).
 # The robot's mass, leg length and gravity live here only (hopper section); the touchdown strategy
@@ -36,7 +36,7 @@ controller:
   retraction_speed_ratio: 1.0      # swing-leg retraction: 1 = foot ground speed zero at touchdown
   retraction_offset_max_rad: 0.45  # the leg waits at most this far ahead of the touchdown angle
   retraction_time_s: 0.06          # nominal run-up of the retraction (offset = rate * time / 2)
-  pitch_kp_n_m_per_rad: 300.0       # on pitch - pitch_0 (see controller.py); Kd on H / I_body
+  pitch_kp_n_m_per_rad: 300.0       # on pitch - pitch_0 (slip_env/controller/stance.py); Kd on H / I_body
   pitch_kd_n_m_s_per_rad: 100.0
   pitch_torque_max_n_m: 200.0
   leg_servo_kp_n_per_m: 200000.0
