@@ -51,13 +51,9 @@ class SlipHopperEnv(gym.Env):
     touchdown angle; the in-hop three-part controller (:mod:`slip_env.controller`) then swings the
     leg to that angle (absolute, whatever the body pitch) with the foot retracted, lands, holds the
     body pitch in stance with a hip torque, pushes along the leg while it rebounds to give back the
-    energy lost (holding the apex at the target height ``h*(v)``, below), and the step returns at the
-    next apex. ``h*(v) = max(apex_height_target_m, L0 + (apex_descent_ratio v)^2 / (2 g))`` at the hop's
-    target speed ``v`` (0.7 m up to 4.7 m/s, 1.63 m at 15 m/s): the apex rises with speed so that every
-    landing comes down at least ``apex_descent_ratio`` steep, and a floor the robot cannot see moves its
-    touchdown by a time that shrinks as the speed grows (:func:`slip_env.apex_target.apex_height_target_m`).
-    The spring-mass stance is checked against the exact SLIP integrator of :mod:`slip_model.stance` by
-    ``tests/test_env_physics.py``.
+    energy lost (holding the apex at ``h*(v) = max(apex_height_target_m, L0 + (apex_descent_ratio v)^2 /
+    (2 g))`` at the target speed ``v``: 0.7 m to 4.7 m/s, 1.63 m at 15 m/s), and the step returns at the
+    next apex. The spring-mass stance is checked against the exact SLIP integrator by ``tests/test_env_physics.py``.
 
     ## Action Space
     ``Box(float32, (2,))`` in SI units by default (the table below), which is what the analytic
@@ -109,9 +105,8 @@ class SlipHopperEnv(gym.Env):
     - ``reward_termination = -termination_penalty`` on a terminating hop, else 0.
     - ``reward_energy = -energy_cost_weight * (leg_positive_work_j + hip_positive_work_j) / (m g L0)``
       (``m`` the whole robot's mass, ``L0`` the leg's rest length): the hop's positive actuator work in
-      units of lifting the robot by one leg length, the per-hop integral of the actuator-power
-      penalties of MuJoCo Playground's locomotion envs; finite whatever the hop's travel, unlike the
-      cost of transport. Off by default (weight 0), so the reward is the other five terms.
+      units of lifting the robot by one leg length (the per-hop integral of MuJoCo Playground's
+      actuator-power penalties). Off by default (weight 0), so the reward is the other five terms.
 
     A terminated hop earns no speed, sweep, height or energy term. ``reward`` is the sum of the six.
 
@@ -119,8 +114,7 @@ class SlipHopperEnv(gym.Env):
     At a flight apex: body at the target height ``h*(v)`` of the first target speed, level and still in
     pitch, moving forward at the initial speed, leg at rest length aimed at the neutral-point angle
     ``min(asin(u Ts/(2 L0)), theta_max(u))`` (Ts = 0.2 s) and waiting ahead of it by the swing's retraction
-    offset, as after
-    the ascent of a hop. Without options the episode's target speed is uniform in
+    offset, as after the ascent of a hop. Without options the episode's target speed is uniform in
     [``target_speed_min_m_per_s``, ``target_speed_max_m_per_s``]. The initial speed is the first
     target plus uniform noise of ``+-initial_speed_noise_m_per_s`` (floored at 0) and the height
     gets ``+-initial_height_noise_m``, from the seed, whatever the options (set both to 0 for an
