@@ -1,8 +1,6 @@
-# slip-bench robustness --config configs/robustness_blind.yaml: blind running at the paper's speeds. 200 paired
-# seeds (from 1000, disjoint from the development seeds 300-349) at 13 and 15 m/s on independent bumps of
-# 2 cm std and undisturbed, 30 hops: the model-based policies beside tmm-sighted (the same robot planning on
-# the true floor) and tmm-predicted (the predicted apex law). 4800 runs; about 30-40 min on 2 cores.
-# The same keys as configs/robustness.yaml, every one checked.
+# slip-bench robustness --config configs/robustness_blind.yaml: blind running at the paper's speeds, 13 and 15 m/s, on 2 cm bumps and in the field-mild mix.
+# 200 paired seeds from 5000 (never used while developing), 30 hops at a constant target; the four
+# model-based policies beside tmm-sighted (the same robot planning each landing on the true floor).
 robustness:
   policies: [tmm, hmm, numerical, table]
   speeds_m_per_s: [13.0, 15.0]
@@ -16,12 +14,11 @@ robustness:
     curb_down_m: []
     curb_up_m: []
     stairs_m: []
-  mixes: {}
+  mixes: {field-mild: {field_preset: field-mild}}
   reference_policies:
     tmm-sighted: {policy: tmm, env: {ground_preview: true}}
-    tmm-predicted: {policy: tmm, env: {apex_law: predicted}}
   seeds: 200
-  first_seed: 1000
+  first_seed: 5000
   hops: 30
   settle_hops: 4
   backend: local

@@ -152,6 +152,8 @@ def _loaders() -> dict[str, list[tuple[str, Callable[[Path], Any]]]]:
         "robustness.yaml": sections(load_robustness_file, "robustness"),
         "robustness_full.yaml": sections(load_robustness_file, "robustness"),
         "robustness_blind.yaml": sections(load_robustness_file, "robustness"),
+        "robustness_blind_rough.yaml": sections(load_robustness_file, "robustness"),
+        "robustness_blind_field.yaml": sections(load_robustness_file, "robustness"),
         "rl_benchmark.yaml": [("rl_benchmark", load_benchmark_config),
                               ("quick", lambda path: load_benchmark_config(path, quick=True))],
         "rl_benchmark_robust.yaml": [("robust_track", lambda path: load_robust_track(path).track),
