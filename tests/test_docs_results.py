@@ -47,7 +47,9 @@ def test_a_hand_edited_results_page_is_caught(tmp_path):
     root = _copy_of_the_tree(tmp_path)
     assert render_results.differing(root) == []
     page = root / "docs" / "results" / "tracking.md"
-    page.write_text(page.read_text(encoding="utf-8").replace("0.212", "0.199", 1), encoding="utf-8")
+    cell = render_results.load(root / "docs" / "results" / "data")["tracking"]["tables"]["paper"]["rows"][0][1]
+    assert cell in page.read_text(encoding="utf-8")
+    page.write_text(page.read_text(encoding="utf-8").replace(cell, "9" + cell, 1), encoding="utf-8")
     assert render_results.differing(root) == [page]
 
 
