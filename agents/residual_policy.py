@@ -86,7 +86,34 @@ def check_shipped_model(path: Path, policy: str = "ppo-residual") -> None:
         )
 
 
-class ResidualPolicy(Policy):
+class HopFeaturePolicy(Policy):
+    """A learned model as a policy, with the per-episode features of its recorded ``observation`` section
+    (:class:`agents.hop_history.ObservationConfig`): ``features`` is their :class:`agents.hop_history.HopFeatures`
+    (None when the section is off), fed each hop's ``info`` by :meth:`observe_hop`. :class:`ResidualPolicy` and
+    :class:`agents.scratch.ScratchPolicy` build their model input with it (:func:`hop_features`,
+    :func:`remember_hop`).
+    """
+
+    def _init_features(self, observation: ObservationConfig | None, inner_size: int) -> None:
+        """Set ``observation`` (None: the defaults, off) and its features over a learner observation of
+        ``inner_size`` elements."""
+        self.observation = observation if observation is not None else ObservationConfig()
+        self.features = HopFeatures(self.observation, inner_size) if self.observation.enabled else None
+        self._awaiting_info = False
+
+    def reset(self) -> None:
+        if self.features is not None:
+            self.features.reset()
+        self._awaiting_info = False
+
+    def observe_hop(self, info: dict[str, Any]) -> None:
+        """Take the ``info`` of the hop just made (the controller quantities of ``observation``; else nothing)."""
+        if self.features is not None:
+            self.features.observe_info(info)
+        self._awaiting_info = False
+
+
+class ResidualPolicy(HopFeaturePolicy):
     """TMM plus a learned residual; ``predict`` takes the base env's observation.
 
     ``observation`` (the model's recorded :class:`agents.hop_history.ObservationConfig`): with a history or the
@@ -104,22 +131,11 @@ class ResidualPolicy(Policy):
         self.config = config
         self.tmm = tmm
         self.normalize_observation = normalize_observation
-        self.observation = observation if observation is not None else ObservationConfig()
-        self.features = (HopFeatures(self.observation, observation_size(config)) if self.observation.enabled
-                         else None)
-        self._awaiting_info = False
+        self._init_features(observation, observation_size(config))
 
     def reset(self) -> None:
         self.tmm.reset()
-        if self.features is not None:
-            self.features.reset()
-        self._awaiting_info = False
-
-    def observe_hop(self, info: dict[str, Any]) -> None:
-        """Take the ``info`` of the hop just made (the controller quantities of ``observation``; else nothing)."""
-        if self.features is not None:
-            self.features.observe_info(info)
-        self._awaiting_info = False
+        super().reset()
 
     @property
     def last_decision(self):

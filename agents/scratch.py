@@ -18,9 +18,10 @@ from typing import Any
 import gymnasium as gym
 import numpy as np
 
-from agents.hop_history import HopFeatures, ObservationConfig
+from agents.hop_history import ObservationConfig
 from agents.residual import OBSERVATION_SCALES
-from baselines.protocol import Policy, require_si_actions
+from agents.residual_policy import HopFeaturePolicy, hop_features, remember_hop
+from baselines.protocol import require_si_actions
 from slip_common.config import ConfigError
 from slip_model.observation import FORWARD_SPEED, OBSERVATION_NAMES, TARGET_SPEED
 
@@ -50,13 +51,14 @@ class ScratchObservation(gym.ObservationWrapper):
         return scratch_observation(observation)
 
 
-class ScratchPolicy(Policy):
+class ScratchPolicy(HopFeaturePolicy):
     """A from-scratch model as a policy of the SI env: base observation -> SI action.
 
     The model's normalised action maps to SI over the SI bounds of the env it drives (the training
     env's, for the same hopper config), as ``normalize_actions=True`` maps it. ``observation``: the model's
     recorded :class:`agents.hop_history.ObservationConfig`, built as for
-    :class:`agents.residual_policy.ResidualPolicy` (``observe_hop`` included).
+    :class:`agents.residual_policy.ResidualPolicy` (their :class:`~agents.residual_policy.HopFeaturePolicy`,
+    ``observe_hop`` included).
     """
 
     name = "ppo-scratch"
@@ -66,25 +68,9 @@ class ScratchPolicy(Policy):
         self.model = model
         self.si_low = np.asarray(si_low, dtype=np.float64)
         self.si_high = np.asarray(si_high, dtype=np.float64)
-        self.observation = observation if observation is not None else ObservationConfig()
-        self.features = (HopFeatures(self.observation, len(SCRATCH_OBSERVATION_NAMES)) if self.observation.enabled
-                         else None)
-        self._awaiting_info = False
-
-    def reset(self) -> None:
-        if self.features is not None:
-            self.features.reset()
-        self._awaiting_info = False
-
-    def observe_hop(self, info: dict[str, Any]) -> None:
-        """Take the ``info`` of the hop just made (the controller quantities of ``observation``; else nothing)."""
-        if self.features is not None:
-            self.features.observe_info(info)
-        self._awaiting_info = False
+        self._init_features(observation, len(SCRATCH_OBSERVATION_NAMES))
 
     def act(self, observation: np.ndarray, deterministic: bool = True) -> np.ndarray:
-        from agents.residual_policy import hop_features, remember_hop
-
         inner = scratch_observation(observation)
         unit, _ = self.model.predict(hop_features(self, inner), deterministic=deterministic)
         unit = np.clip(np.asarray(unit, dtype=np.float64).reshape(2), -1.0, 1.0)
