@@ -29,6 +29,19 @@ def ratio_table(summary: dict[str, Any], profiles: list[str]) -> str:
     return "\n".join(lines)
 
 
+def run_lines(runs: dict[str, list[dict[str, Any]]]) -> list[str]:
+    """The report's ``## Runs`` list: per learner and seed, the run's status, how it came (trained, reused or
+    resumed) and its error, one markdown item a run (the main and the robust report's)."""
+    lines = []
+    for learner, outcomes in runs.items():
+        for outcome in outcomes:
+            how = ("reused" if outcome["reused"] else
+                   f"resumed from {outcome['resumed_from']}" if outcome["resumed_from"] else "trained")
+            error = f": {outcome['error']}" if outcome["error"] else ""
+            lines.append(f"- {learner} seed {outcome['seed']}: {outcome['status']} ({how}){error}")
+    return lines
+
+
 def markdown_report(summary: dict[str, Any], profiles: list[str]) -> str:
     """The whole ``report.md`` from the report's JSON content."""
     config, method = summary["config"], summary["method"]
@@ -99,12 +112,7 @@ def markdown_report(summary: dict[str, Any], profiles: list[str]) -> str:
             parts.append(f"| {learner} | {_interval(hops, 'iqm', 0)} | {hops['never']} of {entry['runs']} |")
     parts += ["", "Learning curves: `learning_curves.png` (validation speed RMSE against hops, IQM over runs with "
               "95 % CI bands, TMM dashed); ratios: `ratios.png`.", "", "## Runs", ""]
-    for learner, outcomes in summary["runs"].items():
-        for outcome in outcomes:
-            how = ("reused" if outcome["reused"] else
-                   f"resumed from {outcome['resumed_from']}" if outcome["resumed_from"] else "trained")
-            error = f": {outcome['error']}" if outcome["error"] else ""
-            parts.append(f"- {learner} seed {outcome['seed']}: {outcome['status']} ({how}){error}")
+    parts += run_lines(summary["runs"])
     wall = summary["wall_time_s"]
     parts += ["", "## Method", "",
               f"Statistics: {method['statistics']}, {method['bootstrap_samples']} bootstrap samples "

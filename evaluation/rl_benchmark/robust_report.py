@@ -9,6 +9,8 @@ from typing import Any
 
 from matplotlib.figure import Figure
 
+from evaluation.rl_benchmark.report import run_lines
+
 
 def _num(value: Any, digits: int = 2) -> str:
     if value is None or (isinstance(value, float) and not math.isfinite(value)):
@@ -115,12 +117,7 @@ def markdown_report(summary: dict[str, Any]) -> str:
         parts.append("")
     parts += ["Learning curves: `learning_curves.png` (validation speed RMSE against hops, IQM over runs with 95 % "
               "bands, TMM's on the same validation episode dashed). Every run's row: `runs.csv`.", "", "## Runs", ""]
-    for learner, outcomes in summary["runs"].items():
-        for outcome in outcomes:
-            how = ("reused" if outcome["reused"] else
-                   f"resumed from {outcome['resumed_from']}" if outcome["resumed_from"] else "trained")
-            error = f": {outcome['error']}" if outcome["error"] else ""
-            parts.append(f"- {learner} seed {outcome['seed']}: {outcome['status']} ({how}){error}")
+    parts += run_lines(summary["runs"])
     wall, method = summary["wall_time_s"], summary["method"]
     parts += ["", "## Method", "",
               f"Fall rates with Wilson 95 % intervals and McNemar's exact test against TMM on the paired runs "
