@@ -24,50 +24,32 @@ import numpy as np
 from evaluation.rl_benchmark.robust_cells import Condition, RowPolicy
 from evaluation.rl_benchmark.statistics import iqm_curve_with_ci, iqm_with_ci
 from evaluation.rl_benchmark.summary import TrainedRun, ratio_matrix
-from evaluation.shared.fall_statistics import mcnemar_exact, wilson_interval
+from evaluation.shared.fall_statistics import fall_rate_stats, fell, paired_mcnemar_test
 from evaluation.shared.journal import Row
 
 #: The paired baseline of every McNemar test.
 BASELINE = "tmm"
 
 
-def _fell(row: Row) -> bool:
-    return row["fell"] == "1"
-
-
 def fall_stats(rows: Sequence[Row]) -> dict[str, Any]:
     """Runs, falls, the fall rate with its Wilson 95 % interval, hops to the fall and the settled RMSE of the held
-    runs (NaN where nothing was measured)."""
-    falls = sum(_fell(r) for r in rows)
-    low, high = wilson_interval(falls, len(rows))
-    fallen = [int(r["hops_survived"]) for r in rows if _fell(r)]
-    held = [float(r["speed_rmse_settled_m_per_s"]) for r in rows if not _fell(r)]
-    held = [v for v in held if math.isfinite(v)]
-    return {
-        "runs": len(rows),
-        "falls": falls,
-        "fall_rate": falls / len(rows) if rows else math.nan,
-        "fall_rate_ci95": [low, high],
-        "median_hop_of_fall": float(np.median(fallen)) if fallen else math.nan,
-        "mean_hops_survived": float(np.mean([int(r["hops_survived"]) for r in rows])) if rows else math.nan,
-        "settled_speed_rmse_held_m_per_s": float(np.mean(held)) if held else math.nan,
-        "held": len(held),
-    }
+    runs (NaN where nothing was measured): :func:`evaluation.shared.fall_statistics.fall_rate_stats`."""
+    fallen = [int(r["hops_survived"]) for r in rows if fell(r)]
+    return fall_rate_stats(
+        rows,
+        median_hop_of_fall=float(np.median(fallen)) if fallen else math.nan,
+        mean_hops_survived=float(np.mean([int(r["hops_survived"]) for r in rows])) if rows else math.nan,
+    )
+
+
+def _pair_key(row: Row) -> tuple[str, float, int]:
+    return row["condition"], float(row["speed_m_per_s"]), int(row["seed"])
 
 
 def paired_mcnemar(rows: Sequence[Row], baseline_rows: Sequence[Row]) -> dict[str, Any]:
     """McNemar's exact test of ``rows`` against ``baseline_rows`` on the runs they share (condition, speed, seed):
     ``pairs``, ``b`` (this row fell, the baseline held), ``c`` (the reverse), ``p`` (NaN without pairs)."""
-    baseline = {(r["condition"], float(r["speed_m_per_s"]), int(r["seed"])): _fell(r) for r in baseline_rows}
-    pairs = b = c = 0
-    for row in rows:
-        other = baseline.get((row["condition"], float(row["speed_m_per_s"]), int(row["seed"])))
-        if other is None:
-            continue
-        pairs += 1
-        b += _fell(row) and not other
-        c += other and not _fell(row)
-    return {"pairs": pairs, "b": b, "c": c, "p": mcnemar_exact(b, c) if pairs else math.nan}
+    return paired_mcnemar_test(rows, baseline_rows, _pair_key)
 
 
 def _per_seed(rows: Sequence[Row], seeds: Sequence[int]) -> list[list[Row]]:
@@ -98,7 +80,7 @@ def robustness_scores(by_row_condition: Mapping[tuple[str, str], Sequence[Row]],
                 rates = []
                 for point in points:
                     runs = select(by_row_condition.get((name, point.name), []))
-                    rates.append(1.0 - sum(_fell(r) for r in runs) / len(runs) if runs else math.nan)
+                    rates.append(1.0 - sum(fell(r) for r in runs) / len(runs) if runs else math.nan)
                 per_family[family] = float(np.mean(rates))
             values = [v for v in per_family.values() if math.isfinite(v)]
             return {"per_family": per_family, "mean": float(np.mean(values)) if values else math.nan}
@@ -135,7 +117,7 @@ def condition_table(cell_rows: Sequence[Row], rows: Sequence[RowPolicy], conds: 
                 seeds = [s for s, _ in row.models]
                 per_seed = _per_seed(mine, seeds)
                 stats["fall_rate_over_seeds"] = _iqm(
-                    [sum(_fell(r) for r in runs) / len(runs) if runs else math.nan for runs in per_seed], reps, seed)
+                    [sum(fell(r) for r in runs) / len(runs) if runs else math.nan for runs in per_seed], reps, seed)
                 stats["settled_speed_rmse_over_seeds"] = _iqm(
                     [fall_stats(runs)["settled_speed_rmse_held_m_per_s"] for runs in per_seed], reps, seed)
             entry["rows"][row.name] = stats

@@ -16,7 +16,14 @@ from typing import Any
 import numpy as np
 
 from evaluation.robustness.robustness_config import PAIRED_BASELINE, UNDISTURBED, RobustnessFile
-from evaluation.shared.fall_statistics import CONFIDENCE_LEVEL, mcnemar_exact, wilson_interval
+from evaluation.shared.fall_statistics import (
+    CONFIDENCE_LEVEL,
+    fall_rate_stats,
+    fell,
+    mcnemar_exact,
+    paired_mcnemar_test,
+    wilson_interval,
+)
 from evaluation.shared.journal import Row
 
 __all__ = ["CONFIDENCE_LEVEL", "mcnemar_exact", "wilson_interval"]
@@ -32,23 +39,13 @@ def paired_test(rows: Sequence[Row], baseline_rows: Sequence[Row]) -> dict[str, 
     ``pairs`` (matched runs), ``b`` (policy fell, baseline held), ``c`` (baseline fell, policy held) and
     ``p`` (:func:`mcnemar_exact`; NaN without pairs).
     """
-    baseline = {_pair_key(r): r["fell"] == "1" for r in baseline_rows}
-    pairs = b = c = 0
-    for row in rows:
-        key = _pair_key(row)
-        if key not in baseline:
-            continue
-        pairs += 1
-        fell, other = row["fell"] == "1", baseline[key]
-        b += fell and not other
-        c += other and not fell
-    return {"pairs": pairs, "b": b, "c": c, "p": mcnemar_exact(b, c) if pairs else math.nan}
+    return paired_mcnemar_test(rows, baseline_rows, _pair_key)
 
 
 def hops_to_fall(rows: Sequence[Row]) -> dict[str, Any]:
     """Of the runs that fell: ``falls`` (their count) and ``median_hop`` (the median index of the falling
     hop, counted from 0: the hops finished before it; NaN without falls)."""
-    hops = [int(r["hops_survived"]) for r in rows if r["fell"] == "1"]
+    hops = [int(r["hops_survived"]) for r in rows if fell(r)]
     return {"falls": len(hops), "median_hop": float(np.median(hops)) if hops else math.nan}
 
 
@@ -64,18 +61,7 @@ def _rows_at(rows: Sequence[Row], policy: str, disturbance: str, magnitude: floa
 
 def point_stats(rows: Sequence[Row]) -> dict[str, Any]:
     """Runs, falls, fall rate with its Wilson interval, and the mean settled speed RMSE of the runs that held."""
-    falls = sum(r["fell"] == "1" for r in rows)
-    held = [float(r["speed_rmse_settled_m_per_s"]) for r in rows if r["fell"] == "0"]
-    held = [v for v in held if math.isfinite(v)]
-    low, high = wilson_interval(falls, len(rows))
-    return {
-        "runs": len(rows),
-        "falls": falls,
-        "fall_rate": falls / len(rows) if rows else math.nan,
-        "fall_rate_ci95": [low, high],
-        "settled_speed_rmse_held_m_per_s": float(np.mean(held)) if held else math.nan,
-        "held": len(held),
-    }
+    return fall_rate_stats(rows)
 
 
 def curve(rows: Sequence[Row], config: RobustnessFile, policy: str, disturbance: str,

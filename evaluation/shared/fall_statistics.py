@@ -1,4 +1,5 @@
-"""Fall statistics of paired runs: the Wilson interval of a fall rate and McNemar's exact test.
+"""Fall statistics of paired runs: the Wilson interval of a fall rate and McNemar's exact test, and the fall
+rate and the paired test of a set of grid cells' rows (:data:`evaluation.shared.cell_outcome.RESULT_COLUMNS`).
 
 Why here: the robustness benchmark (:mod:`evaluation.robustness`) and the robust track of the RL benchmark
 (:mod:`evaluation.rl_benchmark.robust_track`) report falls alike, and a job imports no other job. The
@@ -8,6 +9,11 @@ hand-written formula.
 
 from __future__ import annotations
 
+import math
+from collections.abc import Callable, Hashable, Mapping, Sequence
+from typing import Any
+
+import numpy as np
 from scipy.stats import binomtest
 
 #: The confidence level of every interval the reports give.
@@ -43,3 +49,46 @@ def mcnemar_exact(b: int, c: int) -> float:
     if b + c == 0:
         return 1.0
     return float(binomtest(b, b + c, 0.5).pvalue)
+
+
+def fell(row: Mapping[str, str]) -> bool:
+    """Whether the run of a grid cell's row fell (its ``fell`` column is ``"1"``)."""
+    return row["fell"] == "1"
+
+
+def fall_rate_stats(rows: Sequence[Mapping[str, str]], **entries: Any) -> dict[str, Any]:
+    """Of some runs' rows: ``runs``, ``falls``, the ``fall_rate`` (NaN without runs) and its Wilson interval
+    ``fall_rate_ci95``, then ``entries`` (a job's own numbers, in this place of its report's order), then the
+    mean settled speed RMSE of the runs that held, ``settled_speed_rmse_held_m_per_s`` (over its finite values,
+    NaN without one), and ``held``, how many finite values that mean is of."""
+    falls = sum(fell(r) for r in rows)
+    low, high = wilson_interval(falls, len(rows))
+    held = [float(r["speed_rmse_settled_m_per_s"]) for r in rows if not fell(r)]
+    held = [v for v in held if math.isfinite(v)]
+    return {
+        "runs": len(rows),
+        "falls": falls,
+        "fall_rate": falls / len(rows) if rows else math.nan,
+        "fall_rate_ci95": [low, high],
+        **entries,
+        "settled_speed_rmse_held_m_per_s": float(np.mean(held)) if held else math.nan,
+        "held": len(held),
+    }
+
+
+def paired_mcnemar_test(rows: Sequence[Mapping[str, str]], baseline_rows: Sequence[Mapping[str, str]],
+                        key: Callable[[Mapping[str, str]], Hashable]) -> dict[str, Any]:
+    """McNemar's exact test of ``rows`` (one policy's runs) against ``baseline_rows`` on the runs they share: two
+    runs pair when their ``key`` (what fixes the seeded disturbance sequence) is the same. ``pairs`` (matched
+    runs), ``b`` (the policy fell, the baseline held), ``c`` (the reverse) and ``p`` (:func:`mcnemar_exact`; NaN
+    without pairs)."""
+    baseline = {key(r): fell(r) for r in baseline_rows}
+    pairs = b = c = 0
+    for row in rows:
+        other = baseline.get(key(row))
+        if other is None:
+            continue
+        pairs += 1
+        b += fell(row) and not other
+        c += other and not fell(row)
+    return {"pairs": pairs, "b": b, "c": c, "p": mcnemar_exact(b, c) if pairs else math.nan}
