@@ -14,10 +14,10 @@ from __future__ import annotations
 import argparse
 import collections
 import json
-import multiprocessing
 import time
 
 import numpy as np
+from constant_speed_runs import add_run_options, constant_speed_run, run_pool
 
 #: Apexes before this hop are the run's start (left out of the settled percentiles).
 SETTLED_FROM_HOP = 8
@@ -26,37 +26,18 @@ SETTLED_FROM_HOP = 8
 def run_one(job: tuple[str, float, int, int, dict]) -> tuple[str, float, str | None, list[float]]:
     """``(policy, speed m/s, termination or None, apex heights / target)`` of one run."""
     policy_name, speed, seed, hops, env_kwargs = job
-    import gymnasium as gym
-
-    import slip_env  # noqa: F401
-    from baselines.registry import make_policy
     from slip_env.apex_target import apex_height_target_m
-    from slip_env.profiles import ConstantProfile
 
-    env = gym.make("SlipHopper-v0", **env_kwargs)
-    policy = make_policy(policy_name, env)
-    observation, _ = env.reset(seed=seed, options={"speed_profile": ConstantProfile(speed, hops)})
-    policy.reset()
-    config = env.unwrapped.config
+    config, termination, apexes = constant_speed_run(policy_name, speed, seed, hops, env_kwargs)
     target_m = apex_height_target_m(config.env, config.hopper, speed)
-    ratios = []
-    while True:
-        action, _ = policy.predict(observation, deterministic=True)
-        observation, _, terminated, truncated, info = env.step(action)
-        ratios.append(float(info["apex_height"]) / target_m)
-        if terminated or truncated:
-            env.close()
-            return policy_name, speed, info["termination"] if terminated else None, ratios
+    return policy_name, speed, termination, [apex / target_m for apex in apexes]
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--policies", default="tmm")
-    parser.add_argument("--speeds", default="1,3,5,7,9,11,13,15", help="constant target speeds, m/s")
-    parser.add_argument("--seeds", type=int, default=4)
-    parser.add_argument("--first-seed", type=int, default=300)
-    parser.add_argument("--hops", type=int, default=30)
-    parser.add_argument("--workers", type=int, default=2)
+    add_run_options(parser, speeds="1,3,5,7,9,11,13,15", speeds_help="constant target speeds, m/s", seeds=4,
+                    first_seed=300, hops=30)
     parser.add_argument("--env", default="{}", help='SlipHopperEnv keywords of every run, as JSON: \'{"k": v}\'')
     args = parser.parse_args()
     policies = args.policies.split(",")
@@ -65,8 +46,7 @@ def main() -> None:
     jobs = [(p, s, seed, args.hops, env_kwargs) for p in policies for s in speeds
             for seed in range(args.first_seed, args.first_seed + args.seeds)]
     started = time.perf_counter()
-    with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
-        results = pool.map(run_one, jobs, chunksize=2)
+    results = run_pool(run_one, jobs, args.workers, chunksize=2)
     print(f"env {env_kwargs}; seeds {args.first_seed}-{args.first_seed + args.seeds - 1}, {args.hops} hops")
     print("| policy | speed (m/s) | falls | causes | settled apex / target, p5 / p50 / p95 |")
     print("|---|---|---|---|---|")

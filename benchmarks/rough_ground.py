@@ -18,10 +18,10 @@ from __future__ import annotations
 import argparse
 import collections
 import json
-import multiprocessing
 import time
 
 import numpy as np
+from constant_speed_runs import add_run_options, constant_speed_run, run_pool
 
 #: Apexes before this hop are the run's start (left out of the settled apex percentiles).
 SETTLED_FROM_HOP = 8
@@ -30,24 +30,9 @@ SETTLED_FROM_HOP = 8
 def run_one(job: tuple[str, float, float, str, int, int, dict]) -> tuple[str, float, str | None, list[float]]:
     """``(policy, std m, termination or None, apex heights m)`` of one run."""
     policy_name, speed, std, model, seed, hops, env_kwargs = job
-    import gymnasium as gym
-
-    import slip_env  # noqa: F401
-    from baselines.registry import make_policy
-    from slip_env.profiles import ConstantProfile
-
-    env = gym.make("SlipHopper-v0", terrain_step_std_m=std, terrain_model=model, **env_kwargs)
-    policy = make_policy(policy_name, env)
-    observation, _ = env.reset(seed=seed, options={"speed_profile": ConstantProfile(speed, hops)})
-    policy.reset()
-    apexes = []
-    while True:
-        action, _ = policy.predict(observation, deterministic=True)
-        observation, _, terminated, truncated, info = env.step(action)
-        apexes.append(float(info["apex_height"]))
-        if terminated or truncated:
-            env.close()
-            return policy_name, std, info["termination"] if terminated else None, apexes
+    ground = dict(terrain_step_std_m=std, terrain_model=model, **env_kwargs)
+    _, termination, apexes = constant_speed_run(policy_name, speed, seed, hops, ground)
+    return policy_name, std, termination, apexes
 
 
 def main() -> None:
@@ -55,11 +40,7 @@ def main() -> None:
     parser.add_argument("--policies", default="tmm,hmm,numerical,table")
     parser.add_argument("--model", default="independent", choices=["independent", "random_walk"])
     parser.add_argument("--stds-cm", default="1,2,4,8")
-    parser.add_argument("--speeds", default="3,6,9,12", help="target speeds, m/s")
-    parser.add_argument("--seeds", type=int, default=6)
-    parser.add_argument("--first-seed", type=int, default=0)
-    parser.add_argument("--hops", type=int, default=12)
-    parser.add_argument("--workers", type=int, default=2)
+    add_run_options(parser, speeds="3,6,9,12", speeds_help="target speeds, m/s", seeds=6, first_seed=0, hops=12)
     parser.add_argument("--env-kwargs", default="{}", help='SlipHopperEnv keywords of every run, as JSON: \'{"k": v}\'')
     args = parser.parse_args()
     policies = args.policies.split(",")
@@ -70,8 +51,7 @@ def main() -> None:
             for p in policies for s in speeds for std in stds
             for seed in range(args.first_seed, args.first_seed + args.seeds)]
     started = time.perf_counter()
-    with multiprocessing.get_context("spawn").Pool(args.workers) as pool:
-        results = pool.map(run_one, jobs, chunksize=4)
+    results = run_pool(run_one, jobs, args.workers, chunksize=4)
     runs = len(speeds) * args.seeds
     print(f"falls of {runs} runs ({len(speeds)} speeds x {args.seeds} seeds, {args.hops} hops), {args.model} ground, "
           f"env {env_kwargs}")

@@ -1,0 +1,55 @@
+"""What ``apex_hold.py`` and ``rough_ground.py`` share: their common options, one seeded run of a policy at a
+constant target speed, and the pool that runs them.
+
+Not a script: the two import it as a sibling module (``python benchmarks/NAME.py`` puts ``benchmarks/`` first on
+``sys.path``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing
+from collections.abc import Callable, Sequence
+from typing import Any
+
+
+def add_run_options(parser: argparse.ArgumentParser, *, speeds: str, speeds_help: str, seeds: int, first_seed: int,
+                    hops: int) -> None:
+    """``--speeds`` (comma-separated, m/s), ``--seeds``, ``--first-seed``, ``--hops`` with these defaults, and
+    ``--workers`` (default 2)."""
+    parser.add_argument("--speeds", default=speeds, help=speeds_help)
+    parser.add_argument("--seeds", type=int, default=seeds)
+    parser.add_argument("--first-seed", type=int, default=first_seed)
+    parser.add_argument("--hops", type=int, default=hops)
+    parser.add_argument("--workers", type=int, default=2)
+
+
+def constant_speed_run(policy_name: str, speed: float, seed: int, hops: int,
+                       env_kwargs: dict[str, Any]) -> tuple[Any, str | None, list[float]]:
+    """One run of ``policy_name`` on ``SlipHopper-v0(**env_kwargs)`` from ``seed`` at the constant target ``speed``
+    (m/s) for at most ``hops`` hops: ``(the env's config, the termination or None, each hop's apex height m)``."""
+    import gymnasium as gym
+
+    import slip_env  # noqa: F401
+    from baselines.registry import make_policy
+    from slip_env.profiles import ConstantProfile
+
+    env = gym.make("SlipHopper-v0", **env_kwargs)
+    policy = make_policy(policy_name, env)
+    observation, _ = env.reset(seed=seed, options={"speed_profile": ConstantProfile(speed, hops)})
+    policy.reset()
+    apexes = []
+    while True:
+        action, _ = policy.predict(observation, deterministic=True)
+        observation, _, terminated, truncated, info = env.step(action)
+        apexes.append(float(info["apex_height"]))
+        if terminated or truncated:
+            config = env.unwrapped.config
+            env.close()
+            return config, info["termination"] if terminated else None, apexes
+
+
+def run_pool(run_one: Callable[[Any], Any], jobs: Sequence[Any], workers: int, chunksize: int) -> list[Any]:
+    """``run_one`` of every job, in order, on ``workers`` spawned processes."""
+    with multiprocessing.get_context("spawn").Pool(workers) as pool:
+        return pool.map(run_one, jobs, chunksize=chunksize)
