@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from config_errors import assert_refused
 from scipy import stats
 
 from agents.callbacks import fallen_speed_error, missed_hops_errors
@@ -140,15 +141,12 @@ def test_benchmark_config_quick_section_and_errors(configs_dir: Path, tmp_path: 
     for learner in default.learners:
         assert learner_config_path(configs_dir / "rl_benchmark.yaml", learner).is_file()
     bad = tmp_path / "bad.yaml"
-    bad.write_text("rl_benchmark:\n  seeds: 1\n")
-    with pytest.raises(ConfigError, match="seeds must be >= 2"):
-        load_benchmark_config(bad)
-    bad.write_text("rl_benchmark: {}\nquick:\n  seedz: 2\n")
-    with pytest.raises(ConfigError, match="'seedz'"):
-        load_benchmark_config(bad, quick=True)
-    bad.write_text("rl_benchmark:\n  profiles: [validation]\n")
-    with pytest.raises(ConfigError, match="test profiles"):
-        load_benchmark_config(bad)
+    assert_refused(load_benchmark_config, bad, [
+        ("rl_benchmark:\n  seeds: 1\n", "seeds must be >= 2"),
+        ("rl_benchmark:\n  profiles: [validation]\n", "test profiles"),
+    ])
+    assert_refused(lambda path: load_benchmark_config(path, quick=True), bad,
+                   [("rl_benchmark: {}\nquick:\n  seedz: 2\n", "'seedz'")])
 
 
 def test_the_shipped_model_is_placed_by_counting_the_runs_with_a_lower_mean_ratio(made: tuple[dict, dict]) -> None:

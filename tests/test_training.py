@@ -6,6 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from config_errors import assert_refused
 from residual_checks import assert_plays_as_in_its_training_wrapper
 
 from agents.config import load_training_config
@@ -148,16 +149,11 @@ def test_a_training_folder_of_the_user_is_refused(tmp_path: Path, configs_dir: P
 
 
 def test_bad_training_config_names_the_key(tmp_path: Path) -> None:
-    bad = tmp_path / "bad.yaml"
-    bad.write_text("ppo:\n  learning_rat: 0.001\n")
-    with pytest.raises(ConfigError, match="'learning_rat'"):
-        load_training_config(bad)
-    bad.write_text("ppo:\n  n_envs: 0\n")
-    with pytest.raises(ConfigError, match="n_envs"):
-        load_training_config(bad)
-    bad.write_text("optimizer: {}\n")
-    with pytest.raises(ConfigError, match="'optimizer'"):
-        load_training_config(bad)
+    assert_refused(load_training_config, tmp_path / "bad.yaml", [
+        ("ppo:\n  learning_rat: 0.001\n", "'learning_rat'"),
+        ("ppo:\n  n_envs: 0\n", "n_envs"),
+        ("optimizer: {}\n", "'optimizer'"),
+    ])
 
 
 @pytest.mark.slow
