@@ -119,8 +119,8 @@ class ResidualPolicy(HopFeaturePolicy):
     ``observation`` (the model's recorded :class:`agents.hop_history.ObservationConfig`): with a history or the
     controller quantities on, the policy builds the model's features as its training wrapper did
     (:class:`agents.hop_history.HopFeatures`); with the controller quantities it needs each hop's ``info``
-    through :meth:`observe_hop` (the evaluation's episode loop calls it), and :meth:`act` raises RuntimeError
-    when a hop's was not given.
+    through :meth:`HopFeaturePolicy.observe_hop` (the evaluation's episode loop calls it), and :meth:`act`
+    raises RuntimeError when a hop's was not given.
     """
 
     name = "ppo-residual"
