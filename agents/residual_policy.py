@@ -32,7 +32,7 @@ PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 
 #: SHA-256 of the shipped ``ppo_residual.zip``: an SB3 zip can carry pickled code, so the one zip this
 #: project loads without the user naming it is loaded only if it is the file that was committed.
-SHIPPED_MODEL_SHA256 = "0ba7c63e4e9a92452da3b4e715efcf0438769d3c0dc3d47e5ccc8a020be29a3d"
+SHIPPED_MODEL_SHA256 = "c886c6c7158af5f7b334ddd3d40e1093ce7a794e12d8ab6bddae1efbd5b83118"
 #: The shipped generalist (``ppo_generalist.zip``, :func:`load_generalist_policy`), checked the same way.
 SHIPPED_GENERALIST_SHA256 = "daf6b10a10fa2833ca91d4350f4884cc65a9b4cbd80e1e42b2964a8f23a70d67"
 

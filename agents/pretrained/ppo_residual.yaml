@@ -1,8 +1,9 @@
 residual:
   stiffness_scale: 0.3
   angle_scale_deg: 3.0
+  observe_robot: false
 ppo:
-  total_timesteps: 100000
+  total_timesteps: 23040
   n_envs: 2
   n_steps: 256
   batch_size: 128
@@ -34,4 +35,57 @@ training:
   eval_episodes: 1
   eval_profile: validation
   eval_seed: 10000
-  max_wall_time_s: 540.0
+  max_wall_time_s: 7200.0
+  reward_speed_scale_m_per_s: null
+  energy_cost_weight: null
+  eval_env: {}
+learner:
+  algorithm: ppo
+  action: residual
+  env_id: SlipHopper-v0
+sac:
+  learning_rate: 0.0003
+  buffer_size: 100000
+  learning_starts: 500
+  batch_size: 256
+  tau: 0.005
+  gamma: 0.9
+  train_freq: 1
+  gradient_steps: 1
+  log_std_init: -1.0
+  net_arch:
+  - 64
+  - 64
+robots:
+  leg_rest_length_range_m: []
+  mass_range_kg: []
+  scale_with_leg:
+  - thigh_length_m
+  - leg_compression_max_m
+  - apex_height_target_m
+  - fall_height_m
+  validation_robots: []
+randomization:
+  terrain_step_std_m: []
+  random_walk_std_m: []
+  curb_m: []
+  stairs_m: []
+  flat_ground_probability: 0.0
+  observation_noise_std: []
+  stiffness_error_std: []
+  touchdown_angle_error_std_deg: []
+  push_impulse_n_s: []
+  push_probability: []
+  mass_scale: []
+  friction_scale: []
+  leg_length_scale: []
+curriculum:
+  enabled: false
+  initial_scale: 0.25
+  step: 0.25
+  window_episodes: 20
+  promote_fraction: 0.9
+observation:
+  history_hops: 0
+  ground_estimate: false
+  touchdown_timing: false
