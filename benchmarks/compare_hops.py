@@ -34,26 +34,16 @@ WHOLE_PROFILE_CASES = [("paper", "tmm", seed) for seed in (0, 1, 2)]
 
 def record(hops: int, out: Path) -> None:
     """Write this process's hops (of the tree first on ``sys.path``) as JSON to ``out``."""
-    from baselines.registry import make_policy
-    from slip_env.hopper import SlipHopperEnv
-    from slip_env.profiles import make_profile
+    from golden_hops import play
 
     runs = {}
     for (profile, name, seed), budget in [(c, hops) for c in CASES] + [(c, 10_000) for c in WHOLE_PROFILE_CASES]:
-        env = SlipHopperEnv()
-        policy = make_policy(name, env)
-        obs, _ = env.reset(seed=seed, options={"speed_profile": make_profile(profile)})
-        policy.reset()
-        rows = []
-        for _ in range(budget):
-            action, _ = policy.predict(obs, deterministic=True)
-            obs, reward, terminated, truncated, info = env.step(action)
-            numbers = {k: float(v) for k, v in info.items() if isinstance(v, (int, float)) and not isinstance(v, bool)}
-            rows.append({"action": [float(a) for a in action], "obs": [float(o) for o in obs], "reward": reward,
-                         "info": numbers, "termination": info["termination"], "steps": env.sim.physics_steps})
-            if terminated or truncated:
-                break
-        runs[f"{profile}-{name}-{seed}-{budget}"] = rows
+        runs[f"{profile}-{name}-{seed}-{budget}"] = [
+            {"action": [float(a) for a in action], "obs": [float(o) for o in obs], "reward": reward,
+             "info": {k: float(v) for k, v in info.items() if isinstance(v, (int, float)) and not isinstance(v, bool)},
+             "termination": info["termination"], "steps": env.sim.physics_steps}
+            for env, action, obs, reward, info in play(profile, name, budget, seed)
+        ]
     out.write_text(json.dumps(runs))
 
 

@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import sys
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -43,9 +44,11 @@ DISTURBED_CASES: tuple[tuple[str, str, int, int], ...] = (
 )
 
 
-def record(profile: str, policy_name: str, hops: int, seed: int = 1,
-           overrides: dict[str, float] | None = None) -> list[list[Any]]:
-    """Per hop: the observation, the reward and a few info values, as exact Python floats/ints."""
+def play(profile: str, policy_name: str, hops: int, seed: int = 1,
+         overrides: dict[str, float] | None = None) -> Iterator[tuple[Any, Any, Any, float, dict[str, Any]]]:
+    """Run ``policy_name`` for up to ``hops`` hops of ``profile``; yield ``(env, action, observation, reward,
+    info)`` after each, stopping after the hop that ends the episode. Shared with ``compare_hops.py``, so both
+    record the same rollout."""
     from baselines.registry import make_policy
     from slip_env.hopper import SlipHopperEnv
     from slip_env.profiles import make_profile
@@ -54,20 +57,25 @@ def record(profile: str, policy_name: str, hops: int, seed: int = 1,
     policy = make_policy(policy_name, env)
     observation, _ = env.reset(seed=seed, options={"speed_profile": make_profile(profile)})
     policy.reset()
-    rows = []
     for _ in range(hops):
         action, _ = policy.predict(observation, deterministic=True)
         observation, reward, terminated, truncated, info = env.step(action)
-        rows.append(
-            [float(x) for x in action]
-            + [float(x) for x in observation]
-            + [float(reward), float(info["stance_time"]), float(info["touchdown_angle"])]
-            + [int(info["contact_dropouts"]), int(env.sim.physics_steps)]
-        )
+        yield env, action, observation, float(reward), info
         if terminated or truncated:
             break
     env.close()
-    return rows
+
+
+def record(profile: str, policy_name: str, hops: int, seed: int = 1,
+           overrides: dict[str, float] | None = None) -> list[list[Any]]:
+    """Per hop: the observation, the reward and a few info values, as exact Python floats/ints."""
+    return [
+        [float(x) for x in action]
+        + [float(x) for x in observation]
+        + [reward, float(info["stance_time"]), float(info["touchdown_angle"])]
+        + [int(info["contact_dropouts"]), int(env.sim.physics_steps)]
+        for env, action, observation, reward, info in play(profile, policy_name, hops, seed, overrides)
+    ]
 
 
 def record_all() -> dict[str, list[list[Any]]]:

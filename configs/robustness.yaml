@@ -34,10 +34,11 @@ robustness:
   workers: 2
   # Extra row policies beside the blind ones: a registered policy on the env with extra keywords; the same
   # seeds as every other row. tmm-sighted plans each landing on the true floor (privileged: the reference of
-  # what the blind landing costs); tmm-predicted holds the apex with the predicted apex law.
+  # what the blind landing costs); tmm-energy-law is TMM on the earlier in-hop controller (the energy
+  # apex law, a fixed 0.7 m apex, 3000 N of thrust).
   reference_policies:
     tmm-sighted: {policy: tmm, env: {ground_preview: true}}
-    tmm-predicted: {policy: tmm, env: {apex_law: predicted}}
+    tmm-energy-law: {policy: tmm, env: {apex_law: energy, apex_descent_ratio: 0.0, thrust_max_n: 3000.0}}
   mixes:                               # named disturbance mixes (the env's field presets): one family each, at magnitude 1
     field-mild: {field_preset: field-mild}
     field-harsh: {field_preset: field-harsh}

@@ -24,7 +24,7 @@ robustness:
     field-mild: {field_preset: field-mild}
   reference_policies:
     tmm-sighted: {policy: tmm, env: {ground_preview: true}}
-    tmm-predicted: {policy: tmm, env: {apex_law: predicted}}
+    tmm-energy-law: {policy: tmm, env: {apex_law: energy, apex_descent_ratio: 0.0, thrust_max_n: 3000.0}}
   seeds: 200
   first_seed: 1000
   hops: 30

@@ -285,7 +285,7 @@ def test_the_full_preset_has_200_paired_runs_per_verdict_point() -> None:
     assert dict(grid.families()) == {
         "terrain_step_std_m": (0.02, 0.04), "random_walk_std_m": (0.02,), "field-mild": (1.0,)
     }
-    assert set(grid.reference_policies) == {"tmm-sighted", "tmm-predicted"}
+    assert set(grid.reference_policies) == {"tmm-sighted", "tmm-energy-law"}
 
 
 def test_full_and_config_are_one_or_the_other(small: Path, tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
