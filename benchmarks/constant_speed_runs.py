@@ -25,9 +25,10 @@ def add_run_options(parser: argparse.ArgumentParser, *, speeds: str, speeds_help
 
 
 def constant_speed_run(policy_name: str, speed: float, seed: int, hops: int,
-                       env_kwargs: dict[str, Any]) -> tuple[Any, str | None, list[float]]:
+                       env_kwargs: dict[str, Any]) -> tuple[Any, str | None, list[dict[str, float]]]:
     """One run of ``policy_name`` on ``SlipHopper-v0(**env_kwargs)`` from ``seed`` at the constant target ``speed``
-    (m/s) for at most ``hops`` hops: ``(the env's config, the termination or None, each hop's apex height m)``."""
+    (m/s) for at most ``hops`` hops: ``(the env's config, the termination or None, each hop's numeric info)``
+    (``info["apex_height"]`` in m, ``info["touchdown_timing_error_s"]``, ...)."""
     import gymnasium as gym
 
     import slip_env  # noqa: F401
@@ -38,15 +39,16 @@ def constant_speed_run(policy_name: str, speed: float, seed: int, hops: int,
     policy = make_policy(policy_name, env)
     observation, _ = env.reset(seed=seed, options={"speed_profile": ConstantProfile(speed, hops)})
     policy.reset()
-    apexes = []
+    hop_infos = []
     while True:
         action, _ = policy.predict(observation, deterministic=True)
         observation, _, terminated, truncated, info = env.step(action)
-        apexes.append(float(info["apex_height"]))
+        hop_infos.append({key: float(value) for key, value in info.items()
+                          if isinstance(value, (int, float)) and not isinstance(value, bool)})
         if terminated or truncated:
             config = env.unwrapped.config
             env.close()
-            return config, info["termination"] if terminated else None, apexes
+            return config, info["termination"] if terminated else None, hop_infos
 
 
 def run_pool(run_one: Callable[[Any], Any], jobs: Sequence[Any], workers: int, chunksize: int) -> list[Any]:
