@@ -8,8 +8,9 @@ percentile, and the fall causes.
 
 ``--env`` takes ``SlipHopperEnv`` keywords as JSON (the ground, other disturbances, controller keys).
 ``--by-timing`` adds a table of the settled hops of the runs that held, by the touchdown's timing error (early,
-on time, late by more than :data:`TIMING_BAND_S`): their apex / target, the landed touchdown angle, and the
-share of stances whose push reached ``thrust_max_n`` (why a mistimed landing misses its apex).
+on time, late by more than :data:`TIMING_BAND_S`): their apex / target, the landed touchdown angle and its
+offset from the commanded one, and the share of stances whose push reached ``thrust_max_n`` (why a mistimed
+landing misses its apex).
 """
 
 from __future__ import annotations
@@ -31,7 +32,7 @@ TIMING_BAND_S = 0.003
 
 def run_one(job: tuple[str, float, int, int, dict]) -> tuple[str, float, str | None, list[tuple[float, ...]]]:
     """``(policy, speed m/s, termination or None, hops)`` of one run; a hop is ``(apex / target, touchdown timing
-    error s, landed touchdown angle rad, push at its limit 0/1)``."""
+    error s, landed touchdown angle rad, landed less commanded angle rad, push at its limit 0/1)``."""
     policy_name, speed, seed, hops, env_kwargs = job
     from slip_env.apex_target import apex_height_target_m
 
@@ -40,6 +41,7 @@ def run_one(job: tuple[str, float, int, int, dict]) -> tuple[str, float, str | N
     thrust_limit_n = config.controller.thrust_max_n
     return policy_name, speed, termination, [
         (hop["apex_height"] / target_m, hop["touchdown_timing_error_s"], hop["touchdown_angle"],
+         hop["touchdown_angle"] - hop["commanded_touchdown_angle"],
          float(hop["thrust_force"] >= 0.999 * thrust_limit_n))
         for hop in hop_infos
     ]
@@ -48,8 +50,8 @@ def run_one(job: tuple[str, float, int, int, dict]) -> tuple[str, float, str | N
 def print_by_timing(results: list, policies: list[str], speeds: list[float]) -> None:
     """The ``--by-timing`` table (see the module's docstring)."""
     print("| policy | speed (m/s) | touchdown | hops | apex / target, p5 / p50 / p95 | landed angle, median (deg) "
-          "| push at its limit |")
-    print("|---|---|---|---|---|---|---|")
+          "| landed - commanded, median (deg) | push at its limit |")
+    print("|---|---|---|---|---|---|---|---|")
     bands = {"early": lambda t: t < -TIMING_BAND_S, "on time": lambda t: abs(t) <= TIMING_BAND_S,
              "late": lambda t: t > TIMING_BAND_S}
     for policy in policies:
@@ -57,12 +59,13 @@ def print_by_timing(results: list, policies: list[str], speeds: list[float]) -> 
             settled = [hop for r in results if r[0] == policy and r[1] == speed and not r[2]
                        for hop in r[3][SETTLED_FROM_HOP:]]
             for band, within in bands.items():
-                hops = np.array([hop for hop in settled if within(hop[1])]).reshape(-1, 4)
+                hops = np.array([hop for hop in settled if within(hop[1])]).reshape(-1, 5)
                 if not len(hops):
                     continue
                 apex = " / ".join(f"{q:.3f}" for q in np.percentile(hops[:, 0], [5, 50, 95]))
                 print(f"| {policy} | {speed:g} | {band} | {len(hops)} | {apex} | "
-                      f"{np.degrees(np.median(hops[:, 2])):.1f} | {hops[:, 3].mean():.0%} |")
+                      f"{np.degrees(np.median(hops[:, 2])):.1f} | {np.degrees(np.median(hops[:, 3])):+.1f} | "
+                      f"{hops[:, 4].mean():.0%} |")
 
 
 def main() -> None:
