@@ -74,7 +74,8 @@ def test_the_readme_loads_block_is_the_page_s_table_and_verdicts(tmp_path):
     assert render_results.markdown_table(data["tables"]["ultra"]) in block
     assert all(verdict in block for verdict in data["verdicts"])
     tmm_row = "| " + " | ".join(data["tables"]["ultra"]["rows"][0]) + " |"
-    readme.write_text(text.replace(tmm_row, tmm_row.replace("11.81", "10.81")), encoding="utf-8")
+    peak_cell = data["tables"]["ultra"]["rows"][0][1]  # TMM's median peak GRF, a cell the page holds
+    readme.write_text(text.replace(tmm_row, tmm_row.replace(peak_cell, peak_cell + "9")), encoding="utf-8")
     assert render_results.differing(root) == [readme]
 
 
