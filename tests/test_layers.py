@@ -27,7 +27,7 @@ def _top_level_modules() -> str:
 
 
 def test_import_slip_env_registers_the_envs_without_mujoco() -> None:
-    """The issue's own check, ``python -X importtime -c "import slip_env"``: no mujoco, no torch, no agents."""
+    """The import-time check, ``python -X importtime -c "import slip_env"``: no mujoco, no torch, no agents."""
     code = (
         "import sys\nimport slip_env\nfrom gymnasium.envs.registration import registry\n"
         "assert slip_env.ENV_ID in registry and slip_env.RESIDUAL_ENV_ID in registry\n"

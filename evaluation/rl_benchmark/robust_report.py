@@ -102,7 +102,7 @@ def markdown_report(summary: dict[str, Any]) -> str:
               score_table(summary), "",
               "## Every sweep point", "", condition_table(summary, only_top=False), ""]
     if summary["criteria"]:
-        parts += ["## The issue's criteria", "", "| learner | condition | rule | numbers | pass |",
+        parts += ["## Acceptance criteria", "", "| learner | condition | rule | numbers | pass |",
                   "| --- | --- | --- | --- | --- |"]
         for learner, entry in summary["criteria"].items():
             for check in entry["checks"]:

@@ -162,11 +162,11 @@ def learning_curves(trained: Mapping[str, Sequence[TrainedRun]], reps: int, seed
 
 def criteria(table: Mapping[str, Any], flat: Mapping[str, Any], learner_rows: Sequence[str],
              mixes: Sequence[str]) -> dict[str, Any]:
-    """The issue's acceptance rules, each learner row against TMM, as checks with their numbers:
+    """The robust track's acceptance rules, each learner row against TMM, as checks with their numbers:
 
     * each mix band whose speeds start at 10 m/s or more: fall rate at most half TMM's with McNemar p < 0.05,
       or, where TMM falls in under 4 % of runs, at most TMM's plus 1 point; bands below 10 m/s: at most TMM's
-      plus 2 points (only ``field-mild`` is judged, as the issue does);
+      plus 2 points (only ``field-mild`` is judged: ``field-harsh`` is reported, not ruled on);
     * every family's top magnitude: at most TMM's plus 3 points;
     * each flat profile: no fall, and the RMSE ratio's IQM at most 0.6 with its upper bound below 0.65.
     """
