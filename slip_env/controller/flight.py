@@ -117,7 +117,7 @@ def swing_torque_n_m(
     passed, or just now). Once it has passed the ground is lower than planned, and the cubic, whose
     horizon is then a fraction of a period, would whip the leg back to the commanded angle; instead a
     rate servo holds the leg's rotation at ``retraction_late_speed_ratio`` times the rate that stills
-    the foot (0, the default: the leg stops where the predicted instant left it; above 0 it retracts on
+    the foot (0, the default: the leg brakes to rest, a few degrees past the commanded angle; above 0 it retracts on
     and a later touchdown lands steeper). Why 0: docs/design.md, "Ground it cannot see".
     """
     if late_s > 0.0:
