@@ -47,6 +47,11 @@ def run_one(job: tuple[str, float, int, int, dict]) -> tuple[str, float, str | N
     ]
 
 
+def settled_hops(runs: list) -> list[tuple[float, ...]]:
+    """The hops from :data:`SETTLED_FROM_HOP` on of the runs (``run_one``'s results) that held."""
+    return [hop for run in runs if not run[2] for hop in run[3][SETTLED_FROM_HOP:]]
+
+
 def print_by_timing(results: list, policies: list[str], speeds: list[float]) -> None:
     """The ``--by-timing`` table (see the module's docstring)."""
     print("| policy | speed (m/s) | touchdown | hops | apex / target, p5 / p50 / p95 | landed angle, median (deg) "
@@ -56,8 +61,7 @@ def print_by_timing(results: list, policies: list[str], speeds: list[float]) -> 
              "late": lambda t: t > TIMING_BAND_S}
     for policy in policies:
         for speed in speeds:
-            settled = [hop for r in results if r[0] == policy and r[1] == speed and not r[2]
-                       for hop in r[3][SETTLED_FROM_HOP:]]
+            settled = settled_hops([r for r in results if r[0] == policy and r[1] == speed])
             for band, within in bands.items():
                 hops = np.array([hop for hop in settled if within(hop[1])]).reshape(-1, 5)
                 if not len(hops):
@@ -90,7 +94,7 @@ def main() -> None:
         for speed in speeds:
             rows = [r for r in results if r[0] == policy and r[1] == speed]
             causes = collections.Counter(r[2] for r in rows if r[2])
-            settled = [hop[0] for r in rows if not r[2] for hop in r[3][SETTLED_FROM_HOP:]]
+            settled = [hop[0] for hop in settled_hops(rows)]
             cells = " / ".join(f"{q:.3f}" for q in np.percentile(settled, [5, 50, 95])) if settled else "-"
             print(f"| {policy} | {speed:g} | {sum(causes.values())} of {len(rows)} | "
                   f"{', '.join(f'{k} {n}' for k, n in sorted(causes.items())) or '-'} | {cells} |")

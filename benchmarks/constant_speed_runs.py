@@ -25,10 +25,10 @@ def add_run_options(parser: argparse.ArgumentParser, *, speeds: str, speeds_help
 
 
 def constant_speed_run(policy_name: str, speed: float, seed: int, hops: int,
-                       env_kwargs: dict[str, Any]) -> tuple[Any, str | None, list[dict[str, float]]]:
+                       env_kwargs: dict[str, Any]) -> tuple[Any, str | None, list[dict[str, Any]]]:
     """One run of ``policy_name`` on ``SlipHopper-v0(**env_kwargs)`` from ``seed`` at the constant target ``speed``
-    (m/s) for at most ``hops`` hops: ``(the env's config, the termination or None, each hop's numeric info)``
-    (``info["apex_height"]`` in m, ``info["touchdown_timing_error_s"]``, ...)."""
+    (m/s) for at most ``hops`` hops: ``(the env's config, the termination or None, each hop's info)``
+    (``info["apex_height"]`` in m, ``info["touchdown_timing_error_s"]``, ...; plain Python values)."""
     import gymnasium as gym
 
     import slip_env  # noqa: F401
@@ -43,8 +43,7 @@ def constant_speed_run(policy_name: str, speed: float, seed: int, hops: int,
     while True:
         action, _ = policy.predict(observation, deterministic=True)
         observation, _, terminated, truncated, info = env.step(action)
-        hop_infos.append({key: float(value) for key, value in info.items()
-                          if isinstance(value, (int, float)) and not isinstance(value, bool)})
+        hop_infos.append(info)
         if terminated or truncated:
             config = env.unwrapped.config
             env.close()

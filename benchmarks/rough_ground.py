@@ -32,7 +32,7 @@ def run_one(job: tuple[str, float, float, str, int, int, dict]) -> tuple[str, fl
     policy_name, speed, std, model, seed, hops, env_kwargs = job
     ground = dict(terrain_step_std_m=std, terrain_model=model, **env_kwargs)
     _, termination, hop_infos = constant_speed_run(policy_name, speed, seed, hops, ground)
-    apexes = [hop["apex_height"] for hop in hop_infos]
+    apexes = [float(hop["apex_height"]) for hop in hop_infos]
     return policy_name, std, termination, apexes
 
 
