@@ -33,21 +33,16 @@ def constant_speed_run(policy_name: str, speed: float, seed: int, hops: int,
 
     import slip_env  # noqa: F401
     from baselines.registry import make_policy
+    from baselines.rollout import play
     from slip_env.profiles import ConstantProfile
 
     env = gym.make("SlipHopper-v0", **env_kwargs)
     policy = make_policy(policy_name, env)
-    observation, _ = env.reset(seed=seed, options={"speed_profile": ConstantProfile(speed, hops)})
-    policy.reset()
-    hop_infos = []
-    while True:
-        action, _ = policy.predict(observation, deterministic=True)
-        observation, _, terminated, truncated, info = env.step(action)
-        hop_infos.append(info)
-        if terminated or truncated:
-            config = env.unwrapped.config
-            env.close()
-            return config, info["termination"] if terminated else None, hop_infos
+    hops_made = list(play(env, policy, seed, {"speed_profile": ConstantProfile(speed, hops)}))
+    config = env.unwrapped.config
+    env.close()
+    last = hops_made[-1]
+    return config, last.info["termination"] if last.terminated else None, [hop.info for hop in hops_made]
 
 
 def run_pool(run_one: Callable[[Any], Any], jobs: Sequence[Any], workers: int, chunksize: int) -> list[Any]:

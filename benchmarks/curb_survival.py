@@ -30,24 +30,16 @@ def run_one(job: tuple[str, float, float, int, int, int, dict]) -> tuple[str, fl
 
     import slip_env  # noqa: F401
     from baselines.registry import make_policy
+    from baselines.rollout import play
     from slip_env.profiles import ConstantProfile
 
     env = gym.make("SlipHopper-v0", max_hops=hops, **env_kwargs)
     policy = make_policy(policy_name, env)
     options = {"speed_profile": ConstantProfile(speed, hops), "ground_heights_m": [0.0] * (curb_landing - 1) + [step_m]}
-    observation, _ = env.reset(seed=seed, options=options)
-    policy.reset()
-    made = 0
-    termination = None
-    for _ in range(hops):
-        action, _ = policy.predict(observation, deterministic=True)
-        observation, _, terminated, truncated, info = env.step(action)
-        made += 1
-        if terminated:
-            termination = str(info["termination"])
-        if terminated or truncated:
-            break
+    hops_made = list(play(env, policy, seed, options, max_hops=hops))
     env.close()
+    made = len(hops_made)
+    termination = str(hops_made[-1].info["termination"]) if hops_made[-1].terminated else None
     return policy_name, speed, step_m, termination, made
 
 

@@ -50,19 +50,14 @@ def play(profile: str, policy_name: str, hops: int, seed: int = 1,
     info)`` after each, stopping after the hop that ends the episode. Shared with ``compare_hops.py``, so both
     record the same rollout."""
     from baselines.registry import make_policy
+    from baselines.rollout import play as play_hops
     from slip_env.hopper import SlipHopperEnv
     from slip_env.profiles import make_profile
 
     env = SlipHopperEnv(**(overrides or {}))
     policy = make_policy(policy_name, env)
-    observation, _ = env.reset(seed=seed, options={"speed_profile": make_profile(profile)})
-    policy.reset()
-    for _ in range(hops):
-        action, _ = policy.predict(observation, deterministic=True)
-        observation, reward, terminated, truncated, info = env.step(action)
-        yield env, action, observation, float(reward), info
-        if terminated or truncated:
-            break
+    for hop in play_hops(env, policy, seed, {"speed_profile": make_profile(profile)}, max_hops=hops):
+        yield env, hop.action, hop.next_observation, hop.reward, hop.info
     env.close()
 
 

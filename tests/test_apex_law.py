@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 
 from baselines.registry import make_policy
+from baselines.rollout import play
 from slip_env import controller as law
 from slip_env.apex_target import apex_height_target_m
 from slip_env.hopper import SlipHopperEnv
@@ -97,14 +98,9 @@ def test_the_predicted_law_holds_the_apex_on_flat_ground(speed: float) -> None:
     """TMM at a constant target, 20 hops: every settled apex (after hop 8) within 2 % of the hand target."""
     env = SlipHopperEnv()
     policy = make_policy("tmm", env)
-    observation, _ = env.reset(seed=0, options={"speed_profile": ConstantProfile(speed, 20)})
-    policy.reset()
-    apexes = []
-    for _ in range(20):
-        action, _ = policy.predict(observation, deterministic=True)
-        observation, _, terminated, truncated, info = env.step(action)
-        assert not terminated
-        apexes.append(info["apex_height"])
+    hops = list(play(env, policy, 0, {"speed_profile": ConstantProfile(speed, 20)}, max_hops=20))
+    assert len(hops) == 20 and not any(hop.terminated for hop in hops)
+    apexes = [hop.info["apex_height"] for hop in hops]
     settled = np.array(apexes[8:])
     target = HAND_APEX_TARGETS_M[speed]
     assert np.all(np.abs(settled - target) <= 0.02 * target), settled

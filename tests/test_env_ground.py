@@ -12,6 +12,7 @@ import pytest
 
 import slip_env  # noqa: F401
 from baselines.registry import make_policy
+from baselines.rollout import play
 from slip_env.profiles import ConstantProfile
 
 G = 9.81
@@ -24,16 +25,9 @@ def _run(policy_name: str, speed: float, hops: int, seed: int = 0, ground=None, 
     options = {"speed_profile": ConstantProfile(speed, hops)}
     if ground is not None:
         options["ground_heights_m"] = ground
-    observation, _ = env.reset(seed=seed, options=options)
-    policy.reset()
-    infos = []
-    while True:
-        action, _ = policy.predict(observation, deterministic=True)
-        observation, _, terminated, truncated, info = env.step(action)
-        infos.append(info)
-        if terminated or truncated:
-            env.close()
-            return infos
+    infos = [hop.info for hop in play(env, policy, seed, options)]
+    env.close()
+    return infos
 
 
 @pytest.mark.parametrize(

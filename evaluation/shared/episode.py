@@ -12,6 +12,7 @@ import gymnasium as gym
 import numpy as np
 
 from baselines.protocol import env_robot_and_strategy
+from baselines.rollout import play
 from slip_model.observation import FORWARD_SPEED
 from slip_model.strategy import theta_max
 from slip_model.touchdown import nominal_stance_time
@@ -74,33 +75,24 @@ def run_episode(
     options: dict[str, Any] = {"speed_profile": profile}
     if ground_heights_m is not None:
         options["ground_heights_m"] = list(ground_heights_m)
-    observation, _ = env.reset(seed=seed, options=options)
-    if hasattr(policy, "reset"):
-        policy.reset()
     rows: list[dict[str, float]] = []
     termination = None
-    while True:
-        apex_speed = float(observation[FORWARD_SPEED])
-        action, _ = policy.predict(observation, deterministic=True)
-        observation, reward, terminated, truncated, info = env.step(action)
-        if hasattr(policy, "observe_hop"):
-            policy.observe_hop(info)  # a learner that sees the controller's floor estimate (agents.hop_history)
+    for hop in play(env, policy, seed, options):
+        info = hop.info
         applied_angle = float(info["commanded_touchdown_angle"])
         row = {name: float(info[name]) for name in LOG_COLUMNS if name in info and name != "action_clipped"}
         row["action_clipped"] = float(bool(info["action_clipped"]))
-        row["reward"] = float(reward)
+        row["reward"] = hop.reward
         row["theta_max"] = theta_max(float(info["target_speed"]), strategy)
         decision = getattr(policy, "last_decision", None)
         row["desired_stance_time"] = (
             decision.desired_stance_time_s
             if decision is not None
-            else desired_stance_time(applied_angle, apex_speed, robot.leg_rest_length_m)
+            else desired_stance_time(applied_angle, float(hop.observation[FORWARD_SPEED]), robot.leg_rest_length_m)
         )
         rows.append(row)
-        if terminated:
+        if hop.terminated:
             termination = str(info.get("termination") or "terminated")
-        if terminated or truncated:
-            break
     columns = {name: np.array([row.get(name, np.nan) for row in rows], dtype=float) for name in LOG_COLUMNS}
     return columns, termination
 
