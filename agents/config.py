@@ -46,20 +46,35 @@ class PPOConfig:
     """stable-baselines3 PPO hyperparameters (names as in ``stable_baselines3.PPO``)."""
 
     total_timesteps: Integer = 100_000
+    """The run's length in hops (one env step is one hop), summed over the envs; every learner's."""
     n_envs: Integer = 2
+    """Training envs stepped side by side (one process each when more than one); every learner's."""
     n_steps: Integer = 256
+    """Hops each env makes per rollout: a rollout is ``n_envs x n_steps`` hops."""
     batch_size: Integer = 128
+    """Hops per minibatch of a gradient step, at most a rollout."""
     n_epochs: Integer = 10
+    """Passes over each rollout."""
     learning_rate: Real = 3.0e-4
+    """Adam's step size."""
     gamma: Real = 0.9
+    """The discount per hop: 0.9 weighs about the next ten hops, the time a speed error takes to settle."""
     gae_lambda: Real = 0.9
+    """Generalised advantage estimation's lambda."""
     clip_range: Real = 0.2
+    """The clip of PPO's probability ratio."""
     ent_coef: Real = 0.0
+    """The entropy bonus's weight in the loss."""
     vf_coef: Real = 0.5
+    """The value loss's weight in the loss."""
     max_grad_norm: Real = 0.5
+    """The gradient's norm is clipped to this."""
     log_std_init: Real = -1.0
+    """The Gaussian policy's initial log standard deviation, in the action's normalised units (-1: 0.37)."""
     net_arch: tuple[Integer, ...] = (64, 64)
+    """The hidden widths of the policy's and the value function's MLPs."""
     seed: Integer = 1000
+    """The run's seed; ``slip-bench train --seeds N`` trains seeds ``seed`` to ``seed + N - 1``."""
 
     def ppo_keywords(self) -> dict[str, Any]:
         """Every field as a keyword of ``stable_baselines3.PPO``, except :data:`NOT_PPO_KEYWORDS`.
@@ -228,15 +243,25 @@ class SACConfig:
     seed and env count are the ``ppo`` section's."""
 
     learning_rate: Real = 3.0e-4
+    """Adam's step size, of the actor, the critics and the entropy coefficient."""
     buffer_size: Integer = 100_000
+    """The replay buffer's capacity in hops."""
     learning_starts: Integer = 500
+    """Hops collected before the first gradient step."""
     batch_size: Integer = 256
+    """Hops per minibatch drawn from the buffer."""
     tau: Real = 0.005
+    """The target critics' Polyak step."""
     gamma: Real = 0.9
+    """The discount per hop (as the ``ppo`` section's)."""
     train_freq: Integer = 1
+    """Hops between updates."""
     gradient_steps: Integer = 1
+    """Gradient steps per update."""
     log_std_init: Real = -1.0
+    """The actor's initial log standard deviation, in the action's normalised units."""
     net_arch: tuple[Integer, ...] = (64, 64)
+    """The hidden widths of the actor's and the critics' MLPs."""
 
     def sac_keywords(self) -> dict[str, Any]:
         """Every field as a keyword of ``stable_baselines3.SAC``, except :data:`NOT_SAC_KEYWORDS`."""
