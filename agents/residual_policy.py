@@ -34,7 +34,7 @@ PRETRAINED_DIR = Path(__file__).resolve().parent / "pretrained"
 #: project loads without the user naming it is loaded only if it is the file that was committed.
 SHIPPED_MODEL_SHA256 = "c886c6c7158af5f7b334ddd3d40e1093ce7a794e12d8ab6bddae1efbd5b83118"
 #: The shipped generalist (``ppo_generalist.zip``, :func:`load_generalist_policy`), checked the same way.
-SHIPPED_GENERALIST_SHA256 = "daf6b10a10fa2833ca91d4350f4884cc65a9b4cbd80e1e42b2964a8f23a70d67"
+SHIPPED_GENERALIST_SHA256 = "ff6d34d2c709607e4d44e1cdf6541a17369808f4f0c2903777076c5015b2eafc"
 
 #: The robust residual (``ppo_robust.zip``, :func:`load_robust_policy`): None until its model is trained on the
 #: final in-hop controller and committed (``configs/ppo_robust.yaml``; :data:`ROBUST_TRAINING_COMMAND`); then

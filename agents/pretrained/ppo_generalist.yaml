@@ -1,7 +1,6 @@
 residual:
   stiffness_scale: 0.3
   angle_scale_deg: 3.0
-  angle_scale_fraction: 0.0
   observe_robot: true
 ppo:
   total_timesteps: 92160
@@ -38,6 +37,8 @@ training:
   eval_seed: 10000
   max_wall_time_s: 14400.0
   reward_speed_scale_m_per_s: 0.25
+  energy_cost_weight: null
+  eval_env: {}
 learner:
   algorithm: ppo
   action: residual
@@ -76,3 +77,27 @@ robots:
     - 45.0
   - - 0.55
     - 55.0
+randomization:
+  terrain_step_std_m: []
+  random_walk_std_m: []
+  curb_m: []
+  stairs_m: []
+  flat_ground_probability: 0.0
+  observation_noise_std: []
+  stiffness_error_std: []
+  touchdown_angle_error_std_deg: []
+  push_impulse_n_s: []
+  push_probability: []
+  mass_scale: []
+  friction_scale: []
+  leg_length_scale: []
+curriculum:
+  enabled: false
+  initial_scale: 0.25
+  step: 0.25
+  window_episodes: 20
+  promote_fraction: 0.9
+observation:
+  history_hops: 0
+  ground_estimate: false
+  touchdown_timing: false
