@@ -307,10 +307,10 @@ def test_an_rl_report_without_its_json_is_refused_and_nothing_is_written(tmp_pat
     root = _copy_of_the_tree(tmp_path)
     results = root / "docs" / "results"
     path = results / "data" / "rl_benchmark.json"
-    before = path.read_text(encoding="utf-8")
+    png = results / render_results.FIGURES["rl_benchmark"]["learning_curves"].png
+    before, png_before = path.read_text(encoding="utf-8"), png.read_bytes()  # the committed figure
     _rl_report(tmp_path / "job", json.loads(before)["tables"], seed=12)
     (tmp_path / "job" / "rl_benchmark.json").unlink()
     with pytest.raises(SystemExit, match="rl_benchmark.json: no such file"):
         render_results.import_job("rl_benchmark", tmp_path / "job", "x", "1 s", root=root, commit="abc1234")
-    assert path.read_text(encoding="utf-8") == before
-    assert not (results / render_results.FIGURES["rl_benchmark"]["learning_curves"].png).exists()
+    assert path.read_text(encoding="utf-8") == before and png.read_bytes() == png_before
