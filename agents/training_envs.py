@@ -11,6 +11,7 @@ from collections.abc import Callable
 from typing import Any
 
 import gymnasium as gym
+import mujoco
 import numpy as np
 
 from agents.config import (
@@ -169,6 +170,10 @@ class RandomTrainingEpisodes(gym.Wrapper):
             friction_scale *= world.friction_scale
         model.body_mass[:] = self._nominal_mass * mass_scale
         model.body_inertia[:] = self._nominal_inertia * mass_scale
+        # MuJoCo derives subtree masses and inverse weights from the masses once, at compile time: without this
+        # the simulation mixes the new masses with the old derived constants, and the robot falls where the
+        # physical one would not.
+        mujoco.mj_setConst(model, self.env.unwrapped.data)
         model.geom_friction[:] = self._nominal_friction * friction_scale
         profile = MultistepProfile(tuple(random_multistep_speeds(rng, training)), training.hops_per_step)
         merged: dict[str, Any] = {"speed_profile": profile}

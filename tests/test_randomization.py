@@ -146,7 +146,7 @@ def test_the_world_reaches_the_hopper_and_resumes_exactly() -> None:
     from agents.training_envs import RandomTrainingEpisodes, _make_hopper
 
     training = TrainingConfig(hops_per_episode=12, hops_per_step=12)
-    # Mild enough for TMM at 3 m/s (an 18 % heavier hidden payload with a softer floor fells it in 4 hops).
+    # Mild enough for TMM at 3 m/s: the test is of the plumbing, not of TMM under a harsh world.
     randomization = RandomizationConfig(curb_m=(0.05, 0.08), observation_noise_std=(0.005, 0.01),
                                         stiffness_error_std=(0.02, 0.04), mass_scale=(1.02, 1.04),
                                         friction_scale=(0.9, 0.95))
@@ -209,3 +209,24 @@ def test_randomization_off_leaves_the_episode_draws_as_they_were() -> None:
         np.testing.assert_array_equal(plain.unwrapped.model.geom_friction, randomised.unwrapped.model.geom_friction)
         assert np.allclose(randomised.unwrapped.model.body_mass, plain.unwrapped.model.body_mass * 1.05)
     assert math.isclose(randomised.world.mass_scale, 1.05)
+
+
+@pytest.mark.slow
+def test_a_hidden_payload_is_simulated_as_a_heavier_robot() -> None:
+    """A 10 % heavier world: MuJoCo's derived constants follow the masses (the torso's subtree mass is the sum of
+    the scaled bodies, by hand), and TMM, not told, runs 30 hops at 11 m/s on it (with the compile-time constants
+    left stale it fell by pitch after 15)."""
+    from agents.training_envs import RandomTrainingEpisodes, _make_hopper
+    from baselines.registry import make_policy
+    from baselines.rollout import play
+    from slip_env.profiles import ConstantProfile
+
+    training = TrainingConfig(hops_per_episode=30, hops_per_step=30)
+    env = RandomTrainingEpisodes(_make_hopper, training, randomization=RandomizationConfig(mass_scale=(1.1, 1.1)))
+    env.reset(seed=0)
+    model = env.unwrapped.model
+    torso = 1  # world, torso, thigh, shank: the torso's subtree is the whole robot
+    assert model.body_subtreemass[torso] == pytest.approx(1.1 * (30.0 + 0.75 + 0.75), rel=1e-12)
+    tmm = make_policy("tmm", env.unwrapped)
+    hops = list(play(env, tmm, seed=0, options={"speed_profile": ConstantProfile(11.0, 30)}))
+    assert len(hops) == 30 and not hops[-1].terminated
